@@ -386,11 +386,53 @@ template <class K> struct gufunc {
 
   static_assert(nout <= 2, "kernels have one or two outputs");
 
-  // The kernel over m packed elements: compile-time strides, outputs that alias
+  // The fast loop works on columns: each chunk of a block is first transposed into
+  // one array per scalar component (x of every element, then y, ...), the kernel runs
+  // over those with unit stride, and its results are transposed back. A kernel on an
+  // interleaved [x, y, z, w] row (or a 9-scalar matrix) vectorises only through
+  // shuffles the compiler mostly gives up on; on columns every kernel is a plain loop
+  // of vector arithmetic. The transposes are a few moves per scalar in L1. The
+  // arithmetic per element is the same either way, so the exact loop keeps rows.
+#ifndef QUATKIT_CHUNK
+#define QUATKIT_CHUNK 64
+#endif
+  static constexpr index_t chunk = QUATKIT_CHUNK;
+  static_assert(block % chunk == 0 && chunk % lanes == 0);
+
+  template <class V> struct columns {
+    using E = element<V>;
+    using L = layout<V>;
+    static inline __attribute__((always_inline)) V load(const scalar* p, index_t k) {
+      scalar e[E::size];
+      for (int c = 0; c < E::size; ++c) e[c] = p[c * chunk + k];
+      return L::load(e);
+    }
+    static inline __attribute__((always_inline)) void store(scalar* p, index_t k, const V& v) {
+      scalar e[E::size];
+      L::store(e, v);
+      for (int c = 0; c < E::size; ++c) p[c * chunk + k] = e[c];
+    }
+    static inline __attribute__((always_inline)) void from_rows(scalar* __restrict cols,
+                                                                 const scalar* __restrict rows, index_t n) {
+      for (index_t k = 0; k < n; ++k)
+        for (int c = 0; c < E::size; ++c) cols[c * chunk + k] = rows[k * E::size + c];
+    }
+    static inline __attribute__((always_inline)) void to_rows(scalar* __restrict rows,
+                                                               const scalar* __restrict cols, index_t n) {
+      for (index_t k = 0; k < n; ++k)
+        for (int c = 0; c < E::size; ++c) rows[k * E::size + c] = cols[c * chunk + k];
+    }
+  };
+
+  // The kernel over m packed elements (a multiple of `lanes`), outputs that alias
   // nothing (__restrict, guaranteed by target()); see QUATKIT_FAST_LOOP.
   QUATKIT_FAST_LOOP static void loop_fast(const scalar* const* src, scalar* __restrict out0,
                                           scalar* __restrict out1, index_t m) {
+#ifdef QUATKIT_AOS
     compute_each(src, out0, out1, m, std::make_index_sequence<nin>{});
+#else
+    by_columns<0>(0, src, out0, out1, m, std::make_index_sequence<nin>{});
+#endif
   }
   QUATKIT_EXACT_LOOP static void loop_exact(const scalar* const* src, scalar* __restrict out0, scalar* __restrict out1, index_t m) {
     compute_each(src, out0, out1, m, std::make_index_sequence<nin>{});
@@ -406,10 +448,61 @@ template <class K> struct gufunc {
             out0, out1, k);
   }
 
+  // Chunk by chunk: transpose the inputs in, run `apply` (or `finish` on a prepared
+  // first operand: First = 1) over columns, transpose the outputs out. Operands of
+  // one scalar per element are their own columns and are used in place.
+  template <std::size_t First, class P, std::size_t... I>
+  static inline __attribute__((always_inline)) void by_columns(const P& pre, const scalar* const* src,
+                                                              scalar* __restrict out0, scalar* __restrict out1,
+                                                              index_t m, std::index_sequence<I...>) {
+    [[maybe_unused]] const P local = pre;
+    alignas(64) scalar in_cols[(in_size > 0 ? in_size : 1) * chunk];
+    alignas(64) scalar out_cols[out_size * chunk];
+    constexpr std::array<int, sizeof...(I) + 1> in_offsets = column_offsets<First>(std::index_sequence<I...>{});
+    constexpr int out1_offset = output<0>::size * chunk;
+    scalar* const out_rows[2] = {out0, out1};
+    for (index_t k0 = 0; k0 < m; k0 += chunk) {
+      const index_t n = std::min(chunk, m - k0);
+      const scalar* cols[sizeof...(I) > 0 ? sizeof...(I) : 1] = {
+          (input<First + I>::size == 1 ? src[First + I] + k0
+                                       : (columns<std::tuple_element_t<First + I, inputs>>::from_rows(
+                                              in_cols + in_offsets[I], src[First + I] + k0 * input<First + I>::size, n),
+                                          in_cols + in_offsets[I]))...};
+      scalar* oc[2] = {output<0>::size == 1 ? out0 + k0 : out_cols, out_cols + out1_offset};
+      if constexpr (nout == 2)
+        if (output<1>::size == 1) oc[1] = out1 + k0;
+      for (index_t k = 0; k < n; ++k) {
+        if constexpr (First == 1)
+          store_columns(sig::result::wrap(K::finish(local, columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
+        else
+          store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
+      }
+      if constexpr (output<0>::size > 1)
+        columns<std::tuple_element_t<0, outputs>>::to_rows(out_rows[0] + k0 * output<0>::size, oc[0], n);
+      if constexpr (nout == 2)
+        if constexpr (output<1>::size > 1)
+          columns<std::tuple_element_t<1, outputs>>::to_rows(out_rows[1] + k0 * output<1>::size, oc[1], n);
+    }
+  }
+
+  template <std::size_t First, std::size_t... I>
+  static constexpr std::array<int, sizeof...(I) + 1> column_offsets(std::index_sequence<I...>) {
+    std::array<int, sizeof...(I) + 1> offsets{};
+    int at = 0, i = 0;
+    ((offsets[i++] = at, at += input<First + I>::size == 1 ? 0 : input<First + I>::size * int(chunk)), ...);
+    (void)i;
+    return offsets;
+  }
+
+  static inline __attribute__((always_inline)) void store_columns(const outputs& r, scalar* const* oc, index_t k) {
+    columns<std::tuple_element_t<0, outputs>>::store(oc[0], k, std::get<0>(r));
+    if constexpr (nout == 2) columns<std::tuple_element_t<1, outputs>>::store(oc[1], k, std::get<1>(r));
+  }
+
   template <class P>
   QUATKIT_FAST_LOOP static void prepared_loop_fast(const P& pre, const scalar* const* src, scalar* __restrict out0,
                                                    scalar* __restrict out1, index_t m) {
-    compute_prepared_each(pre, src, out0, out1, m, std::make_index_sequence<nin - 1>{});
+    by_columns<1>(pre, src, out0, out1, m, std::make_index_sequence<nin - 1>{});
   }
   template <class P>
   QUATKIT_EXACT_LOOP static void prepared_loop_exact(const P& pre, const scalar* const* src, scalar* __restrict out0,

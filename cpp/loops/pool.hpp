@@ -20,6 +20,9 @@
 #include <vector>
 
 #include <pthread.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <sched.h>
 
 #include "loops/layout.hpp"
@@ -36,6 +39,11 @@ class thread_pool {
   explicit thread_pool(int threads) : threads_(std::max(1, threads)) {}
 
   int threads() const { return threads_.load(std::memory_order_relaxed); }
+
+  // True while at least one worker is still spinning after its last part: a call
+  // posted now starts on it within a microsecond instead of a futex wake-up (which
+  // takes 20-70 µs on a virtual machine like ours).
+  bool hot() const { return spinning_.load(std::memory_order_relaxed) > 0; }
 
   void set_threads(int n) {
     std::lock_guard<std::mutex> submit(submit_);
@@ -55,29 +63,52 @@ class thread_pool {
       return;
     }
     start_workers(parts - 1);
+    // Every worker answers every job (those without a part at once), so none can
+    // still be reading this job's fields when the next one writes them.
+    flags_.store(0, std::memory_order_relaxed);
+    pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      fn_ = fn, context_ = context, parts_ = parts, pending_ = parts - 1, flags_ = 0;
-      ++generation_;
+      fn_ = fn, context_ = context, parts_ = parts;
+      generation_.store(generation_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
     }
     wake_.notify_all();
     fn(context, 0, parts);
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return pending_ == 0; });
-    if (flags_) std::feraiseexcept(flags_);
+    wait_until([this] { return pending_.load(std::memory_order_acquire) == 0; }, done_, done_spin);
+    if (const int flags = flags_.load(std::memory_order_relaxed)) std::feraiseexcept(flags);
   }
 
  private:
+  // How long a thread spins (a pause per turn) before it sleeps: a worker after its
+  // part, so that back-to-back calls find it awake; the caller waiting for the last part.
+  static constexpr std::chrono::microseconds worker_spin{200}, done_spin{2000};
+
+  static void pause() {
+#if defined(__SSE2__)
+    _mm_pause();
+#endif
+  }
+
+  // Spins on `ready` for up to `spin`, then sleeps on `cv` (the notifier takes mutex_
+  // after making `ready` true, so the wake-up cannot be lost).
+  template <class Ready> void wait_until(Ready ready, std::condition_variable& cv, std::chrono::microseconds spin) {
+    const auto start = std::chrono::steady_clock::now();
+    for (int turn = 1; !ready(); ++turn) {
+      pause();
+      if (turn % 64 == 0 && std::chrono::steady_clock::now() - start > spin) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv.wait(lock, ready);
+        return;
+      }
+    }
+  }
+
   // A new worker starts from the generation current now, so the job about to be
   // posted (generation + 1) is one it will see.
   void start_workers(int count) {
     while (static_cast<int>(workers_.size()) < count) {
       const int part = static_cast<int>(workers_.size()) + 1;
-      std::uint64_t current;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        current = generation_;
-      }
+      const std::uint64_t current = generation_.load(std::memory_order_acquire);
       workers_.emplace_back([this, part, current] { work(part, current); });
     }
   }
@@ -85,35 +116,39 @@ class thread_pool {
   void stop_workers() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
+      stop_.store(true, std::memory_order_relaxed);
     }
     wake_.notify_all();
     for (std::thread& t : workers_) t.join();
     workers_.clear();
-    stop_ = false;
+    stop_.store(false, std::memory_order_relaxed);
   }
 
   void work(int part, std::uint64_t seen) {
     for (;;) {
-      part_fn fn;
-      void* context;
-      int parts;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
-        if (stop_) return;
-        seen = generation_;
-        fn = fn_, context = context_, parts = parts_;
-      }
-      int raised = 0;
+      spinning_.fetch_add(1, std::memory_order_relaxed);
+      wait_until(
+          [&] {
+            return stop_.load(std::memory_order_relaxed) || generation_.load(std::memory_order_acquire) != seen;
+          },
+          wake_, worker_spin);
+      spinning_.fetch_sub(1, std::memory_order_relaxed);
+      if (stop_.load(std::memory_order_relaxed)) return;
+      seen = generation_.load(std::memory_order_acquire);
+      // Written before the generation was published, and not rewritten until this
+      // worker has answered (pending_).
+      const part_fn fn = fn_;
+      void* const context = context_;
+      const int parts = parts_;
       if (part < parts) {
         std::feclearexcept(reported_fp_flags);
         fn(context, part, parts);
-        raised = std::fetestexcept(reported_fp_flags);
+        if (const int raised = std::fetestexcept(reported_fp_flags)) flags_.fetch_or(raised, std::memory_order_relaxed);
       }
-      std::lock_guard<std::mutex> lock(mutex_);
-      flags_ |= raised;
-      if (part < parts && --pending_ == 0) done_.notify_one();
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        done_.notify_one();
+      }
     }
   }
 
@@ -122,11 +157,12 @@ class thread_pool {
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   std::vector<std::thread> workers_;
-  std::uint64_t generation_ = 0;
+  std::atomic<std::uint64_t> generation_{0};
   part_fn fn_ = nullptr;
   void* context_ = nullptr;
-  int parts_ = 0, pending_ = 0, flags_ = 0;
-  bool stop_ = false;
+  int parts_ = 0;
+  std::atomic<int> pending_{0}, flags_{0}, spinning_{0};
+  std::atomic<bool> stop_{false};
 };
 
 // CPUs this process may run on (its affinity mask), or QUATKIT_NUM_THREADS.
@@ -179,10 +215,13 @@ inline thread_pool& pool() {
 
 // Calls body(begin, end) over [0, n), splitting only at multiples of `grain`. The
 // first elements run on the calling thread and are timed; only when the rest would
-// take long enough to repay waking the workers (a few tens of µs) is it split, so
-// small batches never pay for threads.
+// take long enough to repay handing half of it out is it split, so small batches
+// never pay for threads. Handing out costs a microsecond or two while a worker is
+// still spinning from the previous call, and a futex wake-up of a sleeping one
+// (measured 20-70 µs here, a virtual machine) otherwise; the split pays only when
+// half the rest is longer than that.
 template <class Body> void parallel_for(index_t n, index_t grain, Body&& body) {
-  constexpr double worth_splitting_ns = 40e3;
+  constexpr double worth_splitting_hot_ns = 10e3, worth_splitting_cold_ns = 150e3;
   const index_t probe = 2 * grain;
   thread_pool& tp = pool();
   const int threads = tp.threads();
@@ -194,6 +233,7 @@ template <class Body> void parallel_for(index_t n, index_t grain, Body&& body) {
   body(index_t(0), probe);
   const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
   const index_t rest = n - probe;
+  const double worth_splitting_ns = tp.hot() ? worth_splitting_hot_ns : worth_splitting_cold_ns;
   if (ns * static_cast<double>(rest) / static_cast<double>(probe) < worth_splitting_ns) {
     body(probe, n);
     return;

@@ -143,11 +143,43 @@ template <class T> inline bool negative(T x) { return order_key(x) < 0; }
 template <class T> inline quat<T> safe_direction(quat<T> q) { return q * direction_scale<T>(q); }
 template <class T> inline vec3<T> safe_direction(vec3<T> v) { return v * direction_scale<T>(v); }
 
+// 1 / unit_scale_of_bits(bits), also a power of two and exact (2^-1023 and 2^-127,
+// the inverses of the largest scales, are subnormal but exact). Multiplying by it
+// gives the same bits as dividing by the scale (one rounding of the same real
+// number either way), at the cost of a multiply instead of a division.
+template <class T> inline T inverse_unit_scale_of_bits(typename float_bits<T>::uint bits) {
+  using B = float_bits<T>;
+  using U = typename B::uint;
+  const U e = (bits >> B::mantissa) & B::exponent_mask;
+  const U clamped = e < B::exponent_max - 1 ? e : B::exponent_max - 1;
+  const U one = (B::exponent_mask >> 1) << B::mantissa;
+  const U inverse_bits = e == B::exponent_mask ? one : clamped > 0 ? clamped << B::mantissa : U(1) << (B::mantissa - 1);
+  T inverse;
+  std::memcpy(&inverse, &inverse_bits, sizeof(T));
+  return inverse;
+}
+
 // sqrt(x² + y² + z²) without overflow or underflow on the way.
 template <class T> inline T safe_length(vec3<T> v) {
-  const T scale = unit_scale<T>(v);
-  const vec3<T> b = v * scale;
-  return std::sqrt(glm::dot(b, b)) / scale;
+  const auto bits = max_abs_bits(v);
+  const vec3<T> b = v * unit_scale_of_bits<T>(bits);
+  return std::sqrt(glm::dot(b, b)) * inverse_unit_scale_of_bits<T>(bits);
+}
+
+// 1 where x is ±0, else 0: added to a divisor that may be zero where the quotient
+// is not used, so that the division needs no branch (a conditional division does
+// not vectorise) and raises no flag.
+template <class T> inline T one_if_zero(T x) { return magnitude_bits(x) == 0 ? T(1) : T(0); }
+
+// c ? x : +0, as a bit mask. Where a select feeds a vector math call, the compiler
+// turns a plain select into a branch (it specialises the call's argument on each
+// side), and a branch does not vectorise; a mask it leaves alone.
+template <class T> inline T zero_unless(bool c, T x) {
+  typename float_bits<T>::uint bits;
+  std::memcpy(&bits, &x, sizeof(T));
+  bits &= -typename float_bits<T>::uint(c);
+  std::memcpy(&x, &bits, sizeof(T));
+  return x;
 }
 
 template <class T> inline constexpr T pi_v = T(3.141592653589793238462643383279502884L);

@@ -37,12 +37,15 @@ template <class T> inline mat3<T> to_matrix(quat<T> q) {
 }
 
 // Shoemake's largest-component method. The diagonal gives 4w² = 1 + tr and
-// 4x² = 1 + 2 m00 − tr (likewise y, z); the square root is taken of the largest,
-// which is at least 1 for a rotation (the four sum to 4), so the division that
-// recovers the other three components never loses precision. Written with selects
-// rather than branches so that a batch vectorises; one square root either way.
-// The result is normalized (a slightly non-orthogonal input still gives a unit
-// quaternion) and given w >= 0 (glm::quat_cast may return either sign).
+// 4x² = 1 + 2 m00 − tr (likewise y, z); the largest of the four, t = 4c², is at
+// least 1 for a rotation (they sum to 4). With c = √t / 2 the other components are
+// the off-diagonal sums and differences over 4c, so 4c·q has the largest component
+// t and the others those sums and differences themselves: q is found by normalizing
+// that, with no square root or division of its own and no loss of precision (every
+// term is a sum of entries of size ≤ 1). Written with 0/1 weights rather than
+// branches so that a batch vectorises. The result is normalized (a slightly
+// non-orthogonal input still gives a unit quaternion) and given w >= 0
+// (glm::quat_cast may return either sign).
 template <class T> inline quat<T> from_matrix(mat3<T> m) {
   // a(r, c): row r, column c
   auto a = [&m](int r, int c) { return m[c][r]; };
@@ -53,22 +56,17 @@ template <class T> inline quat<T> from_matrix(mat3<T> m) {
   const bool use_w = less_equal(tx, tw) & less_equal(ty, tw) & less_equal(tz, tw);
   const bool use_x = !use_w & less_equal(ty, tx) & less_equal(tz, tx);
   const bool use_y = !use_w & !use_x & less_equal(tz, ty);
-  // The branch taken as 0/1 weights (every candidate below is finite: s >= 1 for a
-  // rotation), blended rather than selected so that a batch vectorises.
   const T ww = use_w ? T(1) : T(0), wx = use_x ? T(1) : T(0), wy = use_y ? T(1) : T(0);
   const T wz = T(1) - ww - wx - wy;
   const T t = ww * tw + wx * tx + wy * ty + wz * tz;
-  const T s = std::sqrt(t);  // 2 |largest component|
-  const T h = T(0.5) / s;
-  const T half = T(0.5) * s;
-  const T dx = (a(2, 1) - a(1, 2)) * h, dy = (a(0, 2) - a(2, 0)) * h, dz = (a(1, 0) - a(0, 1)) * h;  // 4w·(x, y, z)
-  const T sxy = (a(0, 1) + a(1, 0)) * h, sxz = (a(0, 2) + a(2, 0)) * h, syz = (a(1, 2) + a(2, 1)) * h;
-  const quat<T> q = make_quat(ww * dx + wx * half + wy * sxy + wz * sxz,
-                              ww * dy + wx * sxy + wy * half + wz * syz,
-                              ww * dz + wx * sxz + wy * syz + wz * half,
-                              ww * half + wx * dx + wy * dy + wz * dz);
-  // normalize rather than q / |q|: bit-identical for finite q, and an infinite entry
-  // (not a rotation) gives NaN in every component instead of in one.
+  const T dx = a(2, 1) - a(1, 2), dy = a(0, 2) - a(2, 0), dz = a(1, 0) - a(0, 1);  // 4w·(x, y, z)
+  const T sxy = a(0, 1) + a(1, 0), sxz = a(0, 2) + a(2, 0), syz = a(1, 2) + a(2, 1);
+  const quat<T> q = make_quat(ww * dx + wx * t + wy * sxy + wz * sxz,
+                              ww * dy + wx * sxy + wy * t + wz * syz,
+                              ww * dz + wx * sxz + wy * syz + wz * t,
+                              ww * t + wx * dx + wy * dy + wz * dz);
+  // normalize rather than q / |q|: an infinite entry (not a rotation) gives NaN in
+  // every component instead of in one.
   return nonnegative_w(normalize(q));
 }
 
@@ -76,31 +74,34 @@ template <class T> inline quat<T> from_matrix(mat3<T> m) {
 // A zero axis gives the identity. u comes from the axis scaled by a power of two
 // (exact, so the same bits as axis / |axis| wherever that is finite): sin / |axis|
 // itself overflows for a subnormal axis, and |axis| for one near the float maximum.
-// An infinite or NaN component leaves no direction: NaN throughout.
+// An infinite or NaN component leaves no direction: NaN throughout. (Selects between
+// computed values rather than early returns, so that a batch vectorises.)
 template <class T> inline quat<T> from_axis_angle(vec3<T> axis, T angle) {
   const vec3<T> b = safe_direction(axis);
   const T len = std::sqrt(glm::dot(b, b));
-  if (len == 0) return identity_quat<T>();
-  const T half = T(0.5) * angle;
-  const T w = std::isnan(len) ? len : math::cos(half);  // no axis, no rotation: NaN throughout
-  return nonnegative_w(make_quat(b * (math::sin(half) / len), w));
+  // A zero axis takes angle 0, which makes the identity below (whatever the angle:
+  // selecting the input rather than the output, see zero_unless).
+  const T half = zero_unless(magnitude_bits(len) != 0, T(0.5) * angle);
+  const T w = math::cos(half) + (len - len);  // + NaN when there is no axis: NaN throughout
+  return nonnegative_w(make_quat(b * (math::sin(half) / (len + one_if_zero(len))), w));
 }
 
 // Unit axis and angle in [0, π] of the rotation q / |q| (sign-blind: ±q agree);
-// the identity, with no axis of its own, reports (0, 0, 1).
+// the identity, with no axis of its own, reports (0, 0, 1). A non-finite component
+// gives NaN throughout (safe_direction makes every component NaN).
 template <class T> inline std::tuple<vec3<T>, T> to_axis_angle(quat<T> q) {
   q = nonnegative_w(safe_direction(q));
+  // The axis from v scaled by a power of two (the same bits as v / |v| wherever |v|
+  // is normal): a subnormal |v| has lost the precision the axis needs.
   const vec3<T> v = vector_part(q);
-  const T s = safe_length(v);
-  if (std::isnan(s) || std::isnan(q.w)) {
-    const T n = std::numeric_limits<T>::quiet_NaN();
-    return {vec3<T>(n), n};
-  }
-  if (s == 0) return {vec3<T>(0, 0, 1), T(0)};
-  // The axis from v scaled by a power of two (the same bits as v / s wherever s is
-  // normal): a subnormal s has lost the precision the axis needs.
-  const vec3<T> b = v * unit_scale<T>(v);
-  return {b / std::sqrt(glm::dot(b, b)), T(2) * math::atan2(s, q.w)};
+  const auto bits = max_abs_bits(v);
+  const vec3<T> b = v * unit_scale_of_bits<T>(bits);
+  const T length = std::sqrt(glm::dot(b, b));
+  const T s = length * inverse_unit_scale_of_bits<T>(bits);  // safe_length(v)
+  const bool zero = magnitude_bits(length) == 0;
+  const vec3<T> axis = b / (length + one_if_zero(length));
+  // axis is 0 / 1 = 0 when v is zero; only z is selected (see from_axis_angle).
+  return {vec3<T>(axis.x, axis.y, zero ? T(1) : axis.z), T(2) * math::atan2(s, q.w)};
 }
 
 // Rotation vector r = angle × axis → [r̂ sin(θ/2), cos(θ/2)], θ = |r|, with w >= 0.
@@ -112,14 +113,13 @@ template <class T> inline quat<T> from_rotvec(vec3<T> r) {
 }
 
 // Rotation vector of q / |q| with |r| <= π: angle 2 atan2(|v|, w) on the w >= 0 sign.
-// Small |v| stay accurate (atan2(s, w) / s → 1 / w with no cancellation).
+// Small |v| stay accurate (atan2(s, w) / s → 1 / w with no cancellation). Zero v
+// gives zero (0 times a patched quotient), NaN input NaN.
 template <class T> inline vec3<T> to_rotvec(quat<T> q) {
   q = nonnegative_w(safe_direction(q));
   const vec3<T> v = vector_part(q);
   const T s = safe_length(v);
-  if (std::isnan(s) || std::isnan(q.w)) return vec3<T>(std::numeric_limits<T>::quiet_NaN());
-  if (s == 0) return vec3<T>(0);
-  return v * (T(2) * math::atan2(s, q.w) / s);
+  return v * (T(2) * math::atan2(s, q.w) / (s + one_if_zero(s)));
 }
 
 }  // namespace quatkit
