@@ -83,7 +83,10 @@ template <class T> inline quat<T> canonical(quat<T> q) {
 template <class T> inline T sinc(T theta) {
   const bool small = less(std::fabs(theta), T(1e-3));
   const T t2 = theta * theta;
-  const T series = T(1) - t2 / T(6) + t2 * t2 / T(120);
+  // Multiplied by the rounded reciprocals rather than divided (two divisions would
+  // cost more than the sin): below 1e-3 the terms after 1 are under 2e-7, so the
+  // reciprocals' rounding moves the sum by less than 1e-22.
+  const T series = T(1) + t2 * (T(1) / T(120) * t2 - T(1) / T(6));
   // The divisor patched by adding 1 where theta is exactly zero (that quotient is not
   // used): a select in the divisor would become a conditional division, which does
   // not vectorise.

@@ -100,8 +100,8 @@ template <class T> inline std::tuple<vec3<T>, T> to_axis_angle(quat<T> q) {
   const T s = length * inverse_unit_scale_of_bits<T>(bits);  // safe_length(v)
   const bool zero = magnitude_bits(length) == 0;
   const vec3<T> axis = b / (length + one_if_zero(length));
-  // axis is 0 / 1 = 0 when v is zero; only z is selected (see from_axis_angle).
-  return {vec3<T>(axis.x, axis.y, zero ? T(1) : axis.z), T(2) * math::atan2(s, q.w)};
+  // Selected scalar by scalar (see from_axis_angle).
+  return {vec3<T>(zero ? T(0) : axis.x, zero ? T(0) : axis.y, zero ? T(1) : axis.z), T(2) * math::atan2(s, q.w)};
 }
 
 // Rotation vector r = angle × axis → [r̂ sin(θ/2), cos(θ/2)], θ = |r|, with w >= 0.
