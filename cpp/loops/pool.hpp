@@ -45,6 +45,21 @@ class thread_pool {
   // takes 20-70 µs on a virtual machine like ours).
   bool hot() const { return spinning_.load(std::memory_order_relaxed) > 0; }
 
+  // Wakes the workers without giving them anything, so that they spin for the next
+  // call: for a call that is too short to repay a futex wake-up but would be worth
+  // splitting once they are awake. The caller does not wait for them.
+  void warm() {
+    std::unique_lock<std::mutex> submit(submit_, std::try_to_lock);
+    if (!submit.owns_lock() || threads() <= 1) return;
+    start_workers(threads() - 1);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      fn_ = nullptr, context_ = nullptr, parts_ = 0;
+      generation_.store(generation_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+    }
+    wake_.notify_all();
+  }
+
   void set_threads(int n) {
     std::lock_guard<std::mutex> submit(submit_);
     stop_workers();
@@ -90,14 +105,19 @@ class thread_pool {
   }
 
   // Spins on `ready` for up to `spin`, then sleeps on `cv` (the notifier takes mutex_
-  // after making `ready` true, so the wake-up cannot be lost).
-  template <class Ready> void wait_until(Ready ready, std::condition_variable& cv, std::chrono::microseconds spin) {
+  // after making `ready` true, so the wake-up cannot be lost). `awake`, if given,
+  // counts this thread out while it sleeps.
+  template <class Ready>
+  void wait_until(Ready ready, std::condition_variable& cv, std::chrono::microseconds spin,
+                  std::atomic<int>* awake = nullptr) {
     const auto start = std::chrono::steady_clock::now();
     for (int turn = 1; !ready(); ++turn) {
       pause();
       if (turn % 64 == 0 && std::chrono::steady_clock::now() - start > spin) {
+        if (awake) awake->fetch_sub(1, std::memory_order_relaxed);
         std::unique_lock<std::mutex> lock(mutex_);
         cv.wait(lock, ready);
+        if (awake) awake->fetch_add(1, std::memory_order_relaxed);
         return;
       }
     }
@@ -131,15 +151,20 @@ class thread_pool {
           [&] {
             return stop_.load(std::memory_order_relaxed) || generation_.load(std::memory_order_acquire) != seen;
           },
-          wake_, worker_spin);
+          wake_, worker_spin, &spinning_);
       spinning_.fetch_sub(1, std::memory_order_relaxed);
       if (stop_.load(std::memory_order_relaxed)) return;
-      seen = generation_.load(std::memory_order_acquire);
-      // Written before the generation was published, and not rewritten until this
-      // worker has answered (pending_).
-      const part_fn fn = fn_;
-      void* const context = context_;
-      const int parts = parts_;
+      part_fn fn;
+      void* context;
+      int parts;
+      {
+        // The newest job, read together with its generation: a worker may skip a
+        // wake-up call (warm) and see the job after it.
+        std::lock_guard<std::mutex> lock(mutex_);
+        seen = generation_.load(std::memory_order_relaxed);
+        fn = fn_, context = context_, parts = parts_;
+      }
+      if (!fn) continue;  // a wake-up call: nothing to do, nobody waits for an answer
       if (part < parts) {
         std::feclearexcept(reported_fp_flags);
         fn(context, part, parts);
@@ -233,8 +258,11 @@ template <class Body> void parallel_for(index_t n, index_t grain, Body&& body) {
   body(index_t(0), probe);
   const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
   const index_t rest = n - probe;
-  const double worth_splitting_ns = tp.hot() ? worth_splitting_hot_ns : worth_splitting_cold_ns;
-  if (ns * static_cast<double>(rest) / static_cast<double>(probe) < worth_splitting_ns) {
+  const bool hot = tp.hot();
+  const double rest_ns = ns * static_cast<double>(rest) / static_cast<double>(probe);
+  if (rest_ns < (hot ? worth_splitting_hot_ns : worth_splitting_cold_ns)) {
+    // Repeated calls of this size would split once the workers are awake.
+    if (!hot && rest_ns >= worth_splitting_hot_ns) tp.warm();
     body(probe, n);
     return;
   }
