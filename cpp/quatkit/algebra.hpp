@@ -31,8 +31,8 @@ template <class T> inline T norm(quat<T> q) { return norm_of(q); }
 
 // |q| = sqrt(N(q)), computed without overflow or underflow for any finite q.
 template <class T> inline T magnitude(quat<T> q) {
-  const T scale = unit_scale<T>(q);
-  return std::sqrt(norm_of(q * scale)) / scale;
+  const auto bits = max_abs_bits(q);
+  return std::sqrt(norm_of(q * unit_scale_of_bits<T>(bits))) * inverse_unit_scale_of_bits<T>(bits);
 }
 
 // q / |q|; finite and exact in direction for huge q. Zero gives 0/0 (NaN, warning).
@@ -90,10 +90,10 @@ template <class T> inline T sinc(T theta) {
   // The divisor patched by adding 1 where theta is exactly zero (that quotient is not
   // used): a select in the divisor would become a conditional division, which does
   // not vectorise.
-  const T ratio = math::sin(theta) / (theta + (magnitude_bits(theta) == 0 ? T(1) : T(0)));
+  const T ratio = math::sin(theta) / (theta + one_if_zero(theta));
   // Blended by 0/1 weights, not selected: the compiler would move sin into the branch
   // that needs it, and a branch does not vectorise. Both terms are finite.
-  const T w = small ? T(1) : T(0);
+  const T w = select(small, T(1), T(0));
   return series * w + ratio * (T(1) - w);
 }
 
@@ -112,15 +112,15 @@ template <class T> inline quat<T> log(quat<T> q) {
   const vec3<T> v = vector_part(q);
   // The axis from v scaled by a power of two, then the angle: v · (angle / |v|) would
   // overflow for subnormal v (angle / |v| ≈ π / 1e-42 in float32).
-  const T scale = unit_scale<T>(v);
-  const vec3<T> b = v * scale;
+  const auto bits = max_abs_bits(v);
+  const vec3<T> b = v * unit_scale_of_bits<T>(bits);
   const T bl = std::sqrt(glm::dot(b, b));
   const bool axisless = bl == 0;
-  const vec3<T> axis = b / (bl + (axisless ? T(1) : T(0)));
-  const T angle = math::atan2(bl / scale, q.w);
+  const vec3<T> axis = b / (bl + one_if_zero(bl));
+  const T angle = math::atan2(bl * inverse_unit_scale_of_bits<T>(bits), q.w);
   const T lnm = math::log(magnitude(q));
   const vec3<T> negative_real(negative(q.w) ? pi_v<T> : T(0), T(0), T(0));
-  const T no_axis = axisless ? T(1) : T(0);  // a blend, as in sinc: both terms are finite
+  const T no_axis = select(axisless, T(1), T(0));  // a blend, as in sinc: both terms are finite
   return make_quat(negative_real * no_axis + axis * (angle * (T(1) - no_axis)), lnm);
 }
 

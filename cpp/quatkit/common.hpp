@@ -80,6 +80,18 @@ template <class T> inline typename float_bits<T>::uint magnitude_bits(T x) {
   return bits & float_bits<T>::magnitude_mask;
 }
 
+// c ? a : b on floats, through their bits (see mask_select).
+template <class T> inline T select(bool c, T a, T b) {
+  using U = typename float_bits<T>::uint;
+  U ua, ub;
+  std::memcpy(&ua, &a, sizeof(T));
+  std::memcpy(&ub, &b, sizeof(T));
+  const U r = ub ^ ((ua ^ ub) & -U(c));
+  T out;
+  std::memcpy(&out, &r, sizeof(T));
+  return out;
+}
+
 // The bits of the largest |component|. For non-negative floats the bit patterns
 // order like the values (NaN above inf), so this is an integer max: a float max
 // instruction (maxpd) would raise "invalid" on NaN input.
@@ -94,6 +106,11 @@ template <class T> inline typename float_bits<T>::uint max_abs_bits(vec3<T> v) {
   return ab > c ? ab : c;
 }
 
+// c ? a : b on integers as mask arithmetic. The compiler would thread the branches
+// of a plain select through the code that follows (sqrt and all), which leaves a loop
+// that only AVX-512's masked instructions can vectorise; this stays straight-line.
+template <class U> inline U mask_select(bool c, U a, U b) { return b ^ ((a ^ b) & -U(c)); }
+
 // The power of two 2^-e that brings a value with these magnitude bits to [1, 4) (e
 // its exponent, clamped so that 2^-e stays a normal number); 1 for infinite or NaN,
 // and 2^(emax) for zero or subnormal values. Bit arithmetic only: exact,
@@ -107,8 +124,8 @@ template <class T> inline T unit_scale_of_bits(typename float_bits<T>::uint bits
   const U clamped = e < B::exponent_max - 1 ? e : B::exponent_max - 1;
   const U one = (B::exponent_mask >> 1) << B::mantissa;
   const U quiet_nan = (B::exponent_mask << B::mantissa) | (U(1) << (B::mantissa - 1));
-  const U scale_bits = e != B::exponent_mask ? (B::exponent_max - clamped) << B::mantissa
-                                             : nan_if_not_finite ? quiet_nan : one;
+  const U scale_bits = mask_select<U>(e != B::exponent_mask, (B::exponent_max - clamped) << B::mantissa,
+                                      nan_if_not_finite ? quiet_nan : one);
   T scale;
   std::memcpy(&scale, &scale_bits, sizeof(T));
   return scale;
@@ -131,7 +148,7 @@ template <class T> inline typename float_bits<T>::uint order_key(T x) {
   typename float_bits<T>::uint b;
   std::memcpy(&b, &x, sizeof(T));
   const typename float_bits<T>::uint magnitude = b & float_bits<T>::magnitude_mask;
-  return b < 0 ? -magnitude : magnitude;
+  return mask_select<typename float_bits<T>::uint>(b < 0, -magnitude, magnitude);
 }
 template <class T> inline bool less(T a, T b) { return order_key(a) < order_key(b); }
 template <class T> inline bool less_equal(T a, T b) { return order_key(a) <= order_key(b); }
@@ -153,7 +170,8 @@ template <class T> inline T inverse_unit_scale_of_bits(typename float_bits<T>::u
   const U e = (bits >> B::mantissa) & B::exponent_mask;
   const U clamped = e < B::exponent_max - 1 ? e : B::exponent_max - 1;
   const U one = (B::exponent_mask >> 1) << B::mantissa;
-  const U inverse_bits = e == B::exponent_mask ? one : clamped > 0 ? clamped << B::mantissa : U(1) << (B::mantissa - 1);
+  const U inverse_bits = mask_select<U>(e != B::exponent_mask,
+                                        mask_select<U>(clamped > 0, clamped << B::mantissa, U(1) << (B::mantissa - 1)), one);
   T inverse;
   std::memcpy(&inverse, &inverse_bits, sizeof(T));
   return inverse;
@@ -169,7 +187,7 @@ template <class T> inline T safe_length(vec3<T> v) {
 // 1 where x is ±0, else 0: added to a divisor that may be zero where the quotient
 // is not used, so that the division needs no branch (a conditional division does
 // not vectorise) and raises no flag.
-template <class T> inline T one_if_zero(T x) { return magnitude_bits(x) == 0 ? T(1) : T(0); }
+template <class T> inline T one_if_zero(T x) { return select(magnitude_bits(x) == 0, T(1), T(0)); }
 
 // c ? x : +0, as a bit mask. Where a select feeds a vector math call, the compiler
 // turns a plain select into a branch (it specialises the call's argument on each

@@ -56,7 +56,7 @@ template <class T> inline quat<T> from_matrix(mat3<T> m) {
   const bool use_w = less_equal(tx, tw) & less_equal(ty, tw) & less_equal(tz, tw);
   const bool use_x = !use_w & less_equal(ty, tx) & less_equal(tz, tx);
   const bool use_y = !use_w & !use_x & less_equal(tz, ty);
-  const T ww = use_w ? T(1) : T(0), wx = use_x ? T(1) : T(0), wy = use_y ? T(1) : T(0);
+  const T ww = select(use_w, T(1), T(0)), wx = select(use_x, T(1), T(0)), wy = select(use_y, T(1), T(0));
   const T wz = T(1) - ww - wx - wy;
   const T t = ww * tw + wx * tx + wy * ty + wz * tz;
   const T dx = a(2, 1) - a(1, 2), dy = a(0, 2) - a(2, 0), dz = a(1, 0) - a(0, 1);  // 4w·(x, y, z)
@@ -101,7 +101,8 @@ template <class T> inline std::tuple<vec3<T>, T> to_axis_angle(quat<T> q) {
   const bool zero = magnitude_bits(length) == 0;
   const vec3<T> axis = b / (length + one_if_zero(length));
   // Selected scalar by scalar (see from_axis_angle).
-  return {vec3<T>(zero ? T(0) : axis.x, zero ? T(0) : axis.y, zero ? T(1) : axis.z), T(2) * math::atan2(s, q.w)};
+  return {vec3<T>(select(zero, T(0), axis.x), select(zero, T(0), axis.y), select(zero, T(1), axis.z)),
+          T(2) * math::atan2(s, q.w)};
 }
 
 // Rotation vector r = angle × axis → [r̂ sin(θ/2), cos(θ/2)], θ = |r|, with w >= 0.

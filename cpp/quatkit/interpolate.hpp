@@ -33,7 +33,7 @@ namespace quatkit {
 // throughout, by a final select.
 
 template <class T> QUATKIT_ALWAYS_INLINE T patched(T divisor) {  // divisor, or 1 where it is 0
-  return divisor + (magnitude_bits(divisor) == 0 ? T(1) : T(0));
+  return divisor + one_if_zero(divisor);
 }
 
 // The final rescaling of a result that is a unit quaternion up to rounding.
