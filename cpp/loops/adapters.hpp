@@ -53,8 +53,14 @@
 // ones numpy reports. Elements that raise a flag there take the exact result; the
 // others keep the fast one (the two can differ in the last ulps where vector math is
 // used: within 4 ulp, vector_math.hpp).
+// (QUATKIT_NO_AVX512 drops the AVX-512 clone: a build for testing the AVX2 code on a
+// machine that has AVX-512.)
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(QUATKIT_NO_CLONES)
+#if defined(QUATKIT_NO_AVX512)
+#define QUATKIT_FAST_LOOP __attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"), flatten))
+#else
 #define QUATKIT_FAST_LOOP __attribute__((target_clones("avx512f", "avx2", "default"), optimize("no-trapping-math"), flatten))
+#endif
 #define QUATKIT_EXACT_LOOP __attribute__((optimize("no-tree-vectorize")))
 #elif defined(__GNUC__) && !defined(__clang__)
 #define QUATKIT_FAST_LOOP __attribute__((optimize("no-trapping-math")))
