@@ -155,6 +155,47 @@ def seconds_per_call(call, timing: Timing) -> tuple[float, int]:
             gc.enable()
 
 
+def paired_seconds(call, reference, timing: Timing) -> tuple[float, float, float, int]:
+    """(median time of `call`, median time of `reference`, median of their ratios
+    reference / call, number of pairs), sampled alternately: on a shared machine the
+    load changes from one second to the next, and a pair measured back to back sees the
+    same load, so their ratio is steadier than a ratio of times taken apart. Batching,
+    warm-up and stopping rules as in seconds_per_call, with the budget spent on pairs."""
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        numbers = []
+        for f in (call, reference):
+            start = time.perf_counter()
+            f()
+            first = time.perf_counter() - start
+            numbers.append(max(1, math.ceil(MIN_SAMPLE_SECONDS / first)) if first > 0 else 1000)
+        pairs: list[tuple[float, float]] = []
+        spent = 0.0
+        while True:
+            pair = []
+            for f, number in zip((call, reference), numbers):
+                start = time.perf_counter()
+                for _ in range(number):
+                    f()
+                elapsed = time.perf_counter() - start
+                pair.append(elapsed / number)
+                spent += elapsed
+            pairs.append((pair[0], pair[1]))
+            if timing.repeats is not None:
+                if len(pairs) >= timing.repeats:
+                    break
+            elif (spent >= 2 * timing.budget and len(pairs) >= MIN_SAMPLES) or len(pairs) >= MAX_SAMPLES:
+                break
+        ours = float(np.median([a for a, _ in pairs]))
+        theirs = float(np.median([b for _, b in pairs]))
+        ratio = float(np.median([b / a for a, b in pairs]))
+        return ours, theirs, ratio, len(pairs)
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+
+
 class CopyLimit:
     """Time of np.copyto of `nbytes` from one array into another, the memory-bandwidth
     bound of a kernel whose inputs and outputs add up to that many bytes. The faster of
@@ -193,6 +234,21 @@ class CopyLimit:
             arrays.append(self.dst[offset:offset + size].view(dtype).reshape(shape))
             offset += size
         return tuple(arrays)
+
+    def call(self, nbytes: int):
+        """The faster of the two copies of `nbytes` (by seconds()), as a call to time again."""
+        timing = self.seconds(nbytes)
+        src, dst = self.src[:nbytes], self.dst[:nbytes]
+        if timing["copy_1_thread"] <= timing["copy_2_threads"]:
+            return lambda: np.copyto(dst, src)
+        half = nbytes // 2
+
+        def two_threads():
+            other = self.pool.submit(np.copyto, dst[half:], src[half:])
+            np.copyto(dst[:half], src[:half])
+            other.result()
+
+        return two_threads
 
     def seconds(self, nbytes: int) -> dict:
         key = float(f"{nbytes:.3g}")
@@ -328,8 +384,12 @@ def measure_case(case: Case, ufunc, layout: Layout, n: int, dtype, cache: SizeCa
     def timed(name, call):
         seconds[name], samples[name] = seconds_per_call(call, timing)
 
-    timed("quatkit", lambda: ufunc(*inputs, out=outputs))
     seconds.update(copy_limit.seconds(row["bytes"]))
+    # quatkit into out= and the copy limit, alternately (paired_seconds); the copy of
+    # the same bytes overwrites the out= arrays, which does not matter.
+    copy_call = copy_limit.call(row["bytes"])
+    seconds["quatkit"], seconds["copy_paired"], row["copy_fraction"], samples["quatkit"] = paired_seconds(
+        lambda: ufunc(*inputs, out=outputs), copy_call, timing)
 
     if compare:
         timed("quatkit_allocating", lambda: ufunc(*inputs))
@@ -359,7 +419,6 @@ def measure_case(case: Case, ufunc, layout: Layout, n: int, dtype, cache: SizeCa
     row["speedup_vs_numpy"] = seconds["numpy"] / seconds["quatkit_allocating"] if "numpy" in seconds else None
     row["speedup_vs_best_peer"] = (peer_seconds[row["best_peer"]] / seconds["quatkit_allocating"]
                                    if peer_seconds else None)
-    row["copy_fraction"] = seconds["copy"] / seconds["quatkit"]
     row["target"] = target_verdict(case, row)
     return row
 
@@ -487,7 +546,8 @@ def report(rows: list[dict], small: dict, scaling: dict, problems: list[str], no
     lines += [
         "",
         "ns/elt: quatkit writing into out= arrays. copy frac: time of np.copyto of the case's input+output",
-        "bytes (faster of 1 and 2 threads) / that time. Speed-ups: the other's time / quatkit's allocating call.",
+        "bytes (faster of 1 and 2 threads) / that time, the median over samples of the two taken alternately.",
+        "Speed-ups: the other's time / quatkit's allocating call.",
         f"skip: NumPy and peers not timed above N = {format_n(int(args.compare_max_n))} (--compare-max-n); "
         "-: no peer has the op.",
         f"Medians of repeats; calls over {args.long_call:g} s timed once (JSON: samples). SciPy and numpy-quaternion",
