@@ -116,7 +116,7 @@ template <class T> inline quat<T> log(quat<T> q) {
   const vec3<T> b = v * unit_scale_of_bits<T>(bits);
   const T bl = std::sqrt(glm::dot(b, b));
   const bool axisless = bl == 0;
-  const vec3<T> axis = b / (bl + one_if_zero(bl));
+  const vec3<T> axis = b * (T(1) / (bl + one_if_zero(bl)));  // one division, not three
   const T angle = math::atan2(bl * inverse_unit_scale_of_bits<T>(bits), q.w);
   const T lnm = math::log(magnitude(q));
   const vec3<T> negative_real(negative(q.w) ? pi_v<T> : T(0), T(0), T(0));

@@ -99,7 +99,7 @@ template <class T> inline std::tuple<vec3<T>, T> to_axis_angle(quat<T> q) {
   const T length = std::sqrt(glm::dot(b, b));
   const T s = length * inverse_unit_scale_of_bits<T>(bits);  // safe_length(v)
   const bool zero = magnitude_bits(length) == 0;
-  const vec3<T> axis = b / (length + one_if_zero(length));
+  const vec3<T> axis = b * (T(1) / (length + one_if_zero(length)));  // one division, not three (within 1.5 ulp)
   // Selected scalar by scalar (see from_axis_angle).
   return {vec3<T>(select(zero, T(0), axis.x), select(zero, T(0), axis.y), select(zero, T(1), axis.z)),
           T(2) * math::atan2(s, q.w)};

@@ -193,17 +193,37 @@ template <class T> inline std::ptrdiff_t find_segment(const sequence<T>& times, 
   return lo;
 }
 
-// Evaluates `between(i, u)` on the segment holding t (u in [0, 1) its local time), or
-// the end key outside the track.
-template <class T, class Between>
-inline quat<T> evaluate_track(const sequence<T>& times, const sequence<quat<T>>& keys, T t, Between between) {
-  const std::ptrdiff_t n = keys.size();
-  if (n == 0 || std::isnan(t)) return nan_quat<T>();
-  if (!std::isgreater(t, times[0])) return normalize(keys[0]);
-  if (!std::isless(t, times[n - 1])) return normalize(keys[n - 1]);
+// Where a query falls on a track of n keys: on segment i at local time u in [0, 1),
+// or holding the first or the last key (before the first time, after the last), or
+// nowhere (a NaN query, an empty track).
+enum class track_place { segment, first_key, last_key, none };
+template <class T> struct track_position {
+  track_place place;
+  std::ptrdiff_t i;
+  T u;
+};
+
+template <class T> inline track_position<T> locate(const sequence<T>& times, std::ptrdiff_t n, T t) {
+  if (n == 0 || std::isnan(t)) return {track_place::none, 0, T(0)};
+  if (!std::isgreater(t, times[0])) return {track_place::first_key, 0, T(0)};
+  if (!std::isless(t, times[n - 1])) return {track_place::last_key, n - 1, T(0)};
   const std::ptrdiff_t i = find_segment(times, t);
   const T t0 = times[i];
-  return between(i, (t - t0) / (times[i + 1] - t0));
+  return {track_place::segment, i, (t - t0) / (times[i + 1] - t0)};
+}
+
+// The result of a query that falls on no segment: NaN, or the end key it holds.
+template <class T> inline quat<T> off_segment(const sequence<quat<T>>& keys, const track_position<T>& at) {
+  return at.place == track_place::none ? nan_quat<T>() : normalize(keys[at.i]);
+}
+
+// Evaluates `between(i, u)` on the segment holding t (u in [0, 1) its local time), or
+// the end key outside the track. (One query at a time: the ufuncs evaluate blocks of
+// queries instead, loops/track.hpp, with the same results.)
+template <class T, class Between>
+inline quat<T> evaluate_track(const sequence<T>& times, const sequence<quat<T>>& keys, T t, Between between) {
+  const track_position<T> at = locate(times, keys.size(), t);
+  return at.place == track_place::segment ? between(at.i, at.u) : off_segment(keys, at);
 }
 
 template <class T> inline quat<T> track_slerp(sequence<T> times, sequence<quat<T>> keys, T t) {
