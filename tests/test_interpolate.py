@@ -341,6 +341,34 @@ def test_a_large_track_is_one_fast_call():
         assert np.all(np.isfinite(qk.interpolate(times, keys, t, method=method)))
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("kernel", ["track_slerp", "track_nlerp", "track_squad"])
+def test_a_batch_of_tracks_gives_each_query_what_it_gives_alone(rng, kernel, dtype):
+    # The track ufuncs evaluate blocks of queries (locate and gather, then one
+    # vectorised interpolation): each query of a batch, with a track of its own, must
+    # come out bit for bit as when it is asked alone, whatever its neighbours are
+    # (segments, ends, NaN), into a strided out= as well.
+    from quatkit import ufuncs
+
+    ufunc = getattr(ufuncs, kernel)
+    batch, n = 600, 7
+    times = np.cumsum(rng.uniform(0.5, 1.5, (batch, n)), axis=1).astype(dtype)
+    keys = unit_quats(rng, batch * n).reshape(batch, n, 4).astype(dtype)
+    controls = (unit_quats(rng, batch * n).reshape(batch, n, 4).astype(dtype),) if kernel == "track_squad" else ()
+    t = (times[:, 0] + rng.uniform(-0.3, 1.3, batch) * (times[:, -1] - times[:, 0])).astype(dtype)
+    t[::41] = np.nan
+    t[5] = times[5, 0]
+    t[6] = times[6, -1]
+    together = ufunc(times, keys, *controls, t)
+    alone = np.array([ufunc(times[b], keys[b], *(c[b] for c in controls), t[b : b + 1])[0] for b in range(batch)])
+    assert together.dtype == dtype
+    np.testing.assert_array_equal(together, alone)
+    assert np.isnan(together[::41]).all() and np.isfinite(np.delete(together, np.s_[::41], axis=0)).all()
+    strided = np.zeros((batch, 8), dtype)[:, ::2]
+    ufunc(times, keys, *controls, t, out=strided)
+    np.testing.assert_array_equal(strided, together)
+
+
 @pytest.mark.parametrize(
     "times, message",
     [
