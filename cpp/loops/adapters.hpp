@@ -13,10 +13,11 @@
 //
 // The loop body:
 //   * splits the outer loop over the thread pool (loops/pool.hpp), when large enough;
-//   * works in blocks of `block` elements; each block runs the kernel over packed
-//     operands with compile-time strides (so the compiler can vectorise it; one clone
-//     per instruction set, chosen at load time), reading contiguous inputs in place
-//     and gathering any other stride pattern into a small buffer first;
+//   * works in blocks of `block` elements, reading contiguous inputs in place and
+//     gathering any other stride pattern into a small buffer first; each block runs
+//     the kernel chunk by chunk on columns (one array per component, transposed in
+//     L1), so that the compiler vectorises it as a plain unit-stride loop (one clone
+//     per instruction set, chosen at load time);
 //   * writes large contiguous outputs with streaming stores (no read-for-ownership
 //     of memory that is about to be overwritten: the difference between ~2/3 and
 //     ~all of the copy bandwidth on a memory-bound kernel).
@@ -399,10 +400,7 @@ template <class K> struct gufunc {
   // shuffles the compiler mostly gives up on; on columns every kernel is a plain loop
   // of vector arithmetic. The transposes are a few moves per scalar in L1. The
   // arithmetic per element is the same either way, so the exact loop keeps rows.
-#ifndef QUATKIT_CHUNK
-#define QUATKIT_CHUNK 64
-#endif
-  static constexpr index_t chunk = QUATKIT_CHUNK;
+  static constexpr index_t chunk = 64;
   static_assert(block % chunk == 0 && chunk % lanes == 0);
 
   template <class V> struct columns {
@@ -458,11 +456,7 @@ template <class K> struct gufunc {
   // nothing (__restrict, guaranteed by target()); see QUATKIT_FAST_LOOP.
   QUATKIT_FAST_LOOP static void loop_fast(const scalar* const* src, scalar* __restrict out0,
                                           scalar* __restrict out1, index_t m) {
-#ifdef QUATKIT_AOS
-    compute_each(src, out0, out1, m, std::make_index_sequence<nin>{});
-#else
     by_columns<0>(0, src, out0, out1, m, std::make_index_sequence<nin>{});
-#endif
   }
   QUATKIT_EXACT_LOOP static void loop_exact(const scalar* const* src, scalar* __restrict out0, scalar* __restrict out1, index_t m) {
     compute_each(src, out0, out1, m, std::make_index_sequence<nin>{});
