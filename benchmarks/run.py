@@ -114,6 +114,26 @@ class Timing:
     long_call: float = 0.25  # a call longer than this is timed once (its first run)
 
 
+def batch_size(first: float) -> int:
+    """How many calls one sample runs, from the warm-up's time: enough to last MIN_SAMPLE_SECONDS."""
+    return max(1, math.ceil(MIN_SAMPLE_SECONDS / first)) if first > 0 else 1000
+
+
+def one_sample(call, number: int) -> float:
+    """Seconds taken by `number` calls of `call` in a row."""
+    start = time.perf_counter()
+    for _ in range(number):
+        call()
+    return time.perf_counter() - start
+
+
+def enough(count: int, spent: float, budget: float, timing: Timing) -> bool:
+    """Whether `count` samples that took `spent` seconds end a measurement of this budget."""
+    if timing.repeats is not None:
+        return count >= timing.repeats
+    return (spent >= budget and count >= MIN_SAMPLES) or count >= MAX_SAMPLES
+
+
 def seconds_per_call(call, timing: Timing) -> tuple[float, int]:
     """(median wall time of one `call()` in seconds, number of samples).
 
@@ -134,21 +154,13 @@ def seconds_per_call(call, timing: Timing) -> tuple[float, int]:
         first = time.perf_counter() - start
         if timing.repeats is None and first > timing.long_call:
             return first, 1
-        number = max(1, math.ceil(MIN_SAMPLE_SECONDS / first)) if first > 0 else 1000
+        number = batch_size(first)
         samples = [first] if (timing.repeats is None and first > timing.budget) else []
         spent = 0.0
-        while True:
-            start = time.perf_counter()
-            for _ in range(number):
-                call()
-            elapsed = time.perf_counter() - start
+        while not enough(len(samples), spent, timing.budget, timing):
+            elapsed = one_sample(call, number)
             samples.append(elapsed / number)
             spent += elapsed
-            if timing.repeats is not None:
-                if len(samples) >= timing.repeats:
-                    break
-            elif (spent >= timing.budget and len(samples) >= MIN_SAMPLES) or len(samples) >= MAX_SAMPLES:
-                break
         return float(np.median(samples)), len(samples)
     finally:
         if gc_was_enabled:
@@ -164,29 +176,13 @@ def paired_seconds(call, reference, timing: Timing) -> tuple[float, float, float
     gc_was_enabled = gc.isenabled()
     gc.disable()
     try:
-        numbers = []
-        for f in (call, reference):
-            start = time.perf_counter()
-            f()
-            first = time.perf_counter() - start
-            numbers.append(max(1, math.ceil(MIN_SAMPLE_SECONDS / first)) if first > 0 else 1000)
+        numbers = [batch_size(one_sample(f, 1)) for f in (call, reference)]
         pairs: list[tuple[float, float]] = []
         spent = 0.0
-        while True:
-            pair = []
-            for f, number in zip((call, reference), numbers):
-                start = time.perf_counter()
-                for _ in range(number):
-                    f()
-                elapsed = time.perf_counter() - start
-                pair.append(elapsed / number)
-                spent += elapsed
-            pairs.append((pair[0], pair[1]))
-            if timing.repeats is not None:
-                if len(pairs) >= timing.repeats:
-                    break
-            elif (spent >= 2 * timing.budget and len(pairs) >= MIN_SAMPLES) or len(pairs) >= MAX_SAMPLES:
-                break
+        while not enough(len(pairs), spent, 2 * timing.budget, timing):
+            elapsed = [one_sample(f, number) for f, number in zip((call, reference), numbers)]
+            pairs.append((elapsed[0] / numbers[0], elapsed[1] / numbers[1]))
+            spent += sum(elapsed)
         ours = float(np.median([a for a, _ in pairs]))
         theirs = float(np.median([b for _, b in pairs]))
         ratio = float(np.median([b / a for a, b in pairs]))
