@@ -59,8 +59,16 @@ if(QUATKIT_SANITIZE)
   target_link_options(_core PRIVATE -fsanitize=address,undefined)
 endif()
 
-# A sanitized build installs (into the script's temporary prefix) instead of overwriting the dev build.
-if(SKBUILD OR QUATKIT_SANITIZE)
+# A build whose fast loops have only the AVX2 and baseline clones: on a machine with
+# AVX-512 (this project's CI) the AVX2 code is otherwise never run (scripts/avx2.sh).
+option(QUATKIT_NO_AVX512 "Leave the AVX-512 clone out of the fast loops" OFF)
+if(QUATKIT_NO_AVX512)
+  target_compile_definitions(_core PRIVATE QUATKIT_NO_AVX512)
+endif()
+
+# A sanitized or AVX2-only build installs (into the script's temporary prefix) instead of
+# overwriting the dev build.
+if(SKBUILD OR QUATKIT_SANITIZE OR QUATKIT_NO_AVX512)
   install(TARGETS _core LIBRARY DESTINATION quatkit)
 else()
   # Developer build: put the extension beside the façade so PYTHONPATH=python works.

@@ -3,6 +3,7 @@
 #   bash scripts/run.sh bench [benchmark flags]   build, then the benchmark against NumPy
 #   bash scripts/run.sh test  [pytest flags]      build, then the test suite
 #   bash scripts/run.sh sanitize [pytest flags]   the test suite on an ASan + UBSan build
+#   bash scripts/run.sh avx2 [pytest flags]       the test suite on a build without AVX-512 code
 # It installs what the machine lacks (GLM headers, a virtual environment with the
 # Python dependencies), builds quatkit into .venv and runs from there.
 set -euo pipefail
@@ -48,5 +49,8 @@ case "$task" in
   sanitize)  # the ASan + UBSan build and test run; it builds with CMake itself
     "$VPY" -m pip install -q --disable-pip-version-check pybind11 cmake ninja
     PATH="$PWD/.venv/bin:$PATH" PYTHON="$VPY" exec bash scripts/sanitize.sh "$@" ;;
-  *) echo "usage: bash scripts/run.sh {test|bench|sanitize} [args...]" >&2; exit 2 ;;
+  avx2)  # the test run on the AVX2 and baseline code; it builds with CMake itself
+    "$VPY" -m pip install -q --disable-pip-version-check pybind11 cmake ninja
+    PATH="$PWD/.venv/bin:$PATH" PYTHON="$VPY" exec bash scripts/avx2.sh "$@" ;;
+  *) echo "usage: bash scripts/run.sh {test|bench|sanitize|avx2} [args...]" >&2; exit 2 ;;
 esac

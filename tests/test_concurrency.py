@@ -264,6 +264,43 @@ def test_fork_after_the_pool_has_started(shared, pool_threads):
         assert_identical(tuple(got), want)
 
 
+@pytest.mark.parametrize("pause", [0.0, 1e-4, 2e-3])
+def test_calls_split_or_not_as_the_pool_wakes_give_the_same_bits(pool_threads, pause):
+    # Batches of a few thousand elements are split only while the workers are awake
+    # (they spin for a while after a call, and a call too short to wake them wakes them
+    # for the next one); pauses longer and shorter than that spin make a run of calls
+    # go through cold, waking and warm pools in turn. Every call must give the bits of
+    # the unsplit one-thread call.
+    rng = np.random.default_rng(11)
+    q, v = quats(rng, 12_000), vectors(rng, 12_000)
+    before = qk.get_num_threads()
+    qk.set_num_threads(1)
+    try:
+        want = [qk.rotate(q[:n], v[:n]) for n in (3000, 7000, 12_000)], qk.to_rotvec(q)
+    finally:
+        qk.set_num_threads(before)
+    for _ in range(40):
+        for n, expected in zip((3000, 7000, 12_000), want[0]):
+            assert_identical(qk.rotate(q[:n], v[:n]), expected)
+        assert_identical(qk.to_rotvec(q), want[1])
+        time.sleep(pause)
+
+
+@pytest.mark.filterwarnings(FORK_WARNING)
+def test_fork_just_after_the_workers_were_woken(shared, pool_threads):
+    # A call too short to split wakes the sleeping workers for the next call and
+    # returns at once; a fork then copies a pool whose workers are waking up.
+    rng = np.random.default_rng(12)
+    q = quats(rng, 6000)
+    want = expected_child_results()
+    for _ in range(3):
+        time.sleep(0.01)  # the workers' spin is over: the pool sleeps
+        qk.to_rotvec(q)
+        for threads, *got in run_children(1):
+            assert threads == pool_threads
+            assert_identical(tuple(got), want)
+
+
 @pytest.mark.filterwarnings(FORK_WARNING)
 def test_fork_while_another_thread_is_inside_a_call(shared):
     # The worst moment: the parent's pool is busy (its locks held) when fork() copies it.

@@ -592,3 +592,27 @@ def test_concurrent_calls_from_python_threads(rng):
     for q, v, got in zip(qs, vs, results):
         assert_same_results(got, qk.rotate(q, v))
         assert_close(got[:100], ref.rotate(q[:100], v[:100]), scale=5)
+
+
+STREAMED = ["conjugate", "normalize", "to_matrix", "from_matrix", "to_rotvec", "to_axis_angle", "from_axis_angle", "rotate"]
+
+
+@pytest.mark.parametrize("name", STREAMED)
+def test_a_streamed_call_gives_the_bits_of_small_ones(name, rng):
+    # Above 16 MiB of output a call writes with streaming stores, drained chunk by chunk
+    # while the next one computes, and rechecked blocks (a NaN, a zero, an infinity
+    # among ordinary rows) are streamed again: the bits must be those of the same rows
+    # computed in pieces too small to stream, whatever block the special rows land in.
+    n = 700_003
+    args = [np.ascontiguousarray(a) for a in sample_args(rng, name, n)]
+    with np.errstate(all="ignore"):
+        for a in args:
+            if a.ndim and a.shape[0] == n:
+                a[[5, 256 * 700 + 1, n - 2]] = np.nan
+                a[[17, 256 * 1000]] = 0
+                a[[300_000]] = np.inf
+        whole = as_tuple(call(name, *args))
+        assert sum(x.nbytes for x in whole) > 16 << 20
+        pieces = [as_tuple(call(name, *(a[i : i + 50_000] for a in args))) for i in range(0, n, 50_000)]
+    for k, got in enumerate(whole):
+        np.testing.assert_array_equal(got, np.concatenate([p[k] for p in pieces]))

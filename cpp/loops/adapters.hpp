@@ -178,6 +178,25 @@ template <class K> struct gufunc {
   static constexpr std::array<int, nout> output_sizes = output_size_list(std::make_index_sequence<nout>{});
   static constexpr int out_size = total_output_size(std::make_index_sequence<nout>{});
 
+  // A streamed block's rows on their way to memory. Written all at once after the
+  // block, a block's streaming stores outrun the core's write-combining buffers and
+  // stall it (measured: ~1.8 ns a float64 element of from_rotvec, one thread, at 10⁷);
+  // drained a vector's worth of rows after each vector's worth computed, they go out
+  // while the arithmetic runs.
+  struct drain {
+    scalar* to[2] = {nullptr, nullptr};  // where each output's rows go; nullptr: not streamed
+    index_t valid = 0;                    // the block's rows that are real (not padding)
+    index_t done = 0;                     // rows streamed so far
+    // Streams rows up to `ready` (those complete in `rows`), at most `most` of them.
+    inline __attribute__((always_inline)) void step(scalar* const* rows, index_t ready, index_t most) {
+      const index_t upto = std::min(std::min(ready, valid), done + most);
+      if (upto <= done) return;
+      for (int o = 0; o < nout; ++o)
+        if (to[o]) stream_copy(to[o] + done * output_sizes[o], rows[o] + done * output_sizes[o], (upto - done) * output_sizes[o]);
+      done = upto;
+    }
+  };
+
   // How each operand is accessed, decided once per call.
   enum class access : std::uint8_t { packed, broadcast, strided };
 
@@ -248,18 +267,18 @@ template <class K> struct gufunc {
     }
 
     template <bool Fast, class P> void compute(const P& prepared, const scalar* const* src, scalar* const* dst,
-                                                 index_t m) const {
+                                                 index_t m, drain* streamed = nullptr) const {
       if constexpr (staged) {
         if (prepare_once) {
           if constexpr (Fast)
-            prepared_loop_fast(prepared, src, dst[0], dst[1], m);
+            prepared_loop_fast(prepared, src, dst[0], dst[1], m, streamed);
           else
             prepared_loop_exact(prepared, src, dst[0], dst[1], m);
           return;
         }
       }
       if constexpr (Fast)
-        loop_fast(src, dst[0], dst[1], m);
+        loop_fast(src, dst[0], dst[1], m, streamed);
       else
         loop_exact(src, dst[0], dst[1], m);
     }
@@ -299,12 +318,22 @@ template <class K> struct gufunc {
                                          : source<input<I>>(in[I], in_slot[I], k0, m)...};
         scalar* dst[2] = {nullptr, nullptr};
         ((dst[O] = padded ? out_slot[O] : target<output<O>>(out[O], out_slot[O], k0, m, src)), ...);
+        // A streamed block's packed outputs are drained into memory by the fast loop as
+        // it goes (see drain); what the recheck changed is streamed again below.
+        drain streamed;
+        if (stream) {
+          ((streamed.to[O] = out[O].mode == access::packed
+                                 ? reinterpret_cast<scalar*>(out[O].base + k0 * out[O].outer)
+                                 : nullptr),
+           ...);
+          streamed.valid = m;
+        }
         const int before = std::fetestexcept(reported_fp_flags);
         std::feclearexcept(reported_fp_flags);
-        compute<true>(prepared, src, dst, run);
+        compute<true>(prepared, src, dst, run, stream ? &streamed : nullptr);
         const int raised = std::fetestexcept(reported_fp_flags) ? recheck(prepared, src, dst, m) : 0;
         if (before | raised) std::feraiseexcept(before | raised);
-        (commit<output<O>>(out[O], dst[O], k0, m), ...);
+        ((raised || !streamed.to[O] ? commit<output<O>>(out[O], dst[O], k0, m) : void()), ...);
       }
       if (stream) stream_fence();
     }
@@ -455,8 +484,8 @@ template <class K> struct gufunc {
   // The kernel over m packed elements (a multiple of `lanes`), outputs that alias
   // nothing (__restrict, guaranteed by target()); see QUATKIT_FAST_LOOP.
   QUATKIT_FAST_LOOP static void loop_fast(const scalar* const* src, scalar* __restrict out0,
-                                          scalar* __restrict out1, index_t m) {
-    by_columns<0>(0, src, out0, out1, m, std::make_index_sequence<nin>{});
+                                          scalar* __restrict out1, index_t m, drain* streamed) {
+    by_columns<0>(0, src, out0, out1, m, streamed, std::make_index_sequence<nin>{});
   }
   QUATKIT_EXACT_LOOP static void loop_exact(const scalar* const* src, scalar* __restrict out0, scalar* __restrict out1, index_t m) {
     compute_each(src, out0, out1, m, std::make_index_sequence<nin>{});
@@ -474,11 +503,12 @@ template <class K> struct gufunc {
 
   // Chunk by chunk: transpose the inputs in, run `apply` (or `finish` on a prepared
   // first operand: First = 1) over columns, transpose the outputs out. Operands of
-  // one scalar per element are their own columns and are used in place.
+  // one scalar per element are their own columns and are used in place. A streamed
+  // block drains the previous chunk's rows between vectors of this one.
   template <std::size_t First, class P, std::size_t... I>
   static inline __attribute__((always_inline)) void by_columns(const P& pre, const scalar* const* src,
                                                               scalar* __restrict out0, scalar* __restrict out1,
-                                                              index_t m, std::index_sequence<I...>) {
+                                                              index_t m, drain* streamed, std::index_sequence<I...>) {
     [[maybe_unused]] const P local = pre;
     alignas(64) scalar in_cols[(in_size > 0 ? in_size : 1) * chunk];
     alignas(64) scalar out_cols[out_size * chunk];
@@ -495,11 +525,14 @@ template <class K> struct gufunc {
       scalar* oc[2] = {output<0>::size == 1 ? out0 + k0 : out_cols, out_cols + out1_offset};
       if constexpr (nout == 2)
         if (output<1>::size == 1) oc[1] = out1 + k0;
-      for (index_t k = 0; k < n; ++k) {
-        if constexpr (First == 1)
-          store_columns(sig::result::wrap(K::finish(local, columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
-        else
-          store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
+      for (index_t v = 0; v < n; v += lanes) {
+        for (index_t k = v; k < v + lanes; ++k) {
+          if constexpr (First == 1)
+            store_columns(sig::result::wrap(K::finish(local, columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
+          else
+            store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
+        }
+        if (streamed) streamed->step(out_rows, k0, lanes);
       }
       if constexpr (output<0>::size > 1)
         columns<std::tuple_element_t<0, outputs>>::to_rows(out_rows[0] + k0 * output<0>::size, oc[0], n);
@@ -507,6 +540,7 @@ template <class K> struct gufunc {
         if constexpr (output<1>::size > 1)
           columns<std::tuple_element_t<1, outputs>>::to_rows(out_rows[1] + k0 * output<1>::size, oc[1], n);
     }
+    if (streamed) streamed->step(out_rows, m, m);
   }
 
   template <std::size_t First, std::size_t... I>
@@ -525,8 +559,8 @@ template <class K> struct gufunc {
 
   template <class P>
   QUATKIT_FAST_LOOP static void prepared_loop_fast(const P& pre, const scalar* const* src, scalar* __restrict out0,
-                                                   scalar* __restrict out1, index_t m) {
-    by_columns<1>(pre, src, out0, out1, m, std::make_index_sequence<nin - 1>{});
+                                                   scalar* __restrict out1, index_t m, drain* streamed) {
+    by_columns<1>(pre, src, out0, out1, m, streamed, std::make_index_sequence<nin - 1>{});
   }
   template <class P>
   QUATKIT_EXACT_LOOP static void prepared_loop_exact(const P& pre, const scalar* const* src, scalar* __restrict out0,
