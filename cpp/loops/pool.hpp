@@ -113,7 +113,13 @@ class thread_pool {
     const auto start = std::chrono::steady_clock::now();
     for (int turn = 1; !ready(); ++turn) {
       pause();
-      if (turn % 64 == 0 && std::chrono::steady_clock::now() - start > spin) {
+      if (turn % 64 != 0) continue;
+      // Every few microseconds, let a thread that waits for this core run: with more
+      // threads than free cores (other work on the machine, QUATKIT_NUM_THREADS above
+      // the CPU count) a spinning thread would otherwise keep the worker it waits for
+      // off the CPU.
+      std::this_thread::yield();
+      if (std::chrono::steady_clock::now() - start > spin) {
         if (awake) awake->fetch_sub(1, std::memory_order_relaxed);
         std::unique_lock<std::mutex> lock(mutex_);
         cv.wait(lock, ready);
