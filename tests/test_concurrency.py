@@ -11,6 +11,7 @@ from __future__ import annotations
 import _thread
 import faulthandler
 import multiprocessing
+import os
 import signal
 import threading
 import time
@@ -284,6 +285,23 @@ def test_calls_split_or_not_as_the_pool_wakes_give_the_same_bits(pool_threads, p
             assert_identical(qk.rotate(q[:n], v[:n]), expected)
         assert_identical(qk.to_rotvec(q), want[1])
         time.sleep(pause)
+
+
+def test_more_threads_than_cpus(shared):
+    # Spinning threads yield, so a pool larger than the machine (QUATKIT_NUM_THREADS
+    # above the CPU count, or other work taking cores) still finishes each call, with
+    # the bits of the one-thread call, also from several Python threads at once.
+    jobs, expected = shared
+    before = qk.get_num_threads()
+    qk.set_num_threads(2 * (os.cpu_count() or 1) + 1)
+    try:
+        def run():
+            for name, (f, args, kw) in jobs.items():
+                assert_identical(f(*args, **kw), expected[name])
+
+        run_threads([run, run, run])
+    finally:
+        qk.set_num_threads(before)
 
 
 @pytest.mark.filterwarnings(FORK_WARNING)
