@@ -616,3 +616,20 @@ def test_a_streamed_call_gives_the_bits_of_small_ones(name, rng):
         pieces = [as_tuple(call(name, *(a[i : i + 50_000] for a in args))) for i in range(0, n, 50_000)]
     for k, got in enumerate(whole):
         np.testing.assert_array_equal(got, np.concatenate([p[k] for p in pieces]))
+
+
+@pytest.mark.parametrize("name", ["exp", "inverse", "normalize", "log", "conjugate"])
+def test_a_streamed_call_in_place_keeps_its_inputs_for_the_recheck(name, rng):
+    # out= the input, above 16 MiB: rows are streamed as they are computed, except
+    # over this block's own inputs, which the later chunks and the recheck of a
+    # flagged element still read. An overflowing exp and a subnormal inverse raise
+    # flags, so their blocks are rechecked from the inputs.
+    q = quats(rng, 700_003) * 0.1
+    q[5] = [0.1, 0.2, 0.3, 1000.0]
+    q[300] = [1e-320, 0.0, 0.0, 1.0]
+    q[256 * 900 + 3] = 0.0
+    with np.errstate(all="ignore"):
+        expected = call(name, q)
+        in_place = q.copy()
+        assert call(name, in_place, out=in_place) is in_place
+    np.testing.assert_array_equal(in_place, expected)

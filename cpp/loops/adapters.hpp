@@ -319,13 +319,12 @@ template <class K> struct gufunc {
         scalar* dst[2] = {nullptr, nullptr};
         ((dst[O] = padded ? out_slot[O] : target<output<O>>(out[O], out_slot[O], k0, m, src)), ...);
         // A streamed block's packed outputs are drained into memory by the fast loop as
-        // it goes (see drain); what the recheck changed is streamed again below.
+        // it goes (see drain); what the recheck changed is streamed again below. Not an
+        // output written in place over this block's inputs (out= the input): the later
+        // chunks and the recheck still read those; it is committed after the block.
         drain streamed;
         if (stream) {
-          ((streamed.to[O] = out[O].mode == access::packed
-                                 ? reinterpret_cast<scalar*>(out[O].base + k0 * out[O].outer)
-                                 : nullptr),
-           ...);
+          ((streamed.to[O] = drain_target<output<O>>(out[O], k0, m, src)), ...);
           streamed.valid = m;
         }
         const int before = std::fetestexcept(reported_fp_flags);
@@ -395,6 +394,13 @@ template <class K> struct gufunc {
       if (op.mode != access::packed || stream) return slot;
       auto* direct = reinterpret_cast<typename E::scalar*>(op.base + k0 * op.outer);
       return overlaps_input(direct, direct + m * E::size, src, m, std::make_index_sequence<nin>{}) ? slot : direct;
+    }
+
+    template <class E>
+    static scalar* drain_target(const operand& op, index_t k0, index_t m, const scalar* const* src) {
+      if (op.mode != access::packed) return nullptr;
+      auto* direct = reinterpret_cast<scalar*>(op.base + k0 * op.outer);
+      return overlaps_input(direct, direct + m * E::size, src, m, std::make_index_sequence<nin>{}) ? nullptr : direct;
     }
 
     template <std::size_t... I>
