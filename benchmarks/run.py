@@ -231,12 +231,10 @@ class CopyLimit:
             offset += size
         return tuple(arrays)
 
-    def call(self, nbytes: int):
-        """The faster of the two copies of `nbytes` (by seconds()), as a call to time again."""
-        timing = self.seconds(nbytes)
+    def copies(self, nbytes: int):
+        """(one-thread copy, two-thread copy) of `nbytes` between the reserved buffers."""
+        self.reserve(nbytes)
         src, dst = self.src[:nbytes], self.dst[:nbytes]
-        if timing["copy_1_thread"] <= timing["copy_2_threads"]:
-            return lambda: np.copyto(dst, src)
         half = nbytes // 2
 
         def two_threads():
@@ -244,21 +242,19 @@ class CopyLimit:
             np.copyto(dst[:half], src[:half])
             other.result()
 
-        return two_threads
+        return (lambda: np.copyto(dst, src)), two_threads
+
+    def call(self, nbytes: int):
+        """The faster of the two copies of `nbytes` (by seconds()), as a call to time again."""
+        timing = self.seconds(nbytes)
+        one, two = self.copies(nbytes)
+        return one if timing["copy_1_thread"] <= timing["copy_2_threads"] else two
 
     def seconds(self, nbytes: int) -> dict:
         key = float(f"{nbytes:.3g}")
         if key not in self.cache:
-            self.reserve(nbytes)
-            src, dst = self.src[:nbytes], self.dst[:nbytes]
-            half = nbytes // 2
-
-            def two_threads():
-                other = self.pool.submit(np.copyto, dst[half:], src[half:])
-                np.copyto(dst[:half], src[:half])
-                other.result()
-
-            one, _ = seconds_per_call(lambda: np.copyto(dst, src), self.timing)
+            one_thread, two_threads = self.copies(nbytes)
+            one, _ = seconds_per_call(one_thread, self.timing)
             two, _ = seconds_per_call(two_threads, self.timing)
             self.cache[key] = {"copy": min(one, two), "copy_1_thread": one, "copy_2_threads": two}
         return self.cache[key]
