@@ -324,7 +324,7 @@ template <class K> struct gufunc {
         // chunks and the recheck still read those; it is committed after the block.
         drain streamed;
         if (stream) {
-          ((streamed.to[O] = drain_target<output<O>>(out[O], k0, m, src)), ...);
+          ((streamed.to[O] = in_place<output<O>>(out[O], k0, m, src)), ...);
           streamed.valid = m;
         }
         const int before = std::fetestexcept(reported_fp_flags);
@@ -391,13 +391,15 @@ template <class K> struct gufunc {
     template <class E>
     typename E::scalar* target(const operand& op, typename E::scalar* slot, index_t k0, index_t m,
                                const scalar* const* src) const {
-      if (op.mode != access::packed || stream) return slot;
-      auto* direct = reinterpret_cast<typename E::scalar*>(op.base + k0 * op.outer);
-      return overlaps_input(direct, direct + m * E::size, src, m, std::make_index_sequence<nin>{}) ? slot : direct;
+      if (stream) return slot;
+      scalar* direct = in_place<E>(op, k0, m, src);
+      return direct ? direct : slot;
     }
 
+    // This block's rows of a packed output, where they may be written before the block's
+    // inputs are all read: nullptr for other layouts and where they overlap an input.
     template <class E>
-    static scalar* drain_target(const operand& op, index_t k0, index_t m, const scalar* const* src) {
+    static scalar* in_place(const operand& op, index_t k0, index_t m, const scalar* const* src) {
       if (op.mode != access::packed) return nullptr;
       auto* direct = reinterpret_cast<scalar*>(op.base + k0 * op.outer);
       return overlaps_input(direct, direct + m * E::size, src, m, std::make_index_sequence<nin>{}) ? nullptr : direct;

@@ -44,9 +44,7 @@ template <class Sequence, class Segment, bool Squad> struct track_gufunc : Seque
   }
 
  private:
-  static void put(T* rows, index_t j, const quat<T>& q) {
-    rows[4 * j] = q.x, rows[4 * j + 1] = q.y, rows[4 * j + 2] = q.z, rows[4 * j + 3] = q.w;
-  }
+  static void put(T* rows, index_t j, const quat<T>& q) { layout<quat<T>>::store(rows + 4 * j, q); }
 
   static sequence<quat<T>> keys_of(char** args, index_t k, index_t n, const index_t* steps, int arg, int core) {
     return {args[arg] + k * steps[arg], n, steps[nargs + core], steps + nargs + core + 1};
@@ -97,7 +95,7 @@ template <class Sequence, class Segment, bool Squad> struct track_gufunc : Seque
     for (index_t j = 0; j < m; ++j) {
       const index_t k = k0 + j;
       const quat<T> r = at[j].place == track_place::segment
-                            ? make_quat(result[4 * j], result[4 * j + 1], result[4 * j + 2], result[4 * j + 3])
+                            ? layout<quat<T>>::load(result + 4 * j)
                             : off_segment(keys_of(args, k, n, steps, 1, keys_core), at[j]);
       item<quat<T>>::store(args[out_arg] + k * steps[out_arg], steps + nargs + out_core, r);
     }

@@ -80,13 +80,18 @@ template <class T> inline typename float_bits<T>::uint magnitude_bits(T x) {
   return bits & float_bits<T>::magnitude_mask;
 }
 
+// c ? a : b on integers as mask arithmetic. The compiler would thread the branches
+// of a plain select through the code that follows (sqrt and all), which leaves a loop
+// that only AVX-512's masked instructions can vectorise; this stays straight-line.
+template <class U> inline U mask_select(bool c, U a, U b) { return b ^ ((a ^ b) & -U(c)); }
+
 // c ? a : b on floats, through their bits (see mask_select).
 template <class T> inline T select(bool c, T a, T b) {
   using U = typename float_bits<T>::uint;
   U ua, ub;
   std::memcpy(&ua, &a, sizeof(T));
   std::memcpy(&ub, &b, sizeof(T));
-  const U r = ub ^ ((ua ^ ub) & -U(c));
+  const U r = mask_select(c, ua, ub);
   T out;
   std::memcpy(&out, &r, sizeof(T));
   return out;
@@ -105,11 +110,6 @@ template <class T> inline typename float_bits<T>::uint max_abs_bits(vec3<T> v) {
   const auto ab = a > b ? a : b;
   return ab > c ? ab : c;
 }
-
-// c ? a : b on integers as mask arithmetic. The compiler would thread the branches
-// of a plain select through the code that follows (sqrt and all), which leaves a loop
-// that only AVX-512's masked instructions can vectorise; this stays straight-line.
-template <class U> inline U mask_select(bool c, U a, U b) { return b ^ ((a ^ b) & -U(c)); }
 
 // The power of two 2^-e that brings a value with these magnitude bits to [1, 4) (e
 // its exponent, clamped so that 2^-e stays a normal number); 1 for infinite or NaN,
@@ -192,13 +192,7 @@ template <class T> inline T one_if_zero(T x) { return select(magnitude_bits(x) =
 // c ? x : +0, as a bit mask. Where a select feeds a vector math call, the compiler
 // turns a plain select into a branch (it specialises the call's argument on each
 // side), and a branch does not vectorise; a mask it leaves alone.
-template <class T> inline T zero_unless(bool c, T x) {
-  typename float_bits<T>::uint bits;
-  std::memcpy(&bits, &x, sizeof(T));
-  bits &= -typename float_bits<T>::uint(c);
-  std::memcpy(&x, &bits, sizeof(T));
-  return x;
-}
+template <class T> inline T zero_unless(bool c, T x) { return select(c, x, T(0)); }
 
 template <class T> inline constexpr T pi_v = T(3.141592653589793238462643383279502884L);
 
