@@ -112,9 +112,12 @@ def test_integrate_path_is_the_recurrence_of_integrate(rng, dtype, frame):
     path = qk.integrate_path(q0, omega, dt, frame=frame)
     assert path.shape == (2, 5, 7, 4) and path.dtype == dtype
     state = np.broadcast_to(q0, (2, 5, 4))
+    # The step kernel is vectorised (libmvec's cos, within 4 ulp) while a path is a
+    # scalar recurrence, so the two agree to a few ulps per step, not bit for bit.
+    eps = np.finfo(dtype).eps
     for i in range(7):
         state = qk.integrate(state, omega[:, :, i], dt[:, i], frame=frame)
-        np.testing.assert_array_equal(path[:, :, i], state)
+        np.testing.assert_allclose(path[:, :, i], state, rtol=0, atol=8 * (i + 1) * eps)
 
 
 def test_integrate_path_scalar_dt_keeps_the_dtype_and_n_zero_is_empty(rng):
@@ -244,6 +247,67 @@ def test_swing_twist_special_cases():
     np.testing.assert_array_equal(swing, half_turn_across)
     swing, twist = qk.swing_twist(pure_twist, [0.0, 0.0, 0.0])  # no axis: no twist
     np.testing.assert_array_equal(twist, [0, 0, 0, 1])
+
+
+
+def test_special_rows_inside_a_vectorised_batch(rng, dtype):
+    # The kernels compute every case for every row and select (no branches, so the loop
+    # vectorises): special rows among ordinary ones must still come out as their own
+    # case, quietly (this suite turns warnings into errors), and leave the others alone.
+    n = 64
+    u = rng.normal(size=(n, 3)).astype(dtype)
+    v = rng.normal(size=(n, 3)).astype(dtype)
+    u[3] = 0
+    v[5] = 0
+    u[7, 1] = np.nan
+    v[9] = -2 * u[9]  # antiparallel: half a turn
+    v[11] = 3 * u[11]  # parallel: the identity
+    q = qk.from_two_vectors(u, v)
+    identity = np.array([0, 0, 0, 1], dtype)
+    np.testing.assert_array_equal(q[[3, 5]], [identity, identity])
+    assert np.all(np.isnan(q[7]))
+    tol = 50 * np.finfo(dtype).eps
+    np.testing.assert_allclose(q[9, 3], 0, atol=tol)
+    np.testing.assert_allclose(q[11], identity, atol=tol)
+    ordinary = np.setdiff1d(np.arange(n), [3, 5, 7])
+    turned = qk.rotate(q[ordinary], u[ordinary])
+    unit = lambda x: x / np.linalg.norm(x, axis=-1, keepdims=True)  # noqa: E731
+    np.testing.assert_allclose(unit(turned), unit(v[ordinary]), atol=tol)
+
+    ball = qk.arcball(u, v)
+    np.testing.assert_array_equal(ball[[3, 5]], [identity, identity])
+    assert np.all(np.isnan(ball[7]))
+    np.testing.assert_allclose(np.linalg.norm(ball[ordinary], axis=-1), 1, atol=tol)
+
+    xy = rng.uniform(-0.5, 0.5, (n, 2)).astype(dtype)
+    xy[1] = [np.nan, 0.5]  # NaN inside the disk: NaN height
+    xy[2] = [np.nan, 5.0]  # far outside on y: on the rim, radius NaN
+    xy[3] = [3e30, 4e30]  # outside, squares beyond float32: the rim, no overflow
+    xy[4] = [0.6, 0.0]
+    xy[5] = [0.0, -1.0]  # on the rim from inside
+    points = qk.arcball_point(xy)
+    np.testing.assert_array_equal(np.isnan(points[1]), [True, False, True])
+    assert points[1, 1] == 0.5
+    np.testing.assert_array_equal(np.isnan(points[2]), [True, True, False])
+    np.testing.assert_allclose(points[3], [0.6, 0.8, 0], atol=tol)
+    np.testing.assert_allclose(points[4], [0.6, 0, 0.8], atol=tol)
+    np.testing.assert_array_equal(points[5], [0, -1, 0])
+    inside = np.arange(6, n)
+    np.testing.assert_allclose(points[inside, 2], np.sqrt(1 - np.sum(xy[inside] ** 2, axis=-1)), rtol=tol)
+
+    quats = unit_quats(rng, (n,)).astype(dtype)
+    axes = rng.normal(size=(n, 3)).astype(dtype)
+    axes[2] = 0  # no axis: no twist
+    quats[4] = [1, 0, 0, 0]
+    axes[4] = [0, 0, 1]  # a half turn across the axis: no twist
+    quats[6, 0] = np.nan
+    swing, twist = qk.swing_twist(quats, axes)
+    np.testing.assert_array_equal(twist[[2, 4]], [identity, identity])
+    np.testing.assert_array_equal(swing[4], quats[4])
+    np.testing.assert_allclose(swing[2], quats[2], atol=tol)
+    assert np.all(np.isnan(swing[6])) and np.all(np.isnan(twist[6]))
+    rest = np.setdiff1d(np.arange(n), [2, 4, 6])
+    np.testing.assert_allclose(qk.multiply(swing[rest], twist[rest]), quats[rest], atol=tol)
 
 
 # ------------------------------------------------------------------ mean

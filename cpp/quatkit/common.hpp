@@ -97,6 +97,16 @@ template <class T> inline T select(bool c, T a, T b) {
   return out;
 }
 
+// c ? a : b on every component, as masks. A plain select between two quaternions
+// or vectors is a branch to GCC, which AVX-512 can vectorise (masked instructions)
+// and AVX2 cannot: one such select leaves the whole AVX2 loop scalar.
+template <class T> inline quat<T> select(bool c, quat<T> a, quat<T> b) {
+  return make_quat(select(c, a.x, b.x), select(c, a.y, b.y), select(c, a.z, b.z), select(c, a.w, b.w));
+}
+template <class T> inline vec3<T> select(bool c, vec3<T> a, vec3<T> b) {
+  return vec3<T>(select(c, a.x, b.x), select(c, a.y, b.y), select(c, a.z, b.z));
+}
+
 // The bits of the largest |component|. For non-negative floats the bit patterns
 // order like the values (NaN above inf), so this is an integer max: a float max
 // instruction (maxpd) would raise "invalid" on NaN input.
@@ -188,6 +198,7 @@ template <class T> inline T safe_length(vec3<T> v) {
 // is not used, so that the division needs no branch (a conditional division does
 // not vectorise) and raises no flag.
 template <class T> inline T one_if_zero(T x) { return select(magnitude_bits(x) == 0, T(1), T(0)); }
+template <class T> inline T patched(T divisor) { return divisor + one_if_zero(divisor); }  // 1 where 0
 
 // c ? x : +0, as a bit mask. Where a select feeds a vector math call, the compiler
 // turns a plain select into a branch (it specialises the call's argument on each

@@ -94,22 +94,27 @@ template <class T, int I, int J, int K, bool ZeroFirst> inline vec3<T> extrinsic
     middle = math::atan2(T(2) * (w * qj - eps * qi * qk), std::sqrt(p * r));  // θ − π/2 in [−π/2, π/2]
   }
 
+  // At θ = 0 only a1 + a3 = 2 atan2(b, a) is defined, at θ = π only a3 − a1 =
+  // 2 atan2(d, c); the free angle is then atan2(0, 1) = +0. The three cases pick the
+  // arguments of the same two atan2 calls by masks: as branches they would leave the
+  // loop scalar on AVX2. (The zero quaternion is at θ = 0 with every atan2(0, +0) = 0:
+  // the identity's angles; NaN input is in no lock case and gives NaN throughout.)
+  const bool defined = !std::isnan(p + r);
+  const bool at_zero = defined & less_equal(r, tau2 * p);
+  const bool at_pi = defined & !at_zero & less_equal(p, tau2 * r);
+  const bool locked = at_zero | at_pi;
+  const T lock_y = select(at_zero, T(2) * a * b, T(2) * c * d);
+  const T lock_x = select(at_zero, a * a - b * b, c * c - d * d);
+  const T first_y = b * c - a * d, first_x = a * c + b * d;  // a1 = half-sum − half-difference
+  const T third_y = b * c + a * d, third_x = a * c - b * d;  // a3 = half-sum + half-difference
   T first, third;
-  // Quiet comparisons (no "invalid" flag for NaN, which numpy would report as a warning).
-  if (std::islessequal(r, tau2 * p)) {
-    // θ = 0: only a1 + a3 = 2 atan2(b, a) is defined. (The zero quaternion lands here
-    // with every atan2(0, +0) = 0: the identity's angles.)
-    const T sum = math::atan2(T(2) * a * b, a * a - b * b);
-    first = ZeroFirst ? T(0) : sum;
-    third = ZeroFirst ? sum : T(0);
-  } else if (std::islessequal(p, tau2 * r)) {
-    // θ = π: only a3 − a1 = 2 atan2(d, c) is defined.
-    const T diff = math::atan2(T(2) * c * d, c * c - d * d);
-    first = ZeroFirst ? T(0) : -diff;
-    third = ZeroFirst ? diff : T(0);
+  if constexpr (ZeroFirst) {
+    first = math::atan2(select(locked, T(0), first_y), select(locked, T(1), first_x));
+    third = math::atan2(select(locked, lock_y, third_y), select(locked, lock_x, third_x));
   } else {
-    first = math::atan2(b * c - a * d, a * c + b * d);  // a1 = half-sum − half-difference
-    third = math::atan2(b * c + a * d, a * c - b * d);  // a3 = half-sum + half-difference
+    first = math::atan2(select(locked, lock_y, first_y), select(locked, lock_x, first_x)) *
+            select(at_pi, T(-1), T(1));
+    third = math::atan2(select(locked, T(0), third_y), select(locked, T(1), third_x));
   }
   if constexpr (!proper) third *= eps;  // the proper third angle was ε a3
   return vec3<T>(first, middle, third);

@@ -32,10 +32,6 @@ namespace quatkit {
 // vectorises, libm calls included (vector_math.hpp). NaN in any input gives NaN
 // throughout, by a final select.
 
-template <class T> QUATKIT_ALWAYS_INLINE T patched(T divisor) {  // divisor, or 1 where it is 0
-  return divisor + one_if_zero(divisor);
-}
-
 // The final rescaling of a result that is a unit quaternion up to rounding.
 template <class T> QUATKIT_ALWAYS_INLINE quat<T> renormalize(quat<T> q) { return q * (T(1) / std::sqrt(norm_of(q))); }
 
@@ -54,11 +50,11 @@ template <class T> QUATKIT_ALWAYS_INLINE T arc_angle(quat<T> p, quat<T> q) {
 // is no circle: u is then p ⊗ [0, 0, 1, 0], a turn about p's own z axis (the axis
 // to_axis_angle reports for the identity), so the result stays a unit quaternion.
 template <class T> QUATKIT_ALWAYS_INLINE quat<T> tangent_towards(quat<T> p, quat<T> q) {
-  const quat<T> d = negative(glm::dot(p, q)) ? q + p : q - p;
+  const quat<T> d = select(negative(glm::dot(p, q)), q + p, q - p);
   const quat<T> u = d - p * glm::dot(d, p);
   const T len = std::sqrt(norm_of(u));
   const quat<T> about_z = p * make_quat<T>(0, 0, 1, 0);
-  return magnitude_bits(len) != 0 ? u / patched(len) : about_z;
+  return select(magnitude_bits(len) != 0, u / patched(len), about_z);
 }
 
 // Shoemake's slerp* on unit p and q as given (no hemisphere flip): the point at t of
@@ -81,14 +77,14 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp_unit_unflipped(quat<T> p,
   const T a = c - T(0.25) * (s - d) * (s + d) * b;
   const quat<T> near_side = p * a + q * b;
   const quat<T> far_side = p * c + tangent_towards(p, q) * n;
-  return renormalize(less_equal(omega, T(0.75) * pi_v<T>) ? near_side : far_side);
+  return renormalize(select(less_equal(omega, T(0.75) * pi_v<T>), near_side, far_side));
 }
 
 template <class T> QUATKIT_ALWAYS_INLINE bool has_nan(quat<T> q) {
   return std::isnan(q.x + q.y + q.z + q.w);  // a NaN component, or infinities of both signs
 }
 
-template <class T> QUATKIT_ALWAYS_INLINE quat<T> nan_if(bool nan, quat<T> q) { return nan ? nan_quat<T>() : q; }
+template <class T> QUATKIT_ALWAYS_INLINE quat<T> nan_if(bool nan, quat<T> q) { return select(nan, nan_quat<T>(), q); }
 
 // The representative of q on p's side of the sphere (q negated when p·q < 0).
 // (A multiplication by the sign of p·q rather than a select between q and −q, which
@@ -122,7 +118,7 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp_spins(quat<T> p, quat<T> 
   q = beside(p, normalize(q));
   const T angle = t * (arc_angle(p, q) + spins * pi_v<T>);
   const quat<T> turned = renormalize(p * math::cos(angle) + tangent_towards(p, q) * math::sin(angle));
-  return nan_if(nan, spins == 0 ? slerp_unit_unflipped(p, q, t) : turned);
+  return nan_if(nan, select(spins == 0, slerp_unit_unflipped(p, q, t), turned));
 }
 
 // Normalized lerp on the shorter arc: normalize((1 − t) p + t q), q negated when
@@ -148,11 +144,11 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> squad(quat<T> q1, quat<T> a1, q
 // as the formula gives it (no hemisphere flips inside). On unit quaternions cur⁻¹ is
 // the conjugate and each log is pure (its real part ln 1 is dropped).
 template <class T> inline quat<T> squad_control(quat<T> prev, quat<T> cur, quat<T> next) {
-  if (has_nan(prev) || has_nan(cur) || has_nan(next)) return nan_quat<T>();
+  const bool nan = has_nan(prev) | has_nan(cur) | has_nan(next);
   cur = normalize(cur);
   const quat<T> inv = conjugate(cur);
   const vec3<T> sum = vector_part(quatkit::log(inv * normalize(next))) + vector_part(quatkit::log(inv * normalize(prev)));
-  return renormalize(cur * quatkit::exp(make_quat(sum * T(-0.25), T(0))));
+  return nan_if(nan, renormalize(cur * quatkit::exp(make_quat(sum * T(-0.25), T(0)))));
 }
 
 // ---------------------------------------------------------------------- tracks

@@ -20,8 +20,7 @@ namespace quatkit {
 // sinc keeps |h| → 0 free of 0/0.
 template <class T> inline quat<T> exp_pure(vec3<T> h) {
   const T angle = safe_length(h);
-  if (std::isnan(angle)) return nan_quat<T>();  // quietly: sinc compares its argument
-  return make_quat(h * sinc(angle), math::cos(angle));
+  return select(std::isnan(angle), nan_quat<T>(), make_quat(h * sinc(angle), math::cos(angle)));
 }
 
 // One exact step of 2 dq = ω q dt for constant world-frame ω: q ← exp(ω dt / 2) ⊗ q.
@@ -67,8 +66,12 @@ inline void integrate_path_body(quat<T> q0, sequence<vec3<T>> omega, sequence<T>
 // least aligned with a, so |a × e| >= sqrt(2/3).
 template <class T> inline vec3<T> any_perpendicular(vec3<T> a) {
   const vec3<T> m(std::fabs(a.x), std::fabs(a.y), std::fabs(a.z));
-  const vec3<T> e = m.x <= m.y && m.x <= m.z ? vec3<T>(1, 0, 0) : m.y <= m.z ? vec3<T>(0, 1, 0) : vec3<T>(0, 0, 1);
-  return glm::normalize(glm::cross(a, e));
+  // Quiet comparisons and selects (NaN raises no flag, the loop stays vectorised); the
+  // patched length keeps a zero a (a result not used) from dividing by zero.
+  const vec3<T> e = select(less_equal(m.x, m.y) & less_equal(m.x, m.z), vec3<T>(1, 0, 0),
+                           select(less_equal(m.y, m.z), vec3<T>(0, 1, 0), vec3<T>(0, 0, 1)));
+  const vec3<T> c = glm::cross(a, e);
+  return c * (T(1) / std::sqrt(patched(glm::dot(c, c))));
 }
 
 // The shortest-arc rotation turning u's direction into v's, unit with w >= 0.
@@ -81,20 +84,20 @@ template <class T> inline vec3<T> any_perpendicular(vec3<T> a) {
 // A zero vector gives the identity.
 template <class T> inline quat<T> from_two_vectors(vec3<T> u, vec3<T> v) {
   const T lu = safe_length(u), lv = safe_length(v);
-  if (std::isnan(lu) || std::isnan(lv)) return nan_quat<T>();  // before any ordered comparison
-  if (lu == 0 || lv == 0) return identity_quat<T>();
-  const vec3<T> a = u / lu, b = v / lv;
+  // Every case is computed and the right one selected (branches would keep the loop
+  // scalar on AVX2); divisors are patched where a case not taken would divide by zero.
+  const bool nan = std::isnan(lu) | std::isnan(lv);
+  const bool zero = (lu == 0) | (lv == 0);
+  const vec3<T> a = u / patched(lu), b = v / patched(lv);
   const vec3<T> s = a + b, d = a - b;
   const T ls = std::sqrt(glm::dot(s, s)), ld = std::sqrt(glm::dot(d, d));
-  vec3<T> h;
-  if (std::isgreaterequal(ls, ld)) {
-    h = s / ls;
-  } else {
-    const vec3<T> sp = s - d * (glm::dot(s, d) / glm::dot(d, d));
-    const T lsp = std::sqrt(glm::dot(sp, sp));
-    h = std::isgreater(lsp, T(0)) ? sp / lsp : any_perpendicular(a);
-  }
-  return nonnegative_w(normalize(make_quat(glm::cross(a, h), glm::dot(a, h))));
+  const vec3<T> sp = s - d * (glm::dot(s, d) / patched(glm::dot(d, d)));
+  const T lsp = std::sqrt(glm::dot(sp, sp));
+  const vec3<T> beyond = select(magnitude_bits(lsp) != 0, sp / patched(lsp), any_perpendicular(a));
+  const vec3<T> h = select(less_equal(ld, ls), s / patched(ls), beyond);
+  // (the identity stands in before normalizing when a vector is zero: a is 0 there)
+  const quat<T> q = make_quat(glm::cross(a, h), glm::dot(a, h));
+  return select(nan, nan_quat<T>(), nonnegative_w(normalize(select(zero, identity_quat<T>(), q))));
 }
 
 // The reference text's arcball rotation q = u2 u1⁻¹ = [u1 × u2, u1·u2] on the unit
@@ -104,22 +107,27 @@ template <class T> inline quat<T> from_two_vectors(vec3<T> u, vec3<T> v) {
 // zero vector gives the identity.
 template <class T> inline quat<T> arcball(vec3<T> u1, vec3<T> u2) {
   const T l1 = safe_length(u1), l2 = safe_length(u2);
-  if (l1 == 0 || l2 == 0) return identity_quat<T>();
-  const vec3<T> a = u1 / l1, b = u2 / l2;
-  return make_quat(glm::cross(a, b), glm::dot(a, b));
+  const vec3<T> a = u1 / patched(l1), b = u2 / patched(l2);  // selects, not branches: see select
+  return select((l1 == 0) | (l2 == 0), identity_quat<T>(), make_quat(glm::cross(a, b), glm::dot(a, b)));
 }
 
 // Shoemake's map of a point of the unit disk to the unit sphere's front hemisphere,
 // (x, y, sqrt(1 − x² − y²)); points outside the disk go to the rim, (x, y, 0) / r.
 // A coordinate beyond 1 is outside without squaring it (x² could overflow).
 template <class T> inline vec3<T> arcball_point(vec2<T> xy) {
-  const bool far = std::isgreater(std::fmax(std::fabs(xy.x), std::fabs(xy.y)), T(1));
-  const T r2 = far ? T(2) : xy.x * xy.x + xy.y * xy.y;
-  if (std::isgreater(r2, T(1))) {
-    const T r = std::hypot(xy.x, xy.y);
-    return vec3<T>(xy.x / r, xy.y / r, T(0));
-  }
-  return vec3<T>(xy.x, xy.y, std::sqrt(T(1) - r2));
+  // Both cases computed and one selected, comparisons on the bits (quiet, vectorised).
+  // The rim's radius is the length of xy rescaled by a power of two (no overflow or
+  // underflow), as safe_length; NaN stays inside the disk, as NaN in z.
+  const auto bits_x = magnitude_bits(xy.x), bits_y = magnitude_bits(xy.y);
+  const auto bits = bits_x > bits_y ? bits_x : bits_y;
+  const bool far = (less(T(1), std::fabs(xy.x)) & !std::isnan(xy.x)) | (less(T(1), std::fabs(xy.y)) & !std::isnan(xy.y));
+  const T near_x = select(far, T(0), xy.x), near_y = select(far, T(0), xy.y);  // squares that cannot overflow
+  const T r2 = select(far, T(2), near_x * near_x + near_y * near_y);
+  const bool outside = less(T(1), r2) & !std::isnan(r2);
+  const T sx = xy.x * unit_scale_of_bits<T>(bits), sy = xy.y * unit_scale_of_bits<T>(bits);
+  const T r = std::sqrt(sx * sx + sy * sy) * inverse_unit_scale_of_bits<T>(bits);
+  const vec3<T> rim(xy.x / patched(r), xy.y / patched(r), T(0));
+  return select(outside, rim, vec3<T>(xy.x, xy.y, std::sqrt(select(outside, T(0), T(1) - r2))));
 }
 
 // q = swing ⊗ twist with twist a rotation about `axis` and swing about an axis
@@ -131,14 +139,15 @@ template <class T> inline vec3<T> arcball_point(vec2<T> xy) {
 template <class T> inline std::tuple<quat<T>, quat<T>> swing_twist(quat<T> q, vec3<T> axis) {
   q = normalize(q);
   const T len = safe_length(axis);
-  if (len == 0) return {q, identity_quat<T>()};
-  const vec3<T> n = axis / len;
+  const vec3<T> n = axis / patched(len);
   const quat<T> raw = make_quat(n * glm::dot(vector_part(q), n), q.w);
-  if (max_abs_bits(raw) == 0) return {q, identity_quat<T>()};
+  // Selects, not early returns (a branch leaves the loop scalar on AVX2); the identity
+  // stands in for a zero raw before normalizing, which would divide by zero.
+  const bool none = (len == 0) | (max_abs_bits(raw) == 0);
   // normalize, not raw / |raw|: near the half turn raw is tiny and its sum of squares
   // would underflow (a float32 twist off unit length by 1e-5).
-  const quat<T> twist = normalize(raw);
-  return {q * conjugate(twist), twist};
+  const quat<T> twist = normalize(select(none, identity_quat<T>(), raw));
+  return {select(none, q, q * conjugate(twist)), twist};
 }
 
 // ------------------------------------------------------------ small linear algebra
