@@ -178,17 +178,39 @@ template <class K> struct gufunc {
   static constexpr std::array<int, nout> output_sizes = output_size_list(std::make_index_sequence<nout>{});
   static constexpr int out_size = total_output_size(std::make_index_sequence<nout>{});
 
-  // A streamed block's rows on their way to memory. Written all at once after the
-  // block, a block's streaming stores outrun the core's write-combining buffers and
-  // stall it (measured: ~1.8 ns a float64 element of from_rotvec, one thread, at 10⁷);
-  // drained a vector's worth of rows after each vector's worth computed, they go out
-  // while the arithmetic runs.
+  // A streamed block's memory traffic, spread over its arithmetic. Written all at once
+  // after the block, a block's streaming stores outrun the core's write-combining
+  // buffers and stall it (measured: ~1.8 ns a float64 element of from_rotvec, one
+  // thread, at 10⁷); drained a vector's worth of rows after each vector's worth
+  // computed, they go out while the arithmetic runs. Likewise the next block's packed
+  // inputs are fetched into the cache a share per vector: the hardware prefetcher
+  // runs only a few lines ahead of the loads, so without this a kernel that computes
+  // for a while stalls on its next block's first lines instead of overlapping them
+  // (measured, two threads at 10⁷, float64, ns an element: from_rotvec 4.1 → 3.4 and
+  // from_matrix 6.5 → 5.1 on a Xeon with AVX-512; from_matrix 7.8 → 7.0 on an AVX2
+  // EPYC, where the kernels that move fewer bytes per computation gain nothing).
   struct drain {
+    static constexpr index_t line = 64;   // bytes a prefetch brings in
     scalar* to[2] = {nullptr, nullptr};  // where each output's rows go; nullptr: not streamed
     index_t valid = 0;                    // the block's rows that are real (not padding)
     index_t done = 0;                     // rows streamed so far
-    // Streams rows up to `ready` (those complete in `rows`), at most `most` of them.
+    const char* fetch[nin] = {};          // the next block's input lines still to fetch
+    const char* fetch_end[nin] = {};
+    index_t fetch_step[nin] = {};         // lines of each a step fetches
+
+    // The next block's `m` rows of a packed input, fetched over `steps` steps.
+    void fetch_ahead(int i, const char* rows, index_t bytes, index_t steps) {
+      fetch[i] = reinterpret_cast<const char*>(reinterpret_cast<std::uintptr_t>(rows) & ~std::uintptr_t(line - 1));
+      fetch_end[i] = rows + bytes;
+      fetch_step[i] = ((fetch_end[i] - fetch[i]) / line + steps) / steps;
+    }
+
+    // Streams rows up to `ready` (those complete in `rows`), at most `most` of them,
+    // and fetches a step's share of the next block.
     inline __attribute__((always_inline)) void step(scalar* const* rows, index_t ready, index_t most) {
+      for (int i = 0; i < nin; ++i)
+        for (index_t l = 0; l < fetch_step[i] && fetch[i] < fetch_end[i]; ++l, fetch[i] += line)
+          __builtin_prefetch(fetch[i], 0, 3);
       const index_t upto = std::min(std::min(ready, valid), done + most);
       if (upto <= done) return;
       for (int o = 0; o < nout; ++o)
@@ -326,12 +348,16 @@ template <class K> struct gufunc {
         if (stream) {
           ((streamed.to[O] = in_place<output<O>>(out[O], k0, m, src)), ...);
           streamed.valid = m;
+          const index_t next = k0 + block, next_m = std::min(block, end - next);
+          for (int i = 0; i < nin; ++i)
+            if (next < end && in[i].mode == access::packed)
+              streamed.fetch_ahead(i, in[i].base + next * in[i].outer, next_m * in[i].outer, run / lanes);
         }
-        const int before = std::fetestexcept(reported_fp_flags);
-        std::feclearexcept(reported_fp_flags);
+        const int before = fp_flags_raised();
+        if (before) fp_flags_clear();
         compute<true>(prepared, src, dst, run, stream ? &streamed : nullptr);
-        const int raised = std::fetestexcept(reported_fp_flags) ? recheck(prepared, src, dst, m) : 0;
-        if (before | raised) std::feraiseexcept(before | raised);
+        const int raised = fp_flags_raised() ? recheck(prepared, src, dst, m) : 0;
+        if (before | raised) fp_flags_raise(before | raised);
         ((raised || !streamed.to[O] ? commit<output<O>>(out[O], dst[O], k0, m) : void()), ...);
       }
       if (stream) stream_fence();

@@ -32,6 +32,24 @@ namespace quatkit::loops {
 // The floating-point exceptions numpy reports as warnings.
 inline constexpr int reported_fp_flags = FE_DIVBYZERO | FE_INVALID | FE_OVERFLOW | FE_UNDERFLOW;
 
+// Those flags read, cleared and raised through the SSE control register alone, where
+// there is one: the kernels compute in SSE/AVX registers only (x86-64 uses no x87 for
+// float or double), while <cfenv> also stores and reloads the x87 environment
+// (fnstenv, fldenv): a test-clear-test round took 108 ns against 18 ns (Zen 3), paid
+// for every 256-element block and by every worker on every call. numpy reads them
+// back with fetestexcept, which includes these bits. glibc's FE_* bits are MXCSR's.
+#if defined(__SSE2__) && defined(__x86_64__)
+static_assert(FE_INVALID == 0x01 && FE_DIVBYZERO == 0x04 && FE_OVERFLOW == 0x08 && FE_UNDERFLOW == 0x10,
+              "FE_* are MXCSR's status bits");
+inline int fp_flags_raised() { return static_cast<int>(_mm_getcsr()) & reported_fp_flags; }
+inline void fp_flags_clear() { _mm_setcsr(_mm_getcsr() & ~static_cast<unsigned>(reported_fp_flags)); }
+inline void fp_flags_raise(int flags) { _mm_setcsr(_mm_getcsr() | static_cast<unsigned>(flags & reported_fp_flags)); }
+#else
+inline int fp_flags_raised() { return std::fetestexcept(reported_fp_flags); }
+inline void fp_flags_clear() { std::feclearexcept(reported_fp_flags); }
+inline void fp_flags_raise(int flags) { std::feraiseexcept(flags & reported_fp_flags); }
+#endif
+
 class thread_pool {
  public:
   using part_fn = void (*)(void* context, int part, int parts);
@@ -90,7 +108,7 @@ class thread_pool {
     wake_.notify_all();
     fn(context, 0, parts);
     wait_until([this] { return pending_.load(std::memory_order_acquire) == 0; }, done_, done_spin);
-    if (const int flags = flags_.load(std::memory_order_relaxed)) std::feraiseexcept(flags);
+    if (const int flags = flags_.load(std::memory_order_relaxed)) fp_flags_raise(flags);
   }
 
  private:
@@ -172,9 +190,9 @@ class thread_pool {
       }
       if (!fn) continue;  // a wake-up call: nothing to do, nobody waits for an answer
       if (part < parts) {
-        std::feclearexcept(reported_fp_flags);
+        fp_flags_clear();
         fn(context, part, parts);
-        if (const int raised = std::fetestexcept(reported_fp_flags)) flags_.fetch_or(raised, std::memory_order_relaxed);
+        if (const int raised = fp_flags_raised()) flags_.fetch_or(raised, std::memory_order_relaxed);
       }
       if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
         std::lock_guard<std::mutex> lock(mutex_);
