@@ -69,6 +69,11 @@ def multiply(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Flo
     >>> qk.multiply(j, i)  # j i = -k
     array([ 0.,  0., -1.,  0.])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.multiply(p, q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.multiply, p, q, **kwargs)
 
 
@@ -96,6 +101,11 @@ def conjugate(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.conjugate([1.0, 2.0, 3.0, 4.0])
     array([-1., -2., -3.,  4.])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.conjugate(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.conjugate, q, **kwargs)
 
 
@@ -129,6 +139,11 @@ def inverse(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.multiply([1.0, 2, 3, 4], qk.inverse([1.0, 2, 3, 4])).round(12)
     array([0., 0., 0., 1.])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.inverse(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.inverse, q, **kwargs)
 
 
@@ -158,6 +173,11 @@ def norm(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.norm([[1.0, 2, 3, 4], [0, 0, 0, 2]])
     array([30.,  4.])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.norm(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.norm, q, **kwargs)
 
 
@@ -185,6 +205,11 @@ def magnitude(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.magnitude([[0.0, 0, 3, 4], [3e300, 4e300, 0, 0]])
     array([5.e+000, 5.e+300])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.magnitude(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.magnitude, q, **kwargs)
 
 
@@ -215,6 +240,11 @@ def normalize(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.normalize([0.0, 0.0, 3.0, 4.0])
     array([0. , 0. , 0.6, 0.8])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.normalize(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.normalize, q, **kwargs)
 
 
@@ -242,6 +272,11 @@ def dot(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArr
     >>> qk.dot([1.0, 2, 3, 4], [0.0, 0, 1, 1])
     np.float64(7.0)
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.dot(p, q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.dot, p, q, **kwargs)
 
 
@@ -272,6 +307,11 @@ def similarity(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> F
     >>> qk.similarity([0.0, 0, 0, 2], [0.0, 0, 0, -1])
     np.float64(1.0)
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.similarity(p, q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.similarity, p, q, **kwargs)
 
 
@@ -306,6 +346,11 @@ def angular_distance(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]
     >>> float(qk.angular_distance([0.0, 0, 0, 1], quarter_turn_z)) == np.pi / 2
     True
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.angular_distance(p, q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.angular_distance, p, q, **kwargs)
 
 
@@ -336,6 +381,11 @@ def canonical(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     array([[-1., -0., -0.,  1.],
            [-0.,  1., -2., -0.]])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.canonical(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.canonical, q, **kwargs)
 
 
@@ -366,6 +416,11 @@ def exp(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.exp([0.0, 0.0, np.pi / 4, 0.0]).round(12)  # a quarter turn about z
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.exp(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.exp, q, **kwargs)
 
 
@@ -397,6 +452,11 @@ def log(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.log([0.0, 0.0, 0.0, -1.0])
     array([3.14159265, 0.        , 0.        , 0.        ])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.log(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.log, q, **kwargs)
 
 
@@ -430,6 +490,11 @@ def power(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatA
     >>> qk.power(half_turn_z, 0.5).round(12)  # a quarter turn
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.power(q, t)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.power, q, t, **kwargs)
 
 

@@ -52,6 +52,11 @@ def to_matrix(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
            [ 1.,  0.,  0.],
            [ 0.,  0.,  1.]])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.to_matrix(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.to_matrix, q, **kwargs)
 
 
@@ -83,6 +88,11 @@ def from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.from_matrix([[-1.0, 0, 0], [0, -1.0, 0], [0, 0, 1.0]])  # half turn about z
     array([0., 0., 1., 0.])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.from_matrix(m)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.from_matrix, m, **kwargs)
 
 
@@ -118,6 +128,11 @@ def from_axis_angle(axis: ArrayLike, angle: ArrayLike, **kwargs: Unpack[UFuncKey
     >>> qk.from_axis_angle([0.0, 0.0, 2.0], np.pi).round(12)
     array([0., 0., 1., 0.])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.from_axis_angle(axis, angle)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.from_axis_angle, axis, angle, **kwargs)
 
 
@@ -150,6 +165,11 @@ def to_axis_angle(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatA
     >>> axis, round(float(angle), 12)
     (array([ 0.,  0., -1.]), 1.570796326795)
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.to_axis_angle(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.to_axis_angle, q, **kwargs)
 
 
@@ -181,6 +201,11 @@ def from_rotvec(r: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.from_rotvec([0.0, np.pi / 2, 0.0]).round(12)
     array([0.        , 0.70710678, 0.        , 0.70710678])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.from_rotvec(r)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.from_rotvec, r, **kwargs)
 
 
@@ -210,4 +235,9 @@ def to_rotvec(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.to_rotvec([0.0, 0.0, 1.0, 0.0]).round(12)  # half turn about z
     array([0.        , 0.        , 3.14159265])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.to_rotvec(q)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.to_rotvec, q, **kwargs)

@@ -87,6 +87,11 @@ def slerp(
     3.14159265359
     """
     if spins is None:
+        if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+            try:
+                return _core.slerp(p, q, t)
+            except Exception:
+                pass  # call() repeats it and names the bad argument, or routes dask arrays
         return call(_core.slerp, p, q, t, **kwargs)
     return call_as("slerp", _core.slerp_spins, p, q, t, spins, **kwargs)
 
@@ -123,6 +128,11 @@ def nlerp(p: ArrayLike, q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywor
     >>> qk.nlerp([0.0, 0, 0, 1], [0.0, 0, 1, 0], 0.5).round(12)
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.nlerp(p, q, t)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.nlerp, p, q, t, **kwargs)
 
 
@@ -174,6 +184,11 @@ def squad(
     >>> bool(np.allclose(qk.squad(q1, q1, q2, q2, 0.3), qk.slerp(q1, q2, 0.3)))
     True
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.squad(q1, a1, b2, q2, t)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.squad, q1, a1, b2, q2, t, **kwargs)
 
 
@@ -209,6 +224,11 @@ def squad_control(prev: ArrayLike, cur: ArrayLike, next: ArrayLike, **kwargs: Un
     >>> qk.squad_control(keys[0], keys[1], keys[2]).round(12)  # evenly spaced: the key itself
     array([0.        , 0.        , 0.24740396, 0.96891242])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.squad_control(prev, cur, next)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.squad_control, prev, cur, next, **kwargs)
 
 

@@ -235,6 +235,11 @@ def from_two_vectors(u: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]
     >>> qk.rotate(qk.from_two_vectors([1.0, 0, 0], [-1.0, 0, 0]), [1.0, 0, 0]).round(12)
     array([-1.,  0.,  0.])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.from_two_vectors(u, v)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.from_two_vectors, u, v, **kwargs)
 
 
@@ -268,6 +273,11 @@ def arcball(u1: ArrayLike, u2: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Fl
     >>> qk.arcball([0.0, 0, 1], [1.0, 0, 0])  # a quarter arc: a half turn about y
     array([0., 1., 0., 0.])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.arcball(u1, u2)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.arcball, u1, u2, **kwargs)
 
 
@@ -301,6 +311,11 @@ def arcball_point(xy: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
            [0.6, 0. , 0.8],
            [0. , 1. , 0. ]])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.arcball_point(xy)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.arcball_point, xy, **kwargs)
 
 
@@ -349,6 +364,11 @@ def swing_twist(
     >>> qk.to_rotvec(twist).round(12)
     array([0.  , 0.  , 0.25])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.swing_twist(q, axis)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.swing_twist, q, axis, **kwargs)
 
 

@@ -51,6 +51,11 @@ def rotate(q: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Float
     array([[0., 1., 0.],
            [0., 0., 1.]])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.rotate(q, v)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.rotate, q, v, **kwargs)
 
 
@@ -90,4 +95,9 @@ def transform(q: ArrayLike, translation: ArrayLike, v: ArrayLike, **kwargs: Unpa
     >>> qk.transform(quarter_turn_z, [10.0, 0, 0], [1.0, 0, 0]).round(12)
     array([10.,  1.,  0.])
     """
+    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
+        try:
+            return _core.transform(q, translation, v)
+        except Exception:
+            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.transform, q, translation, v, **kwargs)
