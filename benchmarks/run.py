@@ -53,6 +53,7 @@ TRANSCENDENTAL_TARGET = (10**6, 15.0, 5.0)  # N, times faster than NumPy, than t
 SMALL_CALL_TARGET_US, FACADE_OVERHEAD_TARGET_US = 1.0, 0.2
 
 UFUNC_CALL, FACADE_CALL = "quatkit.ufuncs.rotate", "quatkit.rotate (facade)"
+NUMPY_GUFUNC_CALL = "np.matmul(3x3, 3), floor"  # numpy's own gufunc on as little data
 
 
 def log(message: str) -> None:
@@ -443,6 +444,10 @@ def small_call(ufuncs, facade, timing: Timing) -> dict:
     calls = {UFUNC_CALL: lambda: ufuncs.rotate(q, v)}
     if facade is not None:
         calls[FACADE_CALL] = lambda: facade.rotate(q, v)
+    # numpy's own generalized ufunc on as little data: the floor a gufunc call can reach
+    # on this machine and numpy (argument parsing, broadcasting, the iterator's set-up).
+    m = np.eye(3)
+    calls[NUMPY_GUFUNC_CALL] = lambda: np.matmul(m, v)
     calls["numpy baseline"] = lambda: baseline.rotate(q, v)
     if Rotation is not None:
         calls["scipy"] = lambda: Rotation.from_quat(q).apply(v)
