@@ -31,7 +31,7 @@ import platform
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -460,11 +460,13 @@ def small_call(ufuncs, facade, timing: Timing) -> dict:
 THREAD_SCALING_N = 10**6
 THREAD_SCALING_TARGET = 1.7
 THREAD_SCALING_KERNELS = ("slerp", "exp", "from_euler_xyz_extrinsic", "to_euler_xyz_extrinsic", "from_rotvec")
+THREAD_SCALING_BUDGET = 0.15  # seconds of pairs at least: 3 pairs of 20-40 ms calls are too few
 
 
 def thread_scaling(ufuncs, timing: Timing) -> dict:
     """Two threads against one on compute-bound kernels at N = 10⁶ (float64, out=
-    given): the issue's target 5. Same inputs, same process, the pool resized between runs."""
+    given): the issue's target 5. Same inputs, same process, the thread count set
+    before each call, the two sampled alternately."""
     from quatkit import get_num_threads, set_num_threads
 
     rng = np.random.default_rng(1)
@@ -484,11 +486,16 @@ def thread_scaling(ufuncs, timing: Timing) -> dict:
             # Into preallocated outputs: a fresh 10⁶-element result costs page faults
             # that the kernel serialises, whatever the thread count.
             outputs = tuple(np.empty_like(o) for o in as_tuple(ufunc(*args)))
-            seconds = {}
-            for threads in (1, 2):
-                set_num_threads(threads)
-                seconds[threads] = seconds_per_call(lambda: ufunc(*args, out=outputs), timing)[0]
-            result[name] = seconds[1] / seconds[2]
+            def on(threads, ufunc=ufunc, args=args, outputs=outputs):
+                def run():
+                    set_num_threads(threads)  # ~0.25 µs: the pool keeps its threads
+                    ufunc(*args, out=outputs)
+                return run
+
+            # One and two threads alternately, the median of the pairs' ratios: the
+            # other core's load on a shared machine comes and goes within seconds.
+            pairs_timing = replace(timing, budget=max(timing.budget, THREAD_SCALING_BUDGET))
+            result[name] = paired_seconds(on(2), on(1), pairs_timing)[2]
     finally:
         set_num_threads(before)
     return result
