@@ -42,6 +42,7 @@
 
 #include "loops/layout.hpp"
 #include "loops/pool.hpp"
+#include "loops/transpose.hpp"
 
 // The fast kernel loop: one clone per instruction set (runtime dispatch, so a
 // baseline x86-64 build still runs AVX2/AVX-512 code where the CPU has it), compiled
@@ -461,8 +462,9 @@ template <class K> struct gufunc {
   // over those with unit stride, and its results are transposed back. A kernel on an
   // interleaved [x, y, z, w] row (or a 9-scalar matrix) vectorises only through
   // shuffles the compiler mostly gives up on; on columns every kernel is a plain loop
-  // of vector arithmetic. The transposes are a few moves per scalar in L1. The
-  // arithmetic per element is the same either way, so the exact loop keeps rows.
+  // of vector arithmetic. The transposes are a few moves per scalar in L1
+  // (transpose.hpp: whole-vector shuffles in the AVX2 clone). The arithmetic per
+  // element is the same either way, so the exact loop keeps rows.
   static constexpr index_t chunk = 64;
   static_assert(block % chunk == 0 && chunk % lanes == 0);
 
@@ -489,28 +491,20 @@ template <class K> struct gufunc {
                                                                  const scalar* __restrict rows, index_t n) {
       if constexpr (two_pass) {
         alignas(64) scalar part[9 * chunk];  // part[c][3k + r] = row r, column c of element k
-        for (index_t j = 0; j < 3 * n; ++j)
-          for (int c = 0; c < 3; ++c) part[c * 3 * chunk + j] = rows[j * 3 + c];
-        for (int c = 0; c < 3; ++c)
-          for (index_t k = 0; k < n; ++k)
-            for (int r = 0; r < 3; ++r) cols[(3 * r + c) * chunk + k] = part[c * 3 * chunk + 3 * k + r];
+        transpose::to_columns<scalar, 3, 3 * chunk>(part, rows, 3 * n);
+        for (int c = 0; c < 3; ++c) transpose::to_columns<scalar, 3, 3 * chunk>(cols + c * chunk, part + c * 3 * chunk, n);
       } else {
-        for (index_t k = 0; k < n; ++k)
-          for (int c = 0; c < E::size; ++c) cols[c * chunk + k] = rows[k * E::size + c];
+        transpose::to_columns<scalar, E::size, chunk>(cols, rows, n);
       }
     }
     static inline __attribute__((always_inline)) void to_rows(scalar* __restrict rows,
                                                                const scalar* __restrict cols, index_t n) {
       if constexpr (two_pass) {
         alignas(64) scalar part[9 * chunk];
-        for (int c = 0; c < 3; ++c)
-          for (index_t k = 0; k < n; ++k)
-            for (int r = 0; r < 3; ++r) part[c * 3 * chunk + 3 * k + r] = cols[(3 * r + c) * chunk + k];
-        for (index_t j = 0; j < 3 * n; ++j)
-          for (int c = 0; c < 3; ++c) rows[j * 3 + c] = part[c * 3 * chunk + j];
+        for (int c = 0; c < 3; ++c) transpose::to_rows<scalar, 3, 3 * chunk>(part + c * 3 * chunk, cols + c * chunk, n);
+        transpose::to_rows<scalar, 3, 3 * chunk>(rows, part, 3 * n);
       } else {
-        for (index_t k = 0; k < n; ++k)
-          for (int c = 0; c < E::size; ++c) rows[k * E::size + c] = cols[c * chunk + k];
+        transpose::to_rows<scalar, E::size, chunk>(rows, cols, n);
       }
     }
   };

@@ -1,0 +1,217 @@
+// Rows to columns and back for the fast loop's chunks (adapters.hpp, `columns`):
+// elements of 3 or 4 scalars, one after another, to one array per component.
+//
+// GCC vectorises the plain loop `cols[c * stride + k] = rows[k * S + c]` with
+// element-wise inserts and extracts; in the AVX2 clone on a Zen 3 core that is
+// 1.1–1.3 ns a float64 quaternion into columns and 2.1–3.0 ns back, as much as a
+// memory-bound kernel's whole budget. The shuffles below move whole vectors: 4 or 8
+// rows are loaded as S vectors, recombined with shuffles that stay mostly within
+// 128-bit lanes, and stored as S columns (0.6–0.7 and 0.7–0.8 ns; float32
+// quaternions into columns 1.5–1.9 → 0.45 ns, float64 vec3s 1.1 → 0.8 ns; 64-element
+// chunks in L1). They are moves only, so results do not change.
+//
+// The shuffles are written with GCC's generic vectors, which compile for any target,
+// but only the AVX2 clone of the fast loop takes them: on baseline x86-64 the 256-bit
+// vectors are split into SSE halves and come out slower than the plain loop, and on
+// AVX-512 they have not been measured.
+#pragma once
+
+#include <type_traits>
+
+#include "loops/layout.hpp"
+
+namespace quatkit::loops::transpose {
+
+// Where the fast loop has an AVX2 clone (adapters.hpp: GCC on x86-64).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(QUATKIT_NO_CLONES) && \
+    defined(__has_builtin)
+#if __has_builtin(__builtin_shufflevector)
+#define QUATKIT_SHUFFLED_TRANSPOSE 1
+#endif
+#endif
+
+#if defined(QUATKIT_SHUFFLED_TRANSPOSE)
+
+// True where the fast loop's AVX2 clone is the one that runs (see adapters.hpp,
+// QUATKIT_FAST_LOOP). Read once at load.
+inline const bool shuffles = [] {
+  __builtin_cpu_init();  // static initialisers may run before libgcc's own
+#if defined(QUATKIT_NO_AVX512)
+  return __builtin_cpu_supports("avx2") != 0;
+#else
+  return __builtin_cpu_supports("avx2") && !__builtin_cpu_supports("avx512f");
+#endif
+}();
+
+typedef double f64x4 __attribute__((vector_size(32)));
+typedef float f32x8 __attribute__((vector_size(32)));
+
+// For loads and stores: the same vectors at the scalar's alignment, allowed to alias
+// the scalar arrays they are read from and written to.
+template <class T> struct vector_of;
+template <> struct vector_of<double> {
+  using type = f64x4;
+  typedef double memory __attribute__((vector_size(32), aligned(8), may_alias));
+};
+template <> struct vector_of<float> {
+  using type = f32x8;
+  typedef float memory __attribute__((vector_size(32), aligned(4), may_alias));
+};
+
+// One step: `width` rows in S vectors (r) to S column vectors (c), and back.
+// Shuffle indices count the first operand's lanes 0..width-1, the second's after.
+template <class T, int S> struct step;
+
+template <> struct step<double, 4> {
+  static constexpr int width = 4;
+  static inline __attribute__((always_inline)) void to_columns(f64x4* c, const f64x4* r) {
+    // 2×2 blocks within each row pair, then the 128-bit halves: a 4×4 transpose.
+    const f64x4 t0 = __builtin_shufflevector(r[0], r[1], 0, 4, 2, 6), t1 = __builtin_shufflevector(r[0], r[1], 1, 5, 3, 7);
+    const f64x4 t2 = __builtin_shufflevector(r[2], r[3], 0, 4, 2, 6), t3 = __builtin_shufflevector(r[2], r[3], 1, 5, 3, 7);
+    c[0] = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
+    c[1] = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+    c[2] = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
+    c[3] = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
+  }
+  // A square transpose is its own inverse.
+  static inline __attribute__((always_inline)) void to_rows(f64x4* r, const f64x4* c) { to_columns(r, c); }
+};
+
+template <> struct step<double, 3> {
+  static constexpr int width = 4;
+  // Rows r0 = [x0 y0 z0 x1], r1 = [y1 z1 x2 y2], r2 = [z2 x3 y3 z3]: each column takes
+  // one lane from each row by blends, then one permutation puts them in order.
+  static inline __attribute__((always_inline)) void to_columns(f64x4* c, const f64x4* r) {
+    const f64x4 x = __builtin_shufflevector(__builtin_shufflevector(r[0], r[1], 0, 1, 6, 3), r[2], 0, 5, 2, 3);  // x0 x3 x2 x1
+    const f64x4 y = __builtin_shufflevector(__builtin_shufflevector(r[0], r[1], 4, 1, 2, 7), r[2], 0, 1, 6, 3);  // y1 y0 y3 y2
+    const f64x4 z = __builtin_shufflevector(__builtin_shufflevector(r[0], r[1], 0, 5, 2, 3), r[2], 4, 1, 2, 7);  // z2 z1 z0 z3
+    c[0] = __builtin_shufflevector(x, x, 0, 3, 2, 1);
+    c[1] = __builtin_shufflevector(y, y, 1, 0, 3, 2);
+    c[2] = __builtin_shufflevector(z, z, 2, 1, 0, 3);
+  }
+  static inline __attribute__((always_inline)) void to_rows(f64x4* r, const f64x4* c) {
+    const f64x4 x = c[0], y = c[1], z = c[2];
+    r[0] = __builtin_shufflevector(__builtin_shufflevector(x, y, 0, 4, -1, 1), z, 0, 1, 4, 3);
+    r[1] = __builtin_shufflevector(__builtin_shufflevector(x, y, 5, -1, 2, 6), z, 0, 5, 2, 3);
+    r[2] = __builtin_shufflevector(__builtin_shufflevector(x, y, -1, 3, 7, -1), z, 6, 1, 2, 7);
+  }
+};
+
+template <> struct step<float, 4> {
+  static constexpr int width = 8;
+  // Rows hold two elements each ([e0 | e1], [e2 | e3], ...): the 128-bit halves are
+  // regrouped first ([e0 | e4], [e1 | e5], ...), then each half is a 4×4 transpose.
+  static inline __attribute__((always_inline)) void to_columns(f32x8* c, const f32x8* r) {
+    const f32x8 halves[4] = {__builtin_shufflevector(r[0], r[2], 0, 1, 2, 3, 8, 9, 10, 11),
+                             __builtin_shufflevector(r[0], r[2], 4, 5, 6, 7, 12, 13, 14, 15),
+                             __builtin_shufflevector(r[1], r[3], 0, 1, 2, 3, 8, 9, 10, 11),
+                             __builtin_shufflevector(r[1], r[3], 4, 5, 6, 7, 12, 13, 14, 15)};
+    in_halves(c, halves);
+  }
+  static inline __attribute__((always_inline)) void to_rows(f32x8* r, const f32x8* c) {
+    f32x8 o[4];
+    in_halves(o, c);  // [e0 | e4], [e1 | e5], [e2 | e6], [e3 | e7]
+    r[0] = __builtin_shufflevector(o[0], o[1], 0, 1, 2, 3, 8, 9, 10, 11);
+    r[1] = __builtin_shufflevector(o[2], o[3], 0, 1, 2, 3, 8, 9, 10, 11);
+    r[2] = __builtin_shufflevector(o[0], o[1], 4, 5, 6, 7, 12, 13, 14, 15);
+    r[3] = __builtin_shufflevector(o[2], o[3], 4, 5, 6, 7, 12, 13, 14, 15);
+  }
+
+ private:
+  // A 4×4 transpose within each 128-bit half of v[0..3].
+  static inline __attribute__((always_inline)) void in_halves(f32x8* out, const f32x8* v) {
+    const f32x8 t0 = __builtin_shufflevector(v[0], v[1], 0, 8, 1, 9, 4, 12, 5, 13);
+    const f32x8 t1 = __builtin_shufflevector(v[0], v[1], 2, 10, 3, 11, 6, 14, 7, 15);
+    const f32x8 t2 = __builtin_shufflevector(v[2], v[3], 0, 8, 1, 9, 4, 12, 5, 13);
+    const f32x8 t3 = __builtin_shufflevector(v[2], v[3], 2, 10, 3, 11, 6, 14, 7, 15);
+    out[0] = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
+    out[1] = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
+    out[2] = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
+    out[3] = __builtin_shufflevector(t1, t3, 2, 3, 10, 11, 6, 7, 14, 15);
+  }
+};
+
+template <> struct step<float, 3> {
+  static constexpr int width = 8;
+  // Component c of element i is scalar 3i + c of the 24 in r0 (0..7), r1 (8..15) and
+  // r2 (16..23): gathered from the first two rows, then completed from the third.
+  static inline __attribute__((always_inline)) void to_columns(f32x8* c, const f32x8* r) {
+    c[0] = __builtin_shufflevector(__builtin_shufflevector(r[0], r[1], 0, 3, 6, 9, 12, 15, -1, -1), r[2], 0, 1, 2, 3, 4, 5, 10, 13);
+    c[1] = __builtin_shufflevector(__builtin_shufflevector(r[0], r[1], 1, 4, 7, 10, 13, -1, -1, -1), r[2], 0, 1, 2, 3, 4, 8, 11, 14);
+    c[2] = __builtin_shufflevector(__builtin_shufflevector(r[0], r[1], 2, 5, 8, 11, 14, -1, -1, -1), r[2], 0, 1, 2, 3, 4, 9, 12, 15);
+  }
+  static inline __attribute__((always_inline)) void to_rows(f32x8* r, const f32x8* c) {
+    const f32x8 x = c[0], y = c[1], z = c[2];
+    r[0] = __builtin_shufflevector(__builtin_shufflevector(x, y, 0, 8, -1, 1, 9, -1, 2, 10), z, 0, 1, 8, 3, 4, 9, 6, 7);
+    r[1] = __builtin_shufflevector(__builtin_shufflevector(x, y, -1, 3, 11, -1, 4, 12, -1, 5), z, 10, 1, 2, 11, 4, 5, 12, 7);
+    r[2] = __builtin_shufflevector(__builtin_shufflevector(x, y, 13, -1, 6, 14, -1, 7, 15, -1), z, 0, 13, 2, 3, 14, 5, 6, 15);
+  }
+};
+
+template <class T, int S> inline constexpr bool has_step = (S == 3 || S == 4) && (std::is_same_v<T, double> || std::is_same_v<T, float>);
+
+// Whole steps of the shuffles; returns how many elements they covered.
+template <class T, int S, index_t Stride>
+inline __attribute__((always_inline)) index_t columns_by_steps(T* __restrict cols, const T* __restrict rows, index_t n) {
+  using V = typename vector_of<T>::type;
+  using M = typename vector_of<T>::memory;
+  constexpr index_t w = step<T, S>::width;
+  index_t k = 0;
+  for (; k + w <= n; k += w) {
+    V r[S], c[S];
+#pragma GCC unroll 4
+    for (int i = 0; i < S; ++i) r[i] = *reinterpret_cast<const M*>(rows + k * S + i * w);
+    step<T, S>::to_columns(c, r);
+#pragma GCC unroll 4
+    for (int i = 0; i < S; ++i) *reinterpret_cast<M*>(cols + i * Stride + k) = c[i];
+  }
+  return k;
+}
+
+template <class T, int S, index_t Stride>
+inline __attribute__((always_inline)) index_t rows_by_steps(T* __restrict rows, const T* __restrict cols, index_t n) {
+  using V = typename vector_of<T>::type;
+  using M = typename vector_of<T>::memory;
+  constexpr index_t w = step<T, S>::width;
+  index_t k = 0;
+  for (; k + w <= n; k += w) {
+    V c[S], r[S];
+#pragma GCC unroll 4
+    for (int i = 0; i < S; ++i) c[i] = *reinterpret_cast<const M*>(cols + i * Stride + k);
+    step<T, S>::to_rows(r, c);
+#pragma GCC unroll 4
+    for (int i = 0; i < S; ++i) *reinterpret_cast<M*>(rows + k * S + i * w) = r[i];
+  }
+  return k;
+}
+
+#else
+
+inline constexpr bool shuffles = false;
+template <class T, int S> inline constexpr bool has_step = false;
+template <class T, int S, index_t Stride> inline index_t columns_by_steps(T*, const T*, index_t) { return 0; }
+template <class T, int S, index_t Stride> inline index_t rows_by_steps(T*, const T*, index_t) { return 0; }
+
+#endif
+
+// n elements of S scalars each, rows[k * S + c], to cols[c * Stride + k].
+template <class T, int S, index_t Stride>
+inline __attribute__((always_inline)) void to_columns(T* __restrict cols, const T* __restrict rows, index_t n) {
+  index_t k = 0;
+  if constexpr (has_step<T, S>)
+    if (shuffles) k = columns_by_steps<T, S, Stride>(cols, rows, n);
+  for (; k < n; ++k)
+    for (int c = 0; c < S; ++c) cols[c * Stride + k] = rows[k * S + c];
+}
+
+// The inverse: cols[c * Stride + k] to rows[k * S + c].
+template <class T, int S, index_t Stride>
+inline __attribute__((always_inline)) void to_rows(T* __restrict rows, const T* __restrict cols, index_t n) {
+  index_t k = 0;
+  if constexpr (has_step<T, S>)
+    if (shuffles) k = rows_by_steps<T, S, Stride>(rows, cols, n);
+  for (; k < n; ++k)
+    for (int c = 0; c < S; ++c) rows[k * S + c] = cols[c * Stride + k];
+}
+
+}  // namespace quatkit::loops::transpose
