@@ -460,7 +460,9 @@ def small_call(ufuncs, facade, timing: Timing) -> dict:
 THREAD_SCALING_N = 10**6
 THREAD_SCALING_TARGET = 1.7
 THREAD_SCALING_KERNELS = ("slerp", "exp", "from_euler_xyz_extrinsic", "to_euler_xyz_extrinsic", "from_rotvec")
-THREAD_SCALING_BUDGET = 0.15  # seconds of pairs at least: 3 pairs of 20-40 ms calls are too few
+# Seconds of pairs at least: 3 pairs of 20-40 ms calls are too few, and a burst of
+# steal time on the other vCPU (a shared VM) can last most of 0.15 s.
+THREAD_SCALING_BUDGET = 0.3
 
 
 def thread_scaling(ufuncs, timing: Timing) -> dict:
