@@ -341,6 +341,38 @@ def test_a_large_track_is_one_fast_call():
         assert np.all(np.isfinite(qk.interpolate(times, keys, t, method=method)))
 
 
+SPACINGS = {
+    "uniform": lambda rng, k: np.arange(k, dtype=float),
+    "irregular": lambda rng, k: np.cumsum(rng.uniform(0.5, 1.5, k)),
+    "clustered": lambda rng, k: np.cumsum(np.where(rng.random(k) < 0.9, 1e-3, 10.0)),
+    "geometric": lambda rng, k: np.geomspace(1.0, 1e6, k),
+}
+
+
+@pytest.mark.parametrize("spacing", SPACINGS)
+@pytest.mark.parametrize("k", [2, 3, 17, 1000, 70_000])
+def test_every_query_finds_its_segment(rng, spacing, k):
+    # The search (the guess from even spacing, else a bisection, a block's queries in
+    # step) against np.searchsorted: queries anywhere, on every key, just either side
+    # of every key and outside the track, through the nlerp track (whose formula a
+    # wrong segment cannot meet).
+    from quatkit import ufuncs
+
+    times = SPACINGS[spacing](rng, k)
+    # Keys near the identity, so that neighbours never face apart (no sign to choose).
+    keys = normalize(np.concatenate([rng.normal(scale=0.2, size=(k, 3)), np.ones((k, 1))], axis=1))
+    t = np.concatenate([
+        rng.uniform(times[0] - 1, times[-1] + 1, 20_000),
+        times, np.nextafter(times, -np.inf), np.nextafter(times, np.inf),
+        (times[1:] + times[:-1]) / 2,
+    ])
+    rng.shuffle(t)
+    i = np.clip(np.searchsorted(times, t, side="right") - 1, 0, k - 2)
+    u = np.clip((t - times[i]) / (times[i + 1] - times[i]), 0, 1)[:, None]
+    expected = normalize(keys[i] * (1 - u) + keys[i + 1] * u)
+    np.testing.assert_allclose(ufuncs.track_nlerp(times, keys, t), expected, rtol=0, atol=1e-14)
+
+
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 @pytest.mark.parametrize("kernel", ["track_slerp", "track_nlerp", "track_squad"])
 def test_a_batch_of_tracks_gives_each_query_what_it_gives_alone(rng, kernel, dtype):
