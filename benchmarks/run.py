@@ -1,7 +1,7 @@
 """quatkit's main benchmark: every kernel against the pure-NumPy baseline, the installed
 peers (SciPy's Rotation, numpy-quaternion) and the memory-bandwidth limit.
 
-    PYTHONPATH=python python3 -m benchmarks.run        # the default set, about a minute
+    PYTHONPATH=python python3 -m benchmarks.run        # the default set, a minute or two
     PYTHONPATH=python python3 -m benchmarks.run --quick --ops rotate,multiply --dtypes float64
     PYTHONPATH=python python3 -m benchmarks.run --compare-max-n 1e7   # NumPy and peers at 10⁷ too
 
