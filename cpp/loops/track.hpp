@@ -4,10 +4,10 @@
 // interpolation; evaluated query by query, the interpolation runs as scalar code with
 // the C library's scalar functions, several times slower than the vectorised loop of
 // the interpolation's own ufunc. So the track ufuncs take each block of queries in
-// three passes: locate every query (the block's searches in step) and gather the keys
-// around it, interpolate the whole block through the segment ufunc's loop
-// (adapters.hpp: vectorised, flags rechecked), then write each result, or the end key
-// or NaN of a query that falls on no segment. A query's result is what the one-query kernel
+// three passes: locate every query and gather the keys around it (scalar: a search),
+// interpolate the whole block through the segment ufunc's loop (adapters.hpp:
+// vectorised, flags rechecked), then write each result, or the end key or NaN of a
+// query that falls on no segment. A query's result is what the one-query kernel
 // gives, up to the vector math's last bits, and never depends on its neighbours (the
 // segment loop computes each element alike).
 #pragma once
@@ -50,58 +50,16 @@ template <class Sequence, class Segment, bool Squad> struct track_gufunc : Seque
     return {args[arg] + k * steps[arg], n, steps[nargs + core], steps + nargs + core + 1};
   }
 
-  static sequence<T> times_of(char** args, index_t k, index_t n, const index_t* steps) {
-    return {args[0] + k * steps[0], n, steps[nargs], nullptr};
-  }
-
-  // Where each query of the block falls, as locate() places it (interpolate.hpp): the
-  // guess first, then the bisections of the queries it missed, all in step, one level
-  // for all of them at a time. Query after query, each bisection waits on its own
-  // loads level by level; in step, the loads of one level are independent, so on a
-  // track larger than the cache their misses overlap.
-  static void locate_block(char** args, index_t k0, index_t m, index_t n, const index_t* steps,
-                           track_position<T>* at) {
-    index_t lo[block];
-    T t_of[block];
-    // The queries still searching, packed: their times, query time and lower bound.
-    const char* search_times[block];
-    T search_t[block];
-    index_t search_lo[block], searching[block];
-    index_t count = 0;
-    for (index_t j = 0; j < m; ++j) {
-      const sequence<T> times = times_of(args, k0 + j, n, steps);
-      const T t = get<T>(args[t_arg] + (k0 + j) * steps[t_arg]);
-      const track_place place = place_on(times, n, t);
-      at[j] = {place, place == track_place::last_key ? n - 1 : 0, T(0)};
-      t_of[j] = t;
-      if (place != track_place::segment) continue;
-      lo[j] = segment_guess(times, t);
-      if (on_segment(times, lo[j], t)) continue;
-      search_times[count] = args[0] + (k0 + j) * steps[0], search_t[count] = t, search_lo[count] = 0;
-      searching[count++] = j;
-    }
-    const index_t time_step = steps[nargs];
-    for (index_t len = n - 1; len > 1 && count > 0; len -= len / 2) {
-      const index_t half = len / 2;
-      for (index_t s = 0; s < count; ++s) {
-        const T at_half = get<T>(search_times[s] + (search_lo[s] + half) * time_step);
-        search_lo[s] = bisection_step(search_lo[s], half, at_half, search_t[s]);
-      }
-    }
-    for (index_t s = 0; s < count; ++s) lo[searching[s]] = search_lo[s];
-    for (index_t j = 0; j < m; ++j)
-      if (at[j].place == track_place::segment) at[j] = on(times_of(args, k0 + j, n, steps), lo[j], t_of[j]);
-  }
-
   static void run_block(char** args, index_t k0, index_t m, index_t n, const index_t* steps) {
     alignas(64) T around[keys_in][4 * block];  // the keys (and controls) around each query
     alignas(64) T local[block];
     alignas(64) T result[4 * block];
     track_position<T> at[block];
 
-    locate_block(args, k0, m, n, steps, at);
     for (index_t j = 0; j < m; ++j) {
       const index_t k = k0 + j;
+      const sequence<T> times(args[0] + k * steps[0], n, steps[nargs], nullptr);
+      at[j] = locate(times, n, get<T>(args[t_arg] + k * steps[t_arg]));
       if (at[j].place != track_place::segment) {
         // Placeholders the segment kernel evaluates without a flag; the result is replaced.
         for (auto& rows : around) put(rows, j, identity_quat<T>());

@@ -160,38 +160,32 @@ template <class T> inline quat<T> squad_control(quat<T> prev, quat<T> cur, quat<
 // before the first time or after the last hold the end keys; a NaN query gives NaN,
 // and so does an empty track.
 
-// The segment t would be on if the keys were evenly spaced, for times[0] < t <
-// times[n − 1] (n >= 2): the first guess of the search, right for uniformly sampled
-// tracks.
-template <class T> inline std::ptrdiff_t segment_guess(const sequence<T>& times, T t) {
+// The i with times[i] <= t < times[i + 1], for times[0] < t < times[n − 1] (n >= 2).
+// A binary search, started where t would fall if the keys were evenly spaced and
+// widened from there by doubling steps until it brackets t (exponential search):
+// evenly or smoothly spaced keys take O(1) steps, all of them near the first (a
+// query into a large track misses the cache once or twice rather than at every
+// level of a plain bisection), and any spacing at most about twice ⌈log2 n⌉.
+template <class T> inline std::ptrdiff_t find_segment(const sequence<T>& times, T t) {
   const std::ptrdiff_t last = times.size() - 1;
   const T first_time = times[0], last_time = times[last];
   const T fraction = (t - first_time) / (last_time - first_time);  // in [0, 1) (0 if the span overflows)
-  return std::min<std::ptrdiff_t>(std::ptrdiff_t(fraction * T(last)), last - 1);
-}
-
-// Whether t is on segment i: times[i] <= t < times[i + 1].
-template <class T> inline bool on_segment(const sequence<T>& times, std::ptrdiff_t i, T t) {
-  return std::islessequal(times[i], t) && std::isless(t, times[i + 1]);
-}
-
-// One level of the bisection for the segment: lo moved up by half where
-// times[lo + half] (the value given) <= t. A mask, not a branch: on irregular times
-// the comparison is a coin toss that a branch would mispredict half the time, and
-// without a branch the loads of independent queries overlap (loops/track.hpp bisects
-// a block of queries in step).
-template <class T> inline std::ptrdiff_t bisection_step(std::ptrdiff_t lo, std::ptrdiff_t half, T time_at_half, T t) {
-  return lo + (half & -static_cast<std::ptrdiff_t>(std::islessequal(time_at_half, t)));
-}
-
-// The i with times[i] <= t < times[i + 1], for times[0] < t < times[n − 1] (n >= 2):
-// the guess where it holds, else the last i in [0, n − 1) with times[i] <= t by
-// bisection (⌈log2(n − 1)⌉ levels, every index read in range whatever the times).
-template <class T> inline std::ptrdiff_t find_segment(const sequence<T>& times, T t) {
-  const std::ptrdiff_t guess = segment_guess(times, t);
-  if (on_segment(times, guess, t)) return guess;
-  std::ptrdiff_t lo = 0;
-  for (std::ptrdiff_t len = times.size() - 1; len > 1; len -= len / 2) lo = bisection_step(lo, len / 2, times[lo + len / 2], t);
+  const std::ptrdiff_t guess = std::min<std::ptrdiff_t>(std::ptrdiff_t(fraction * T(last)), last - 1);
+  std::ptrdiff_t lo, hi;  // invariant: times[lo] <= t < times[hi]
+  if (std::islessequal(times[guess], t)) {
+    lo = guess, hi = guess + 1;
+    for (std::ptrdiff_t step = 1; std::islessequal(times[hi], t); step *= 2) lo = hi, hi = std::min(hi + step, last);
+  } else {  // guess >= 1 here, as times[0] < t
+    lo = guess - 1, hi = guess;
+    for (std::ptrdiff_t step = 1; std::isgreater(times[lo], t); step *= 2) hi = lo, lo = std::max<std::ptrdiff_t>(lo - step, 0);
+  }
+  while (hi - lo > 1) {
+    const std::ptrdiff_t mid = lo + (hi - lo) / 2;
+    if (std::islessequal(times[mid], t))
+      lo = mid;
+    else
+      hi = mid;
+  }
   return lo;
 }
 
@@ -205,32 +199,13 @@ template <class T> struct track_position {
   T u;
 };
 
-// Where t falls before any search: on some segment, an end key, or nowhere.
-template <class T> inline track_place place_on(const sequence<T>& times, std::ptrdiff_t n, T t) {
-  if (n == 0 || std::isnan(t)) return track_place::none;
-  if (!std::isgreater(t, times[0])) return track_place::first_key;
-  if (!std::isless(t, times[n - 1])) return track_place::last_key;
-  return track_place::segment;
-}
-
-// t on segment i, with its local time.
-template <class T> inline track_position<T> on(const sequence<T>& times, std::ptrdiff_t i, T t) {
+template <class T> inline track_position<T> locate(const sequence<T>& times, std::ptrdiff_t n, T t) {
+  if (n == 0 || std::isnan(t)) return {track_place::none, 0, T(0)};
+  if (!std::isgreater(t, times[0])) return {track_place::first_key, 0, T(0)};
+  if (!std::isless(t, times[n - 1])) return {track_place::last_key, n - 1, T(0)};
+  const std::ptrdiff_t i = find_segment(times, t);
   const T t0 = times[i];
   return {track_place::segment, i, (t - t0) / (times[i + 1] - t0)};
-}
-
-template <class T> inline track_position<T> locate(const sequence<T>& times, std::ptrdiff_t n, T t) {
-  switch (place_on(times, n, t)) {
-    case track_place::none:
-      return {track_place::none, 0, T(0)};
-    case track_place::first_key:
-      return {track_place::first_key, 0, T(0)};
-    case track_place::last_key:
-      return {track_place::last_key, n - 1, T(0)};
-    case track_place::segment:
-      break;
-  }
-  return on(times, find_segment(times, t), t);
 }
 
 // The result of a query that falls on no segment: NaN, or the end key it holds.
