@@ -352,10 +352,10 @@ SPACINGS = {
 @pytest.mark.parametrize("spacing", SPACINGS)
 @pytest.mark.parametrize("k", [2, 3, 17, 1000, 70_000])
 def test_every_query_finds_its_segment(rng, spacing, k):
-    # The search (the guess from even spacing, else a bisection, a block's queries in
-    # step) against np.searchsorted: queries anywhere, on every key, just either side
-    # of every key and outside the track, through the nlerp track (whose formula a
-    # wrong segment cannot meet).
+    # The search (a guess from even spacing, widened by doubling steps until it
+    # brackets t, then bisection) against np.searchsorted: queries anywhere, on every
+    # key, just either side of every key and outside the track, through the nlerp
+    # track (whose formula a wrong segment cannot meet).
     from quatkit import ufuncs
 
     times = SPACINGS[spacing](rng, k)
