@@ -1,5 +1,6 @@
 // Rows to columns and back for the fast loop's chunks (adapters.hpp, `columns`):
-// elements of 3 or 4 scalars, one after another, to one array per component.
+// elements of 3, 4 or (float64) 9 scalars, one after another, to one array per
+// component.
 //
 // GCC vectorises the plain loop `cols[c * stride + k] = rows[k * S + c]` with
 // element-wise inserts and extracts; in the AVX2 clone on a Zen 3 core that is
@@ -17,6 +18,7 @@
 #pragma once
 
 #include <type_traits>
+#include <utility>
 
 #include "loops/layout.hpp"
 
@@ -148,7 +150,62 @@ template <> struct step<float, 3> {
   }
 };
 
-template <class T, int S> inline constexpr bool has_step = (S == 3 || S == 4) && (std::is_same_v<T, double> || std::is_same_v<T, float>);
+// Elements of 9 scalars, the (3, 3) matrices: each column lane (each row lane, back)
+// comes from its own vector, so every output vector is gathered by a tree of two-input
+// shuffles, `width` lanes deep in log2(width) levels. Where lane l of an output comes
+// from: vector source<l>::vector, lane source<l>::lane, of the inputs.
+template <class V, int W> struct gather;
+template <class V> struct gather<V, 4> {
+  template <class From> static inline __attribute__((always_inline)) void of(V& out, const V* in) {
+    const V low = __builtin_shufflevector(in[From::vector(0)], in[From::vector(1)], From::lane(0), 4 + From::lane(1), -1, -1);
+    const V high = __builtin_shufflevector(in[From::vector(2)], in[From::vector(3)], -1, -1, From::lane(2), 4 + From::lane(3));
+    out = __builtin_shufflevector(low, high, 0, 1, 6, 7);
+  }
+};
+template <class V> struct gather<V, 8> {
+  template <class From> static inline __attribute__((always_inline)) void of(V& out, const V* in) {
+    const V a = __builtin_shufflevector(in[From::vector(0)], in[From::vector(1)], From::lane(0), 8 + From::lane(1), -1, -1, -1, -1, -1, -1);
+    const V b = __builtin_shufflevector(in[From::vector(2)], in[From::vector(3)], -1, -1, From::lane(2), 8 + From::lane(3), -1, -1, -1, -1);
+    const V c = __builtin_shufflevector(in[From::vector(4)], in[From::vector(5)], -1, -1, -1, -1, From::lane(4), 8 + From::lane(5), -1, -1);
+    const V d = __builtin_shufflevector(in[From::vector(6)], in[From::vector(7)], -1, -1, -1, -1, -1, -1, From::lane(6), 8 + From::lane(7));
+    const V low = __builtin_shufflevector(a, b, 0, 1, 10, 11, -1, -1, -1, -1);
+    const V high = __builtin_shufflevector(c, d, -1, -1, -1, -1, 4, 5, 14, 15);
+    out = __builtin_shufflevector(low, high, 0, 1, 2, 3, 12, 13, 14, 15);
+  }
+};
+
+template <class T> struct step9 {
+  using V = typename vector_of<T>::type;
+  static constexpr int width = sizeof(V) / sizeof(T);
+  // Lane l of column c is scalar 9l + c of the rows.
+  template <int c> struct column_lane {
+    static constexpr int vector(int l) { return (9 * l + c) / width; }
+    static constexpr int lane(int l) { return (9 * l + c) % width; }
+  };
+  // Lane j of row vector v is scalar width·v + j: component (width·v + j) % 9 of
+  // element (width·v + j) / 9, that is lane (width·v + j) / 9 of that column.
+  template <int v> struct row_lane {
+    static constexpr int vector(int j) { return (width * v + j) % 9; }
+    static constexpr int lane(int j) { return (width * v + j) / 9; }
+  };
+  template <std::size_t... I> static inline __attribute__((always_inline)) void columns(V* c, const V* r, std::index_sequence<I...>) {
+    (gather<V, width>::template of<column_lane<int(I)>>(c[I], r), ...);
+  }
+  template <std::size_t... I> static inline __attribute__((always_inline)) void rows(V* r, const V* c, std::index_sequence<I...>) {
+    (gather<V, width>::template of<row_lane<int(I)>>(r[I], c), ...);
+  }
+};
+template <> struct step<double, 9> : step9<double> {
+  static inline __attribute__((always_inline)) void to_columns(f64x4* c, const f64x4* r) { columns(c, r, std::make_index_sequence<9>{}); }
+  static inline __attribute__((always_inline)) void to_rows(f64x4* r, const f64x4* c) { rows(r, c, std::make_index_sequence<9>{}); }
+};
+
+// Measured (64-element chunks in L1, AVX2 clone, ns a matrix into columns and back):
+// float64 3.6 and 4.35 in two passes of three, 2.8 and 2.4 gathered; float32 2.8 and
+// 2.8 either way, so float32 matrices keep the two passes.
+template <class T, int S>
+inline constexpr bool has_step = ((S == 3 || S == 4) && (std::is_same_v<T, double> || std::is_same_v<T, float>)) ||
+                                 (S == 9 && std::is_same_v<T, double>);
 
 // Whole steps of the shuffles; returns how many elements they covered.
 template <class T, int S, index_t Stride>
@@ -159,10 +216,10 @@ inline __attribute__((always_inline)) index_t columns_by_steps(T* __restrict col
   index_t k = 0;
   for (; k + w <= n; k += w) {
     V r[S], c[S];
-#pragma GCC unroll 4
+#pragma GCC unroll 9
     for (int i = 0; i < S; ++i) r[i] = *reinterpret_cast<const M*>(rows + k * S + i * w);
     step<T, S>::to_columns(c, r);
-#pragma GCC unroll 4
+#pragma GCC unroll 9
     for (int i = 0; i < S; ++i) *reinterpret_cast<M*>(cols + i * Stride + k) = c[i];
   }
   return k;
@@ -176,10 +233,10 @@ inline __attribute__((always_inline)) index_t rows_by_steps(T* __restrict rows, 
   index_t k = 0;
   for (; k + w <= n; k += w) {
     V c[S], r[S];
-#pragma GCC unroll 4
+#pragma GCC unroll 9
     for (int i = 0; i < S; ++i) c[i] = *reinterpret_cast<const M*>(cols + i * Stride + k);
     step<T, S>::to_rows(r, c);
-#pragma GCC unroll 4
+#pragma GCC unroll 9
     for (int i = 0; i < S; ++i) *reinterpret_cast<M*>(rows + k * S + i * w) = r[i];
   }
   return k;
