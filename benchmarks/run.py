@@ -441,15 +441,19 @@ def small_call(ufuncs, facade, timing: Timing) -> dict:
     rng = np.random.default_rng(0)
     q = baseline.normalize(rng.standard_normal(4))
     v = rng.standard_normal(3)
-    calls = {UFUNC_CALL: lambda: ufuncs.rotate(q, v)}
-    paired = {}
-    if facade is not None:
+
+    def raw():
+        return ufuncs.rotate(q, v)
+
+    calls, result = {}, {}
+    if facade is None:
+        calls[UFUNC_CALL] = raw
+    else:
         # The façade against the raw ufunc alternately, as the copy limit: the overhead
         # is a tenth of a call, less than the load on a shared machine moves a call
         # between two measurements taken apart.
-        facade_us, ufunc_us = (s * 1e6 for s in paired_seconds(
-            lambda: facade.rotate(q, v), calls.pop(UFUNC_CALL), timing)[:2])
-        paired = {UFUNC_CALL: ufunc_us, FACADE_CALL: facade_us}
+        facade_s, raw_s = paired_seconds(lambda: facade.rotate(q, v), raw, timing)[:2]
+        result = {UFUNC_CALL: raw_s * 1e6, FACADE_CALL: facade_s * 1e6}
     # numpy's own generalized ufunc on as little data: the floor a gufunc call can reach
     # on this machine and numpy (argument parsing, broadcasting, the iterator's set-up).
     m = np.eye(3)
@@ -460,7 +464,7 @@ def small_call(ufuncs, facade, timing: Timing) -> dict:
     if npq is not None:
         q_npq = npq.as_quat_array(q[[3, 0, 1, 2]])
         calls["numpy-quaternion"] = lambda: npq.rotate_vectors(q_npq, v)
-    return paired | {name: seconds_per_call(call, timing)[0] * 1e6 for name, call in calls.items()}
+    return result | {name: seconds_per_call(call, timing)[0] * 1e6 for name, call in calls.items()}
 
 
 THREAD_SCALING_N = 10**6

@@ -481,36 +481,13 @@ template <class K> struct gufunc {
       L::store(e, v);
       for (int c = 0; c < E::size; ++c) p[c * chunk + k] = e[c];
     }
-    // A (3, 3) matrix is transposed in two passes of three (rows of the matrices, then
-    // matrices): the compiler vectorises groups of three and four with a few
-    // shuffles, but a group of nine only element by element (measured 2.5 ns a
-    // float64 matrix each way in one pass, 1.7 in two; float32 2.5 and 0.9). The AVX2
-    // clone gathers float64 matrices in one pass by shuffles instead (transpose.hpp).
-    static constexpr bool two_pass = E::size == 9;
-
     static inline __attribute__((always_inline)) void from_rows(scalar* __restrict cols,
                                                                  const scalar* __restrict rows, index_t n) {
-      if constexpr (two_pass) {
-        if constexpr (transpose::has_step<scalar, 9>)
-          if (transpose::shuffles) return transpose::to_columns<scalar, 9, chunk>(cols, rows, n);
-        alignas(64) scalar part[9 * chunk];  // part[c][3k + r] = row r, column c of element k
-        transpose::to_columns<scalar, 3, 3 * chunk>(part, rows, 3 * n);
-        for (int c = 0; c < 3; ++c) transpose::to_columns<scalar, 3, 3 * chunk>(cols + c * chunk, part + c * 3 * chunk, n);
-      } else {
-        transpose::to_columns<scalar, E::size, chunk>(cols, rows, n);
-      }
+      transpose::to_columns<scalar, E::size, chunk>(cols, rows, n);
     }
     static inline __attribute__((always_inline)) void to_rows(scalar* __restrict rows,
                                                                const scalar* __restrict cols, index_t n) {
-      if constexpr (two_pass) {
-        if constexpr (transpose::has_step<scalar, 9>)
-          if (transpose::shuffles) return transpose::to_rows<scalar, 9, chunk>(rows, cols, n);
-        alignas(64) scalar part[9 * chunk];
-        for (int c = 0; c < 3; ++c) transpose::to_rows<scalar, 3, 3 * chunk>(part + c * 3 * chunk, cols + c * chunk, n);
-        transpose::to_rows<scalar, 3, 3 * chunk>(rows, part, 3 * n);
-      } else {
-        transpose::to_rows<scalar, E::size, chunk>(rows, cols, n);
-      }
+      transpose::to_rows<scalar, E::size, chunk>(rows, cols, n);
     }
   };
 

@@ -207,37 +207,27 @@ template <class T, int S>
 inline constexpr bool has_step = ((S == 3 || S == 4) && (std::is_same_v<T, double> || std::is_same_v<T, float>)) ||
                                  (S == 9 && std::is_same_v<T, double>);
 
-// Whole steps of the shuffles; returns how many elements they covered.
-template <class T, int S, index_t Stride>
-inline __attribute__((always_inline)) index_t columns_by_steps(T* __restrict cols, const T* __restrict rows, index_t n) {
+// Whole steps of the shuffles, rows to columns or back; returns how many elements
+// they covered. Vector i of step k lies at k·S + i·width of the rows, at i·Stride + k
+// of the columns.
+template <bool IntoColumns, class T, int S, index_t Stride>
+inline __attribute__((always_inline)) index_t by_steps(T* __restrict to, const T* __restrict from, index_t n) {
   using V = typename vector_of<T>::type;
   using M = typename vector_of<T>::memory;
   constexpr index_t w = step<T, S>::width;
+  constexpr auto in_rows = [](index_t k, int i) { return k * S + i * w; };
+  constexpr auto in_columns = [](index_t k, int i) { return i * Stride + k; };
   index_t k = 0;
   for (; k + w <= n; k += w) {
-    V r[S], c[S];
+    V a[S], b[S];
 #pragma GCC unroll 9
-    for (int i = 0; i < S; ++i) r[i] = *reinterpret_cast<const M*>(rows + k * S + i * w);
-    step<T, S>::to_columns(c, r);
+    for (int i = 0; i < S; ++i) a[i] = *reinterpret_cast<const M*>(from + (IntoColumns ? in_rows(k, i) : in_columns(k, i)));
+    if constexpr (IntoColumns)
+      step<T, S>::to_columns(b, a);
+    else
+      step<T, S>::to_rows(b, a);
 #pragma GCC unroll 9
-    for (int i = 0; i < S; ++i) *reinterpret_cast<M*>(cols + i * Stride + k) = c[i];
-  }
-  return k;
-}
-
-template <class T, int S, index_t Stride>
-inline __attribute__((always_inline)) index_t rows_by_steps(T* __restrict rows, const T* __restrict cols, index_t n) {
-  using V = typename vector_of<T>::type;
-  using M = typename vector_of<T>::memory;
-  constexpr index_t w = step<T, S>::width;
-  index_t k = 0;
-  for (; k + w <= n; k += w) {
-    V c[S], r[S];
-#pragma GCC unroll 9
-    for (int i = 0; i < S; ++i) c[i] = *reinterpret_cast<const M*>(cols + i * Stride + k);
-    step<T, S>::to_rows(r, c);
-#pragma GCC unroll 9
-    for (int i = 0; i < S; ++i) *reinterpret_cast<M*>(rows + k * S + i * w) = r[i];
+    for (int i = 0; i < S; ++i) *reinterpret_cast<M*>(to + (IntoColumns ? in_columns(k, i) : in_rows(k, i))) = b[i];
   }
   return k;
 }
@@ -246,17 +236,39 @@ inline __attribute__((always_inline)) index_t rows_by_steps(T* __restrict rows, 
 
 inline constexpr bool shuffles = false;
 template <class T, int S> inline constexpr bool has_step = false;
-template <class T, int S, index_t Stride> inline index_t columns_by_steps(T*, const T*, index_t) { return 0; }
-template <class T, int S, index_t Stride> inline index_t rows_by_steps(T*, const T*, index_t) { return 0; }
+template <bool IntoColumns, class T, int S, index_t Stride> inline index_t by_steps(T*, const T*, index_t) { return 0; }
 
 #endif
+
+template <class T, int S, index_t Stride> inline void to_columns(T* __restrict cols, const T* __restrict rows, index_t n);
+template <class T, int S, index_t Stride> inline void to_rows(T* __restrict rows, const T* __restrict cols, index_t n);
+
+// (3, 3) matrices where no shuffles take them: two passes of three (the rows of the
+// matrices, then the matrices), since the compiler vectorises groups of three with a
+// few shuffles but a group of nine only element by element (measured 2.5 ns a float64
+// matrix each way in one pass, 1.7 in two; float32 2.5 and 0.9). For n <= Stride:
+// part[c][3k + r] is row r, column c of element k.
+template <class T, index_t Stride>
+inline __attribute__((always_inline)) void matrices_to_columns(T* __restrict cols, const T* __restrict rows, index_t n) {
+  alignas(64) T part[9 * Stride];
+  to_columns<T, 3, 3 * Stride>(part, rows, 3 * n);
+  for (int c = 0; c < 3; ++c) to_columns<T, 3, 3 * Stride>(cols + c * Stride, part + c * 3 * Stride, n);
+}
+template <class T, index_t Stride>
+inline __attribute__((always_inline)) void matrices_to_rows(T* __restrict rows, const T* __restrict cols, index_t n) {
+  alignas(64) T part[9 * Stride];
+  for (int c = 0; c < 3; ++c) to_rows<T, 3, 3 * Stride>(part + c * 3 * Stride, cols + c * Stride, n);
+  to_rows<T, 3, 3 * Stride>(rows, part, 3 * n);
+}
 
 // n elements of S scalars each, rows[k * S + c], to cols[c * Stride + k].
 template <class T, int S, index_t Stride>
 inline __attribute__((always_inline)) void to_columns(T* __restrict cols, const T* __restrict rows, index_t n) {
   index_t k = 0;
   if constexpr (has_step<T, S>)
-    if (shuffles) k = columns_by_steps<T, S, Stride>(cols, rows, n);
+    if (shuffles) k = by_steps<true, T, S, Stride>(cols, rows, n);
+  if constexpr (S == 9)
+    if (k == 0) return matrices_to_columns<T, Stride>(cols, rows, n);
   for (; k < n; ++k)
     for (int c = 0; c < S; ++c) cols[c * Stride + k] = rows[k * S + c];
 }
@@ -266,7 +278,9 @@ template <class T, int S, index_t Stride>
 inline __attribute__((always_inline)) void to_rows(T* __restrict rows, const T* __restrict cols, index_t n) {
   index_t k = 0;
   if constexpr (has_step<T, S>)
-    if (shuffles) k = rows_by_steps<T, S, Stride>(rows, cols, n);
+    if (shuffles) k = by_steps<false, T, S, Stride>(rows, cols, n);
+  if constexpr (S == 9)
+    if (k == 0) return matrices_to_rows<T, Stride>(rows, cols, n);
   for (; k < n; ++k)
     for (int c = 0; c < S; ++c) rows[k * S + c] = cols[c * Stride + k];
 }
