@@ -166,10 +166,10 @@ std::deque<ufunc_row>& table() {
       // convert.hpp
       QK_ROW(to_matrix, "q", "Rotation matrices (3, 3) of quaternions (robust to non-unit q)."),
       QK_ROW(from_matrix, "m", "Unit quaternions (w >= 0) of rotation matrices (3, 3)."),
-      QK_ROW(from_axis_angle, "axis, angle", "Unit quaternions (w >= 0) rotating by angle about axis."),
-      QK_ROW(to_axis_angle, "q", "Unit axis and angle in [0, π] of quaternions."),
-      QK_ROW(from_rotvec, "r", "Unit quaternions (w >= 0) of rotation vectors."),
-      QK_ROW(to_rotvec, "q", "Rotation vectors (|r| <= π) of quaternions."),
+      QK_KERNEL_ROW(from_axis_angle, "axis, angle", "Unit quaternions (w >= 0) rotating by angle about axis."),
+      QK_KERNEL_ROW(to_axis_angle, "q", "Unit axis and angle in [0, π] of quaternions."),
+      QK_KERNEL_ROW(from_rotvec, "r", "Unit quaternions (w >= 0) of rotation vectors."),
+      QK_KERNEL_ROW(to_rotvec, "q", "Rotation vectors (|r| <= π) of quaternions."),
       // euler.hpp: 6 Tait–Bryan, then 6 proper sequences, each extrinsic and intrinsic
       QK_EULER(x, y, z, X, Y, Z), QK_EULER(x, z, y, X, Z, Y), QK_EULER(y, x, z, Y, X, Z),
       QK_EULER(y, z, x, Y, Z, X), QK_EULER(z, x, y, Z, X, Y), QK_EULER(z, y, x, Z, Y, X),

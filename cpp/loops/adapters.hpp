@@ -7,6 +7,14 @@
 // layout<> maps each type to its core shape, so the signature "(4),(3)->(3)" is
 // derived from the C++ signature and can never disagree with the loop.
 //
+// A kernel may also offer a cheaper formula for the common part of its domain:
+// `on_fast_path(inputs...)` (a cheap test, true where `fast` holds) and `fast(inputs...)`,
+// e.g. a rotation vector's sin and cos as series in |r|² where |r| < π, with no square
+// root, division or range reduction. The fast loop takes `fast` for a vector's worth of
+// elements (`lanes`) when all of them pass, and otherwise runs `apply` over them and
+// then `fast` again for each one that passes, so an element's formula never depends on
+// its neighbours. Only the fast loop calls them; the exact loop (recheck) runs `apply`.
+//
 // A kernel may also be staged: `prepare(first input)` and `finish(prepared, rest...)`
 // with apply = finish(prepare(a), ...). When the first operand is broadcast (one
 // pose for a whole point cloud) the loop prepares it once per call, not per element.
@@ -93,6 +101,9 @@ template <class R, class... A> struct signature_of<R (*)(A...)> {
   using inputs = std::tuple<std::decay_t<A>...>;
   using result = as_tuple<R>;
 };
+
+template <class K, class = void> struct has_fast_path : std::false_type {};
+template <class K> struct has_fast_path<K, std::void_t<decltype(&K::on_fast_path), decltype(&K::fast)>> : std::true_type {};
 
 template <class K, class = void> struct is_staged : std::false_type {};
 template <class K> struct is_staged<K, std::void_t<decltype(&K::prepare), decltype(&K::finish)>> : std::true_type {};
@@ -536,11 +547,29 @@ template <class K> struct gufunc {
       if constexpr (nout == 2)
         if (output<1>::size == 1) oc[1] = out1 + k0;
       for (index_t v = 0; v < n; v += lanes) {
-        for (index_t k = v; k < v + lanes; ++k) {
-          if constexpr (First == 1)
+        if constexpr (First == 1) {
+          for (index_t k = v; k < v + lanes; ++k)
             store_columns(sig::result::wrap(K::finish(local, columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
-          else
-            store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
+        } else if constexpr (has_fast_path<K>::value) {
+          // One test for the vector, taken as a whole (a branch per element would not
+          // vectorise): all on the fast path, or the full kernel and then the fast
+          // formula again where it holds.
+          int on_fast_path = 0;  // a count, not a bool array or an early exit: the test vectorises
+          for (index_t k = v; k < v + lanes; ++k)
+            on_fast_path += K::on_fast_path(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...) ? 1 : 0;
+          if (on_fast_path == lanes) {
+            for (index_t k = v; k < v + lanes; ++k)
+              store_columns(sig::result::wrap(K::fast(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
+          } else {
+            for (index_t k = v; k < v + lanes; ++k)
+              store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
+            for (index_t k = v; k < v + lanes; ++k)
+              if (K::on_fast_path(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...))
+                store_columns(sig::result::wrap(K::fast(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
+          }
+        } else {
+          for (index_t k = v; k < v + lanes; ++k)
+            store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
         }
         if (streamed) streamed->step(out_rows, k0, lanes);
       }

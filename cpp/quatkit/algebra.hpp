@@ -4,6 +4,9 @@
 // reference text (seed/quaternion-faq.txt) with the sign fixes of CONVENTIONS.md.
 #pragma once
 
+#include <array>
+#include <type_traits>
+
 #include "quatkit/common.hpp"
 
 namespace quatkit {
@@ -95,6 +98,99 @@ template <class T> inline T sinc(T theta) {
   // that needs it, and a branch does not vectorise. Both terms are finite.
   const T w = select(small, T(1), T(0));
   return series * w + ratio * (T(1) - w);
+}
+
+// The Taylor series of sin(h)/h and cos(h) as polynomials in x = h², for |h| <= π/2,
+// where they need no square root, division or range reduction (the fast paths of
+// from_rotvec and from_axis_angle, convert.hpp). The series alternate with falling
+// terms, so the first omitted one bounds the truncation: on |h| <= π/2 it is 8e-19
+// (sin(h)/h, 11 terms) and 8e-20 (cos, 12 terms) in double, 4e-10 and 6e-9 in
+// float (7 terms each), all below half an ulp. Horner from the last term.
+namespace series {
+// 1 / n!, rounded once: n! is exact in double up to 22!, 23! is its one rounding.
+constexpr double inverse_factorial(int n) {
+  double f = 1;
+  for (int k = 2; k <= n; ++k) f *= k;
+  return 1 / f;
+}
+template <class T, int first, int terms> constexpr std::array<T, terms> coefficients() {
+  std::array<T, terms> c{};
+  for (int k = 0; k < terms; ++k) c[k] = T(inverse_factorial(2 * k + first));
+  return c;
+}
+// Σ_k (−x)^k / (2k + first)! over k < terms (the coefficients fixed at compile time).
+template <class T, int first, int terms> inline T alternating(T x) {
+  static constexpr std::array<T, terms> c = coefficients<T, first, terms>();
+  T sum = c[terms - 1];
+#pragma GCC unroll 32
+  for (int k = terms - 2; k >= 0; --k) sum = c[k] - x * sum;
+  return sum;
+}
+template <class T> inline constexpr int sin_terms = std::is_same_v<T, float> ? 7 : 11;
+template <class T> inline constexpr int cos_terms = std::is_same_v<T, float> ? 7 : 12;
+}  // namespace series
+
+template <class T> inline T sinc_of_square(T h2) { return series::alternating<T, 1, series::sin_terms<T>>(h2); }
+template <class T> inline T cos_of_square(T h2) { return series::alternating<T, 0, series::cos_terms<T>>(h2); }
+
+// Σ c[lo + k] x^k over k < count by Estrin's scheme: the lower half plus x^half times
+// the upper half, recursively (half the largest power of two below count), with
+// powers[j] = x^(2^j). Its chain of dependent operations grows with log2(count)
+// rather than count.
+constexpr std::size_t power_of_two_below(std::size_t m) {  // the largest 2^j < m, for m >= 2
+  std::size_t p = 1;
+  while (2 * p < m) p *= 2;
+  return p;
+}
+constexpr int log2_of(std::size_t power_of_two) { return power_of_two > 1 ? 1 + log2_of(power_of_two / 2) : 0; }
+
+template <std::size_t lo, std::size_t count, class T, std::size_t n>
+inline T estrin(const std::array<T, n>& c, const T* powers) {
+  if constexpr (count == 1) {
+    return c[lo];
+  } else {
+    constexpr std::size_t half = power_of_two_below(count);
+    return estrin<lo, half>(c, powers) + powers[log2_of(half)] * estrin<lo + half, count - half>(c, powers);
+  }
+}
+
+// Σ c[k] x^k for |x| <= 1: Horner's rule for the first three terms, whose rounding
+// dominates the result's, and Estrin's scheme for the rest. A long polynomial in a
+// vector loop is bound by its chain of dependent operations (each vector waits on
+// its own); this one's is about a third of Horner's, for four more multiplies, and
+// it is as accurate (scripts/fit_atan.py).
+template <class T, std::size_t n> inline T polynomial(const std::array<T, n>& c, T x) {
+  constexpr std::size_t head = 3, tail = n - head;
+  static_assert(n > head + 1);
+  constexpr int levels = log2_of(power_of_two_below(tail)) + 1;
+  T powers[levels];
+  powers[0] = x;
+  for (int j = 1; j < levels; ++j) powers[j] = powers[j - 1] * powers[j - 1];
+  T sum = estrin<head, tail>(c, powers);
+#pragma GCC unroll 8
+  for (int k = int(head) - 1; k >= 0; --k) sum = c[k] + x * sum;
+  return sum;
+}
+
+// atan(√x)/√x for 0 <= x <= 1 (to_rotvec and to_axis_angle, convert.hpp): the
+// polynomial interpolating it at Chebyshev nodes, of degree 20 in double and 9 in
+// float, evaluated within 0.65 eps of it on a grid of 20001 points (scripts/fit_atan.py
+// derives and checks the coefficients).
+template <class T> inline T atan_of_root_over_root(T x) {
+  static constexpr std::array<double, 21> in_double = {
+      1.0, -0.3333333333333286, 0.19999999999929946, -0.14285714281592693, 0.11111110982087126,
+      -0.09090906605656898, 0.0769227555520563, -0.06666371187721098, 0.05880342002401543,
+      -0.052527255573225747, 0.04719723992321112, -0.042125723963855326, 0.03651081352721035,
+      -0.02970071773623423, 0.021740213830758134, -0.013674139288399478, 0.007038646202989813,
+      -0.0028047655531701315, 0.0008033604181626027, -0.00014617088163625013, 1.2631178430477426e-05};
+  static constexpr std::array<float, 10> in_float = {
+      1.0f, -0.33333277702331543f, 0.1999807506799698f, -0.1426001638174057f, 0.1093234121799469f,
+      -0.08349724858999252f, 0.05708955600857735f, -0.03035186417400837f, 0.010487649589776993f,
+      -0.0017011701129376888f};
+  if constexpr (std::is_same_v<T, float>)
+    return polynomial(in_float, x);
+  else
+    return polynomial(in_double, x);
 }
 
 // exp([v, w]) = e^w [v sin|v| / |v|, cos|v|] for any quaternion.

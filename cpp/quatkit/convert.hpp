@@ -3,6 +3,7 @@
 #pragma once
 
 #include <tuple>
+#include <utility>
 
 #include "quatkit/algebra.hpp"
 
@@ -70,20 +71,75 @@ template <class T> inline quat<T> from_matrix(mat3<T> m) {
   return nonnegative_w(normalize(q));
 }
 
+// A squared length far enough inside the normal range that the length and its parts
+// need no rescaling (safe_direction) to neither overflow nor lose precision: the test
+// of the fast paths below, which skip it. NaN fails it.
+// (Plain comparisons: only the fast loop tests this, where the flag a NaN raises costs
+// at most a recheck of its block, and they are cheaper than order_key's.)
+template <class T> inline bool moderate_square(T square) {
+  constexpr T low = std::is_same_v<T, float> ? T(0x1p-60) : T(0x1p-500);
+  return (low < square) & (square < T(1) / low);
+}
+
 // Rotation by `angle` (radians) about `axis`, which need not be unit: [u sin(θ/2), cos(θ/2)].
 // A zero axis gives the identity. u comes from the axis scaled by a power of two
 // (exact, so the same bits as axis / |axis| wherever that is finite): sin / |axis|
 // itself overflows for a subnormal axis, and |axis| for one near the float maximum.
 // An infinite or NaN component leaves no direction: NaN throughout. (Selects between
 // computed values rather than early returns, so that a batch vectorises.)
-template <class T> inline quat<T> from_axis_angle(vec3<T> axis, T angle) {
+template <class T, class SinCos> inline quat<T> from_axis_angle(vec3<T> axis, T angle, SinCos sin_cos_of) {
   const vec3<T> b = safe_direction(axis);
   const T len = std::sqrt(glm::dot(b, b));
   // A zero axis takes angle 0, which makes the identity below (whatever the angle:
   // selecting the input rather than the output, see zero_unless).
   const T half = zero_unless(magnitude_bits(len) != 0, T(0.5) * angle);
-  const T w = math::cos(half) + (len - len);  // + NaN when there is no axis: NaN throughout
-  return nonnegative_w(make_quat(b * (math::sin(half) / (len + one_if_zero(len))), w));
+  const auto [sin_half, cos_half] = sin_cos_of(half);
+  const T w = cos_half + (len - len);  // + NaN when there is no axis: NaN throughout
+  return nonnegative_w(make_quat(b * (sin_half / (len + one_if_zero(len))), w));
+}
+// sin and cos of a half angle: as series in its square (sinc_of_square) on the range
+// of from_axis_angle_kernel's fast path, so that both paths give the same bits there;
+// glibc's (vector) sin and cos elsewhere.
+template <class T> struct half_angle_sin_cos {
+  static constexpr T max_half_angle = T(0.5 * (3.141592653589793 - 1.0 / 1024));
+  static std::pair<T, T> series(T h) {
+    const T h2 = h * h;
+    return {h * sinc_of_square(h2), cos_of_square(h2)};
+  }
+  std::pair<T, T> operator()(T h) const {
+    const auto [s, c] = series(h);
+    const bool short_angle = less(std::fabs(h), max_half_angle);
+    return {select(short_angle, s, math::sin(h)), select(short_angle, c, math::cos(h))};
+  }
+};
+template <class T> inline quat<T> from_axis_angle(vec3<T> axis, T angle) {
+  return from_axis_angle(axis, angle, half_angle_sin_cos<T>{});
+}
+
+// The ufunc's kernel: from_axis_angle, with a fast path for what nearly every call
+// holds, |angle| < π − 2⁻¹⁰ and an axis of moderate length (loops/adapters.hpp): the
+// series for sin and cos, and no rescaling of the axis. Power-of-two scaling of the
+// axis is exact both ways, so both paths give the same bits (w = cos(angle/2) > 6e-4:
+// no sign to fix).
+template <class T> struct from_axis_angle_kernel {
+  static quat<T> apply(vec3<T> axis, T angle) { return from_axis_angle(axis, angle); }
+  static bool on_fast_path(vec3<T> axis, T angle) {
+    const bool short_angle = std::fabs(angle) < T(2) * half_angle_sin_cos<T>::max_half_angle;  // plain, as in moderate_square
+    return short_angle & moderate_square(glm::dot(axis, axis));
+  }
+  static quat<T> fast(vec3<T> axis, T angle) {
+    const auto [s, c] = half_angle_sin_cos<T>::series(T(0.5) * angle);
+    return make_quat(axis * (s / std::sqrt(glm::dot(axis, axis))), c);
+  }
+};
+
+// atan2(s, w) for s, w >= 0 whose squares neither overflow nor underflow together (a
+// quaternion after safe_direction, or of moderate size), without the vector atan2: it is 2 atan(t), t = s / (|(s, w)| + w) in [0, 1] (the tangent of half
+// the angle; no cancellation, since w >= 0), and atan(t) = t atan_of_root_over_root(t²).
+// s = w = 0 gives 0 (a patched divisor), as atan2 does.
+template <class T> inline T half_angle(T s, T w) {
+  const T t = s / patched(std::sqrt(s * s + w * w) + w);
+  return T(2) * t * atan_of_root_over_root(t * t);
 }
 
 // Unit axis and angle in [0, π] of the rotation q / |q| (sign-blind: ±q agree);
@@ -102,7 +158,7 @@ template <class T> inline std::tuple<vec3<T>, T> to_axis_angle(quat<T> q) {
   const vec3<T> axis = b * (T(1) / (length + one_if_zero(length)));  // one division, not three (within 1.5 ulp)
   // Selected scalar by scalar (see from_axis_angle).
   return {vec3<T>(select(zero, T(0), axis.x), select(zero, T(0), axis.y), select(zero, T(1), axis.z)),
-          T(2) * math::atan2(s, q.w)};
+          T(2) * half_angle(s, q.w)};
 }
 
 // Rotation vector r = angle × axis → [r̂ sin(θ/2), cos(θ/2)], θ = |r|, with w >= 0.
@@ -116,11 +172,55 @@ template <class T> inline quat<T> from_rotvec(vec3<T> r) {
 // Rotation vector of q / |q| with |r| <= π: angle 2 atan2(|v|, w) on the w >= 0 sign.
 // Small |v| stay accurate (atan2(s, w) / s → 1 / w with no cancellation). Zero v
 // gives zero (0 times a patched quotient), NaN input NaN.
-template <class T> inline vec3<T> to_rotvec(quat<T> q) {
-  q = nonnegative_w(safe_direction(q));
+// With t as in half_angle, 2 atan2(s, w) / s = 4 atan(t) / s = 4 atan_of_root_over_root(t²)
+// / (|q| + w), and t² = |v|² / (|q| + w)²: one square root and one division, no |v|.
+// (|v|² may underflow for a tiny v: t² is then 0 where the factor needs it to be.)
+template <class T> inline vec3<T> rotvec_of_nonnegative_w(quat<T> q) {
   const vec3<T> v = vector_part(q);
-  const T s = safe_length(v);
-  return v * (T(2) * math::atan2(s, q.w) / (s + one_if_zero(s)));
+  const T v2 = glm::dot(v, v);
+  const T r = T(1) / patched(std::sqrt(v2 + q.w * q.w) + q.w);
+  return v * (T(4) * atan_of_root_over_root(v2 * r * r) * r);
 }
+template <class T> inline vec3<T> to_rotvec(quat<T> q) {
+  return rotvec_of_nonnegative_w(nonnegative_w(safe_direction(q)));
+}
+
+// The ufunc's kernel: to_rotvec, with a fast path for a quaternion of moderate norm
+// (loops/adapters.hpp) that skips the rescaling; exact both ways, so the same bits.
+template <class T> struct to_rotvec_kernel {
+  static vec3<T> apply(quat<T> q) { return to_rotvec(q); }
+  static bool on_fast_path(quat<T> q) { return moderate_square(norm_of(q)); }
+  static vec3<T> fast(quat<T> q) { return rotvec_of_nonnegative_w(nonnegative_w(q)); }
+};
+
+// The ufunc's kernel: to_axis_angle, with a fast path for a quaternion whose norm and
+// vector part are both of moderate size, which skips both rescalings (exact, so the
+// same bits) and the identity's special axis.
+template <class T> struct to_axis_angle_kernel {
+  static std::tuple<vec3<T>, T> apply(quat<T> q) { return to_axis_angle(q); }
+  static bool on_fast_path(quat<T> q) {
+    const T v2 = glm::dot(vector_part(q), vector_part(q));
+    return moderate_square(v2) & moderate_square(v2 + q.w * q.w);
+  }
+  static std::tuple<vec3<T>, T> fast(quat<T> q) {
+    q = nonnegative_w(q);
+    const vec3<T> v = vector_part(q);
+    const T s = std::sqrt(glm::dot(v, v));
+    return {v * (T(1) / s), T(2) * half_angle(s, q.w)};
+  }
+};
+
+// The ufunc's kernel: from_rotvec, with a fast path for |r| < π − 2⁻¹⁰, the principal
+// range (loops/adapters.hpp): sin(θ/2)/θ and cos(θ/2) as series in (θ/2)² = |r|²/4,
+// so no square root, division or range reduction; w > 6e-4 there, no sign to fix.
+template <class T> struct from_rotvec_kernel {
+  static constexpr T max_square = T((3.141592653589793 - 1.0 / 1024) * (3.141592653589793 - 1.0 / 1024));
+  static quat<T> apply(vec3<T> r) { return from_rotvec(r); }
+  static bool on_fast_path(vec3<T> r) { return glm::dot(r, r) < max_square; }  // plain: see moderate_square
+  static quat<T> fast(vec3<T> r) {
+    const T h2 = T(0.25) * glm::dot(r, r);
+    return make_quat(r * (T(0.5) * sinc_of_square(h2)), cos_of_square(h2));
+  }
+};
 
 }  // namespace quatkit

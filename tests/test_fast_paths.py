@@ -1,0 +1,146 @@
+"""Kernels with a fast path for the common part of their domain (loops/adapters.hpp).
+
+from_rotvec and from_axis_angle (angles short of a half turn: sin and cos as series)
+and to_rotvec and to_axis_angle (quaternions of moderate size: no rescaling) decide
+for 16 elements at once: all of them on the fast path, or the full kernel for the 16
+and the fast formula again for those that qualify. An element's result must
+therefore not depend on its neighbours, nor on which side of a path's bound it falls
+by more than the rounding: checked here against elements computed alone, against a
+separate float64 NumPy formula (tests/reference.py), and across the bounds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import quatkit as qk
+import reference as ref
+from conftest import quats, unit_vectors
+
+# The rare elements include infinities, NaN and zeros on purpose: numpy's warnings for them are expected.
+pytestmark = pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning")
+
+DTYPES = [np.float64, np.float32]
+GROUP = 16  # elements decided together (gufunc::lanes)
+LIMIT = np.pi - 2.0**-10  # the from_rotvec / from_axis_angle fast paths' bound on the angle
+
+
+def each_alone(f, *args):
+    """f on each element separately: a one-element call pads its block with copies of it."""
+    rows = [f(*(a[i : i + 1] for a in args)) for i in range(len(args[0]))]
+    if isinstance(rows[0], tuple):
+        return tuple(np.concatenate([r[k] for r in rows]) for k in range(len(rows[0])))
+    return np.concatenate(rows)
+
+
+def assert_same_bits(got, expected):
+    got = got if isinstance(got, tuple) else (got,)
+    expected = expected if isinstance(expected, tuple) else (expected,)
+    for g, e in zip(got, expected):
+        assert g.dtype == e.dtype
+        np.testing.assert_array_equal(g.view(np.uint8), e.view(np.uint8))
+
+
+def interleave(common, rare, rng):
+    """A batch of `common` with `rare` elements dropped into some groups at random places."""
+    out = common.copy()
+    groups = len(out) // GROUP
+    places = rng.choice(groups, size=min(len(rare), groups), replace=False) * GROUP + rng.integers(0, GROUP, groups)[: len(rare)]
+    out[places] = rare[: len(places)]
+    return out
+
+
+def tiny_and_huge(dtype):
+    return (1e-200, 1e200) if dtype == np.float64 else (1e-25, 1e25)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_from_rotvec_element_does_not_depend_on_its_group(dtype, rng):
+    common = unit_vectors(rng, 512) * rng.uniform(0, 3, (512, 1))
+    rare = unit_vectors(rng, 16) * np.array([3.2, 4.0, 7.0, 100.0, 1e5, np.inf, np.nan, 2 * np.pi] * 2)[:, None]
+    r = interleave(common, rare, rng).astype(dtype)
+    assert_same_bits(qk.from_rotvec(r), each_alone(qk.from_rotvec, r))
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_from_axis_angle_element_does_not_depend_on_its_group(dtype, rng):
+    tiny, huge = tiny_and_huge(dtype)
+    axis = unit_vectors(rng, 512) * rng.uniform(0.5, 2, (512, 1))
+    angle = rng.uniform(-3, 3, 512)
+    # out of the fast path by the angle, by the axis length, or not a rotation at all
+    rare_axis = unit_vectors(rng, 16) * np.array([1, 1, 1, 1, tiny, huge, 0, np.nan] * 2)[:, None]
+    rare_angle = np.array([4.0, -7.0, 1e4, np.pi, 1.0, -1.0, 2.0, 0.5] * 2)
+    places = rng.choice(512 // GROUP, 16, replace=False) * GROUP + rng.integers(0, GROUP, 16)
+    axis[places], angle[places] = rare_axis, rare_angle
+    axis, angle = axis.astype(dtype), angle.astype(dtype)
+    assert_same_bits(qk.from_axis_angle(axis, angle), each_alone(qk.from_axis_angle, axis, angle))
+
+
+@pytest.mark.parametrize("name", ["to_rotvec", "to_axis_angle"])
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_from_quaternion_element_does_not_depend_on_its_group(name, dtype, rng):
+    tiny, huge = tiny_and_huge(dtype)
+    f = getattr(qk, name)
+    common = quats(rng, 512)
+    rare = np.concatenate(
+        [quats(rng, 6) * np.array([tiny, huge, tiny, huge, 0, np.nan])[:, None],
+         [[tiny, 0, 0, 1], [0, tiny, tiny, -1], [1, 0, 0, 0], [0, 0, 0, -0.0]]]
+    )  # fmt: skip
+    q = interleave(common, rare, rng).astype(dtype)
+    assert_same_bits(f(q), each_alone(f, q))
+
+
+def angles_across_the_bound():
+    steps = np.array([0, 1e-15, 1e-12, 1e-9, 1e-6, 1e-3])
+    return np.concatenate([LIMIT - steps, LIMIT + steps, -LIMIT + steps, -LIMIT - steps, [np.pi, -np.pi]])
+
+
+def test_from_axis_angle_is_continuous_across_the_fast_path_bound(rng):
+    angle = angles_across_the_bound()
+    axis = unit_vectors(rng, len(angle)) * rng.uniform(0.5, 2, (len(angle), 1))
+    got = qk.from_axis_angle(axis, angle)
+    np.testing.assert_allclose(got, ref.from_axis_angle(axis, angle), rtol=0, atol=4 * np.finfo(np.float64).eps)
+    # each alone too: a batch of one element decides for it alone
+    np.testing.assert_allclose(each_alone(qk.from_axis_angle, axis, angle), got, rtol=0, atol=4e-16)
+
+
+def test_from_rotvec_is_continuous_across_the_fast_path_bound(rng):
+    length = np.abs(angles_across_the_bound())
+    r = unit_vectors(rng, len(length)) * length[:, None]
+    got = qk.from_rotvec(r)
+    np.testing.assert_allclose(got, ref.from_rotvec(r), rtol=0, atol=4 * np.finfo(np.float64).eps)
+    np.testing.assert_allclose(each_alone(qk.from_rotvec, r), got, rtol=0, atol=4e-16)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_rotvec_and_axis_angle_of_long_angles_wrap(dtype, rng):
+    # Past the fast path the kernels reduce the angle as glibc's sin and cos do: a turn
+    # of 2π more is the same rotation (w >= 0 picks the sign).
+    axis = unit_vectors(rng, 64)
+    angle = rng.uniform(-3, 3, 64)
+    eps = np.finfo(dtype).eps
+    for turns in [1, 3, -2]:
+        longer = angle + 2 * np.pi * turns
+        got = qk.from_axis_angle(axis.astype(dtype), longer.astype(dtype))
+        expected = qk.from_axis_angle(axis, angle)
+        # the rounding of the longer angle itself: |angle| ulps of it, at most ~22 eps
+        np.testing.assert_allclose(got, expected, rtol=0, atol=32 * eps)
+        got = qk.from_rotvec((axis * np.abs(longer)[:, None]).astype(dtype))
+        expected = qk.from_rotvec(axis * np.abs(longer)[:, None])
+        np.testing.assert_allclose(got, expected, rtol=0, atol=32 * eps)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_to_rotvec_and_to_axis_angle_near_the_identity_and_half_turns(dtype, rng):
+    # The atan polynomial's ends: t = tan(angle / 4) near 0 and near 1.
+    axis = unit_vectors(rng, 8)
+    eps = np.finfo(dtype).eps
+    for angle in [0.0, 1e-30, 1e-8, 1e-3, 1.0, np.pi / 2, np.pi - 1e-3, np.pi - 1e-8, np.pi]:
+        q = np.concatenate([axis * np.sin(angle / 2), np.full((8, 1), np.cos(angle / 2))], axis=-1)
+        r = qk.to_rotvec(q.astype(dtype))
+        np.testing.assert_allclose(r, ref.to_rotvec(q), rtol=4 * eps, atol=4 * eps * angle)
+        ax, an = qk.to_axis_angle(q.astype(dtype))
+        np.testing.assert_allclose(an, np.full(8, angle), rtol=4 * eps, atol=0)
+        if angle > 0 and (angle > 1e-30 or dtype == np.float64):
+            np.testing.assert_allclose(ax, axis, rtol=0, atol=4 * eps)
