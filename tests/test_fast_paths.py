@@ -144,3 +144,43 @@ def test_to_rotvec_and_to_axis_angle_near_the_identity_and_half_turns(dtype, rng
         np.testing.assert_allclose(an, np.full(8, angle), rtol=4 * eps, atol=0)
         if angle > 0 and (angle > 1e-30 or dtype == np.float64):
             np.testing.assert_allclose(ax, axis, rtol=0, atol=4 * eps)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_tiny_and_huge_angles_raise_no_flag(dtype, rng):
+    # A review found the polynomials' high powers of a tiny argument underflowing, and
+    # from_axis_angle's series overflowing on huge angles it then discarded: numpy saw
+    # flags that the formulas do not have. Here every flag is an error.
+    axis = unit_vectors(rng, 64)
+    eps = np.finfo(dtype).eps
+    tiny = [1e-30, 1e-20, 1e-14, 1e-9, 1e-4] if dtype == np.float32 else [1e-300, 1e-200, 1e-100, 1e-30, 1e-9]
+    for angle in tiny:
+        v = (axis * (angle / 2)).astype(dtype)
+        q = np.concatenate([v, np.ones((64, 1), dtype)], axis=-1)
+        with np.errstate(all="raise"):
+            r = qk.to_rotvec(q)
+            ax, an = qk.to_axis_angle(q)
+            p = qk.from_axis_angle(axis.astype(dtype), np.full(64, angle, dtype))
+        np.testing.assert_allclose(r, 2 * v.astype(np.float64), rtol=4 * eps)
+        np.testing.assert_allclose(an, np.full(64, angle), rtol=4 * eps)
+        np.testing.assert_allclose(p[:, :3], v, rtol=4 * eps)
+    with np.errstate(all="raise"):
+        for angle in [2e4, 1e5, 1e16, 1e30]:
+            qk.from_axis_angle(axis.astype(dtype), np.full(64, angle, dtype))
+        # half turns whose w is negligible beside v: w² would underflow
+        w = 1e-30 if dtype == np.float32 else 1e-200
+        q = np.concatenate([axis, np.full((64, 1), w)], axis=-1).astype(dtype)
+        r = qk.to_rotvec(q)
+        an = qk.to_axis_angle(q)[1]
+    np.testing.assert_allclose(np.linalg.norm(r.astype(np.float64), axis=-1), np.pi, rtol=4 * eps)
+    np.testing.assert_allclose(an, np.pi, rtol=4 * eps)
+
+
+def test_from_axis_angle_keeps_each_component_accurate_near_the_bound(rng):
+    # Past an eighth turn the half angle is reduced (cos h = sin(π/2 − h)), so w keeps
+    # its relative accuracy up to the fast path's bound, where it is only ~5e-4.
+    angle = np.concatenate([LIMIT - np.geomspace(1e-12, 1, 200), np.linspace(-LIMIT, LIMIT, 201)])
+    axis = unit_vectors(rng, len(angle))
+    q = qk.from_axis_angle(axis, angle)
+    np.testing.assert_allclose(q[:, 3], np.cos(angle / 2), rtol=4 * np.finfo(np.float64).eps, atol=0)
+    np.testing.assert_allclose(q[:, :3], axis * np.sin(angle / 2)[:, None], rtol=4 * np.finfo(np.float64).eps, atol=1e-300)

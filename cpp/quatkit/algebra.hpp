@@ -100,12 +100,17 @@ template <class T> inline T sinc(T theta) {
   return series * w + ratio * (T(1) - w);
 }
 
-// The Taylor series of sin(h)/h and cos(h) as polynomials in x = h², for |h| <= π/2,
-// where they need no square root, division or range reduction (the fast paths of
-// from_rotvec and from_axis_angle, convert.hpp). The series alternate with falling
-// terms, so the first omitted one bounds the truncation: on |h| <= π/2 it is 8e-19
-// (sin(h)/h, 11 terms) and 8e-20 (cos, 12 terms) in double, 4e-10 and 6e-9 in
-// float (7 terms each), all below half an ulp. Horner from the last term.
+// |x| < bound for a bound >= 0, compared as magnitude bits: no flag, and NaN is never
+// below (its bits are above every number's). Cheaper than order_key's comparison.
+template <class T> inline bool magnitude_below(T x, T bound) { return magnitude_bits(x) < magnitude_bits(bound); }
+
+// The Taylor series of sin(h)/h and cos(h) as polynomials in x = h², for |h| <= π/2
+// (from_rotvec's fast path, convert.hpp: no square root, division or range reduction)
+// or, with fewer terms, |h| <= π/4 (from_axis_angle's, after one quadrant's
+// reduction). The series alternate with falling terms, so the first omitted one
+// bounds the truncation: below 1e-18 in double and 3e-8 in float, half an ulp of 1.
+// Measured against mpmath, the quarter-range sums are within 0.74 eps of sin and cos
+// (relative), in both types. Horner from the last term.
 namespace series {
 // 1 / n!, rounded once: n! is exact in double up to 22!, 23! is its one rounding.
 constexpr double inverse_factorial(int n) {
@@ -126,12 +131,19 @@ template <class T, int first, int terms> inline T alternating(T x) {
   for (int k = terms - 2; k >= 0; --k) sum = c[k] - x * sum;
   return sum;
 }
-template <class T> inline constexpr int sin_terms = std::is_same_v<T, float> ? 7 : 11;
-template <class T> inline constexpr int cos_terms = std::is_same_v<T, float> ? 7 : 12;
+enum class reach { quarter_turn, eighth_turn };  // |h| <= π/2, |h| <= π/4
+template <class T, reach r> inline constexpr int sin_terms =
+    std::is_same_v<T, float> ? (r == reach::quarter_turn ? 7 : 5) : (r == reach::quarter_turn ? 11 : 9);
+template <class T, reach r> inline constexpr int cos_terms =
+    std::is_same_v<T, float> ? (r == reach::quarter_turn ? 7 : 6) : (r == reach::quarter_turn ? 12 : 9);
 }  // namespace series
 
-template <class T> inline T sinc_of_square(T h2) { return series::alternating<T, 1, series::sin_terms<T>>(h2); }
-template <class T> inline T cos_of_square(T h2) { return series::alternating<T, 0, series::cos_terms<T>>(h2); }
+template <class T, series::reach r = series::reach::quarter_turn> inline T sinc_of_square(T h2) {
+  return series::alternating<T, 1, series::sin_terms<T, r>>(h2);
+}
+template <class T, series::reach r = series::reach::quarter_turn> inline T cos_of_square(T h2) {
+  return series::alternating<T, 0, series::cos_terms<T, r>>(h2);
+}
 
 // Σ c[lo + k] x^k over k < count by Estrin's scheme: the lower half plus x^half times
 // the upper half, recursively (half the largest power of two below count), with
@@ -174,8 +186,8 @@ template <class T, std::size_t n> inline T polynomial(const std::array<T, n>& c,
 
 // atan(√x)/√x for 0 <= x <= 1 (to_rotvec and to_axis_angle, convert.hpp): the
 // polynomial interpolating it at Chebyshev nodes, of degree 20 in double and 9 in
-// float, evaluated within 0.65 eps of it on a grid of 20001 points (scripts/fit_atan.py
-// derives and checks the coefficients).
+// float, evaluated within 0.67 (double) and 0.75 (float) eps of it on a grid of 20001
+// points (scripts/fit_atan.py derives and checks the coefficients).
 template <class T> inline T atan_of_root_over_root(T x) {
   static constexpr std::array<double, 21> in_double = {
       1.0, -0.3333333333333286, 0.19999999999929946, -0.14285714281592693, 0.11111110982087126,
@@ -187,6 +199,9 @@ template <class T> inline T atan_of_root_over_root(T x) {
       1.0f, -0.33333277702331543f, 0.1999807506799698f, -0.1426001638174057f, 0.1093234121799469f,
       -0.08349724858999252f, 0.05708955600857735f, -0.03035186417400837f, 0.010487649589776993f,
       -0.0017011701129376888f};
+  // An x under the sum's rounding (1 − x/3 rounds to 1) is taken as 0: its powers,
+  // which would underflow and raise the flag, are not formed. The same bits either way.
+  x = zero_unless(!magnitude_below(x, T(std::is_same_v<T, float> ? 0x1p-24 : 0x1p-53)), x);
   if constexpr (std::is_same_v<T, float>)
     return polynomial(in_float, x);
   else

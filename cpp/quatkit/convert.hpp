@@ -71,14 +71,32 @@ template <class T> inline quat<T> from_matrix(mat3<T> m) {
   return nonnegative_w(normalize(q));
 }
 
-// A squared length far enough inside the normal range that the length and its parts
-// need no rescaling (safe_direction) to neither overflow nor lose precision: the test
-// of the fast paths below, which skip it. NaN fails it.
-// (Plain comparisons: only the fast loop tests this, where the flag a NaN raises costs
-// at most a recheck of its block, and they are cheaper than order_key's.)
-template <class T> inline bool moderate_square(T square) {
-  constexpr T low = std::is_same_v<T, float> ? T(0x1p-60) : T(0x1p-500);
-  return (low < square) & (square < T(1) / low);
+// The largest component's magnitude bits of a vector or quaternion far enough inside
+// the normal range (2^-250 .. 2^250 in double, 2^-30 .. 2^30 in float) that its length
+// needs no rescaling (safe_direction) to neither overflow nor underflow: the test of
+// the fast paths below, which skip it. Integer comparisons: no flag, even for NaN
+// (which fails, its exponent being the largest).
+template <class T> inline bool moderate_size(typename float_bits<T>::uint largest) {
+  using B = float_bits<T>;
+  constexpr typename B::uint one = (B::exponent_mask >> 1) << B::mantissa, reach = std::is_same_v<T, float> ? 30 : 250;
+  return (largest > one - (reach << B::mantissa)) & (largest < one + (reach << B::mantissa));
+}
+
+// x >= 0, or 0 where a series 1 − c x + ... (c <= 1/2) rounds to 1 anyway.
+template <class T> inline T zero_below_rounding(T x) {
+  return zero_unless(!magnitude_below(x, T(std::is_same_v<T, float> ? 0x1p-24 : 0x1p-53)), x);
+}
+
+// Whether a >= 0 is below 2^-k b (k = 27 in double, 12 in float), from their magnitude
+// bits, compared by exponents (no flag). The full kernels then leave a out of their
+// squares: a² / b² < 2^-52 (2^-22) changes no sum with b², nor the atan polynomial of
+// (a / 2b)² (atan_of_root_over_root), and squaring a might underflow. The fast paths
+// skip the test: where a square does underflow there, the flag sends the block to the
+// full kernel (recheck), whose result has the same bits.
+template <class T> inline bool negligible_beside(typename float_bits<T>::uint a, typename float_bits<T>::uint b) {
+  using B = float_bits<T>;
+  constexpr typename B::uint k = std::is_same_v<T, float> ? 12 : 27;
+  return (a >> B::mantissa) + k < (b >> B::mantissa);
 }
 
 // Rotation by `angle` (radians) about `axis`, which need not be unit: [u sin(θ/2), cos(θ/2)].
@@ -97,18 +115,31 @@ template <class T, class SinCos> inline quat<T> from_axis_angle(vec3<T> axis, T 
   const T w = cos_half + (len - len);  // + NaN when there is no axis: NaN throughout
   return nonnegative_w(make_quat(b * (sin_half / (len + one_if_zero(len))), w));
 }
-// sin and cos of a half angle: as series in its square (sinc_of_square) on the range
-// of from_axis_angle_kernel's fast path, so that both paths give the same bits there;
-// glibc's (vector) sin and cos elsewhere.
+// sin and cos of a half angle: on the range of from_axis_angle_kernel's fast path,
+// reduced by one quadrant (past π/4, cos h = sin(π/2 − h), with π/2 in two parts, the
+// first subtraction exact) and then as series in the square of the reduced angle, so
+// that both components keep their relative accuracy up to the bound; both paths give
+// the same bits there. glibc's (vector) sin and cos elsewhere.
 template <class T> struct half_angle_sin_cos {
   static constexpr T max_half_angle = T(0.5 * (3.141592653589793 - 1.0 / 1024));
   static std::pair<T, T> series(T h) {
-    const T h2 = h * h;
-    return {h * sinc_of_square(h2), cos_of_square(h2)};
+    // π/2 rounded to T, and the rest of it (π/2 − the first, also rounded to T).
+    constexpr bool single = std::is_same_v<T, float>;
+    constexpr T half_pi_high = single ? T(1.5707963705062866) : T(1.5707963267948966);
+    constexpr T half_pi_low = single ? T(-4.3711390001862426e-08) : T(6.123233995736766e-17);
+    const T a = std::fabs(h);
+    const bool past_eighth_turn = !magnitude_below(a, T(0.7853981633974483));
+    const T d = select(past_eighth_turn, (half_pi_high - a) + half_pi_low, a);
+    const T d2 = d * zero_unless(!magnitude_below(d, tiny_root), d);  // 0 rather than an underflow
+    const T sin_d = d * sinc_of_square<T, series::reach::eighth_turn>(d2);
+    const T cos_d = cos_of_square<T, series::reach::eighth_turn>(d2);
+    return {std::copysign(select(past_eighth_turn, cos_d, sin_d), h), select(past_eighth_turn, sin_d, cos_d)};
   }
+  // Below this, d² is under the series' rounding (1 − d²/2 rounds to 1) and is not formed.
+  static constexpr T tiny_root = T(std::is_same_v<T, float> ? 0x1p-13 : 0x1p-27);
   std::pair<T, T> operator()(T h) const {
-    const auto [s, c] = series(h);
-    const bool short_angle = less(std::fabs(h), max_half_angle);
+    const bool short_angle = magnitude_below(h, max_half_angle);
+    const auto [s, c] = series(zero_unless(short_angle, h));  // not on a huge h, which would overflow
     return {select(short_angle, s, math::sin(h)), select(short_angle, c, math::cos(h))};
   }
 };
@@ -119,13 +150,15 @@ template <class T> inline quat<T> from_axis_angle(vec3<T> axis, T angle) {
 // The ufunc's kernel: from_axis_angle, with a fast path for what nearly every call
 // holds, |angle| < π − 2⁻¹⁰ and an axis of moderate length (loops/adapters.hpp): the
 // series for sin and cos, and no rescaling of the axis. Power-of-two scaling of the
-// axis is exact both ways, so both paths give the same bits (w = cos(angle/2) > 6e-4:
+// axis is exact both ways, so both paths give the same bits (w = cos(angle/2) > 4.8e-4:
 // no sign to fix).
 template <class T> struct from_axis_angle_kernel {
   static quat<T> apply(vec3<T> axis, T angle) { return from_axis_angle(axis, angle); }
   static bool on_fast_path(vec3<T> axis, T angle) {
-    const bool short_angle = std::fabs(angle) < T(2) * half_angle_sin_cos<T>::max_half_angle;  // plain, as in moderate_square
-    return short_angle & moderate_square(glm::dot(axis, axis));
+    // A plain comparison: only the fast loop tests this, where the flag a NaN raises
+    // costs at most a recheck of its block.
+    const bool short_angle = std::fabs(angle) < T(2) * half_angle_sin_cos<T>::max_half_angle;
+    return short_angle & moderate_size<T>(max_abs_bits(axis));
   }
   static quat<T> fast(vec3<T> axis, T angle) {
     const auto [s, c] = half_angle_sin_cos<T>::series(T(0.5) * angle);
@@ -133,13 +166,21 @@ template <class T> struct from_axis_angle_kernel {
   }
 };
 
-// atan2(s, w) for s, w >= 0 whose squares neither overflow nor underflow together (a
-// quaternion after safe_direction, or of moderate size), without the vector atan2: it is 2 atan(t), t = s / (|(s, w)| + w) in [0, 1] (the tangent of half
-// the angle; no cancellation, since w >= 0), and atan(t) = t atan_of_root_over_root(t²).
-// s = w = 0 gives 0 (a patched divisor), as atan2 does.
-template <class T> inline T half_angle(T s, T w) {
-  const T t = s / patched(std::sqrt(s * s + w * w) + w);
-  return T(2) * t * atan_of_root_over_root(t * t);
+// atan2(s, w) for s, w >= 0 whose squares do not overflow (a quaternion after
+// safe_direction, or of moderate size), without the vector atan2: it is 2 atan(t),
+// t = s / (|(s, w)| + w) in [0, 1] (the tangent of half the angle; no cancellation,
+// since w >= 0), and atan(t) = t atan_of_root_over_root(t²). s = w = 0 gives 0 (a
+// patched divisor), as atan2 does. guard_underflow: see negligible_beside.
+template <bool guard_underflow, class T> inline T half_angle(T s, T w) {
+  bool s_counts = true, w_counts = true;  // in the squares
+  if constexpr (guard_underflow) {
+    s_counts = !negligible_beside<T>(magnitude_bits(s), magnitude_bits(w));
+    w_counts = !negligible_beside<T>(magnitude_bits(w), magnitude_bits(s));
+  }
+  const T s_part = zero_unless(s_counts, s), w_part = zero_unless(w_counts, w);
+  const T t = s / patched(std::sqrt(s_part * s_part + w_part * w_part) + w);
+  const T t_part = zero_unless(s_counts, t);
+  return T(2) * t * atan_of_root_over_root(t_part * t_part);
 }
 
 // Unit axis and angle in [0, π] of the rotation q / |q| (sign-blind: ±q agree);
@@ -158,7 +199,7 @@ template <class T> inline std::tuple<vec3<T>, T> to_axis_angle(quat<T> q) {
   const vec3<T> axis = b * (T(1) / (length + one_if_zero(length)));  // one division, not three (within 1.5 ulp)
   // Selected scalar by scalar (see from_axis_angle).
   return {vec3<T>(select(zero, T(0), axis.x), select(zero, T(0), axis.y), select(zero, T(1), axis.z)),
-          T(2) * half_angle(s, q.w)};
+          T(2) * half_angle<true>(s, q.w)};
 }
 
 // Rotation vector r = angle × axis → [r̂ sin(θ/2), cos(θ/2)], θ = |r|, with w >= 0.
@@ -175,22 +216,29 @@ template <class T> inline quat<T> from_rotvec(vec3<T> r) {
 // With t as in half_angle, 2 atan2(s, w) / s = 4 atan(t) / s = 4 atan_of_root_over_root(t²)
 // / (|q| + w), and t² = |v|² / (|q| + w)²: one square root and one division, no |v|.
 // (|v|² may underflow for a tiny v: t² is then 0 where the factor needs it to be.)
-template <class T> inline vec3<T> rotvec_of_nonnegative_w(quat<T> q) {
+template <bool guard_underflow, class T> inline vec3<T> rotvec_of_nonnegative_w(quat<T> q) {
   const vec3<T> v = vector_part(q);
-  const T v2 = glm::dot(v, v);
-  const T r = T(1) / patched(std::sqrt(v2 + q.w * q.w) + q.w);
+  vec3<T> v_part = v;  // as squared; as in half_angle
+  T w_part = q.w;
+  if constexpr (guard_underflow) {
+    const auto v_bits = max_abs_bits(v), w_bits = magnitude_bits(q.w);
+    v_part = v * zero_unless(!negligible_beside<T>(v_bits, w_bits), T(1));
+    w_part = zero_unless(!negligible_beside<T>(w_bits, v_bits), q.w);
+  }
+  const T v2 = glm::dot(v_part, v_part);
+  const T r = T(1) / patched(std::sqrt(v2 + w_part * w_part) + q.w);
   return v * (T(4) * atan_of_root_over_root(v2 * r * r) * r);
 }
 template <class T> inline vec3<T> to_rotvec(quat<T> q) {
-  return rotvec_of_nonnegative_w(nonnegative_w(safe_direction(q)));
+  return rotvec_of_nonnegative_w<true>(nonnegative_w(safe_direction(q)));
 }
 
 // The ufunc's kernel: to_rotvec, with a fast path for a quaternion of moderate norm
 // (loops/adapters.hpp) that skips the rescaling; exact both ways, so the same bits.
 template <class T> struct to_rotvec_kernel {
   static vec3<T> apply(quat<T> q) { return to_rotvec(q); }
-  static bool on_fast_path(quat<T> q) { return moderate_square(norm_of(q)); }
-  static vec3<T> fast(quat<T> q) { return rotvec_of_nonnegative_w(nonnegative_w(q)); }
+  static bool on_fast_path(quat<T> q) { return moderate_size<T>(max_abs_bits(q)); }
+  static vec3<T> fast(quat<T> q) { return rotvec_of_nonnegative_w<false>(nonnegative_w(q)); }
 };
 
 // The ufunc's kernel: to_axis_angle, with a fast path for a quaternion whose norm and
@@ -199,26 +247,27 @@ template <class T> struct to_rotvec_kernel {
 template <class T> struct to_axis_angle_kernel {
   static std::tuple<vec3<T>, T> apply(quat<T> q) { return to_axis_angle(q); }
   static bool on_fast_path(quat<T> q) {
-    const T v2 = glm::dot(vector_part(q), vector_part(q));
-    return moderate_square(v2) & moderate_square(v2 + q.w * q.w);
+    return moderate_size<T>(max_abs_bits(vector_part(q))) & moderate_size<T>(max_abs_bits(q));
   }
   static std::tuple<vec3<T>, T> fast(quat<T> q) {
     q = nonnegative_w(q);
     const vec3<T> v = vector_part(q);
     const T s = std::sqrt(glm::dot(v, v));
-    return {v * (T(1) / s), T(2) * half_angle(s, q.w)};
+    return {v * (T(1) / s), T(2) * half_angle<false>(s, q.w)};
   }
 };
 
 // The ufunc's kernel: from_rotvec, with a fast path for |r| < π − 2⁻¹⁰, the principal
 // range (loops/adapters.hpp): sin(θ/2)/θ and cos(θ/2) as series in (θ/2)² = |r|²/4,
-// so no square root, division or range reduction; w > 6e-4 there, no sign to fix.
+// so no square root, division or range reduction; w > 4.8e-4 there, no sign to fix.
 template <class T> struct from_rotvec_kernel {
   static constexpr T max_square = T((3.141592653589793 - 1.0 / 1024) * (3.141592653589793 - 1.0 / 1024));
   static quat<T> apply(vec3<T> r) { return from_rotvec(r); }
-  static bool on_fast_path(vec3<T> r) { return glm::dot(r, r) < max_square; }  // plain: see moderate_square
+  // (A plain comparison, as in from_axis_angle_kernel: NaN costs at most a recheck.)
+  static bool on_fast_path(vec3<T> r) { return glm::dot(r, r) < max_square; }
   static quat<T> fast(vec3<T> r) {
-    const T h2 = T(0.25) * glm::dot(r, r);
+    // An h² under the series' rounding is taken as 0 (the same bits): its powers would underflow.
+    const T h2 = zero_below_rounding(T(0.25) * glm::dot(r, r));
     return make_quat(r * (T(0.5) * sinc_of_square(h2)), cos_of_square(h2));
   }
 };
