@@ -104,6 +104,12 @@ template <class T> inline T sinc(T theta) {
 // below (its bits are above every number's). Cheaper than order_key's comparison.
 template <class T> inline bool magnitude_below(T x, T bound) { return magnitude_bits(x) < magnitude_bits(bound); }
 
+// x >= 0, or 0 where a series 1 − c x + ... (c <= 1/2) rounds to 1 anyway: its powers,
+// which would underflow and raise the flag, are then not formed. The same bits either way.
+template <class T> inline T zero_below_rounding(T x) {
+  return zero_unless(!magnitude_below(x, T(std::is_same_v<T, float> ? 0x1p-24 : 0x1p-53)), x);
+}
+
 // The Taylor series of sin(h)/h and cos(h) as polynomials in x = h², for |h| <= π/2
 // (from_rotvec's fast path, convert.hpp: no square root, division or range reduction)
 // or, with fewer terms, |h| <= π/4 (from_axis_angle's, after one quadrant's
@@ -199,9 +205,7 @@ template <class T> inline T atan_of_root_over_root(T x) {
       1.0f, -0.33333277702331543f, 0.1999807506799698f, -0.1426001638174057f, 0.1093234121799469f,
       -0.08349724858999252f, 0.05708955600857735f, -0.03035186417400837f, 0.010487649589776993f,
       -0.0017011701129376888f};
-  // An x under the sum's rounding (1 − x/3 rounds to 1) is taken as 0: its powers,
-  // which would underflow and raise the flag, are not formed. The same bits either way.
-  x = zero_unless(!magnitude_below(x, T(std::is_same_v<T, float> ? 0x1p-24 : 0x1p-53)), x);
+  x = zero_below_rounding(x);
   if constexpr (std::is_same_v<T, float>)
     return polynomial(in_float, x);
   else

@@ -82,10 +82,9 @@ template <class T> inline bool moderate_size(typename float_bits<T>::uint larges
   return (largest > one - (reach << B::mantissa)) & (largest < one + (reach << B::mantissa));
 }
 
-// x >= 0, or 0 where a series 1 − c x + ... (c <= 1/2) rounds to 1 anyway.
-template <class T> inline T zero_below_rounding(T x) {
-  return zero_unless(!magnitude_below(x, T(std::is_same_v<T, float> ? 0x1p-24 : 0x1p-53)), x);
-}
+// The bound on the angle of the from_rotvec and from_axis_angle fast paths: short of a
+// half turn by 2⁻¹⁰, so that w = cos(angle/2) > 4.8e-4 there (no sign to fix).
+template <class T> inline constexpr T fast_path_max_angle = T(3.141592653589793 - 1.0 / 1024);
 
 // Whether a >= 0 is below 2^-k b (k = 27 in double, 12 in float), from their magnitude
 // bits, compared by exponents (no flag). The full kernels then leave a out of their
@@ -99,29 +98,13 @@ template <class T> inline bool negligible_beside(typename float_bits<T>::uint a,
   return (a >> B::mantissa) + k < (b >> B::mantissa);
 }
 
-// Rotation by `angle` (radians) about `axis`, which need not be unit: [u sin(θ/2), cos(θ/2)].
-// A zero axis gives the identity. u comes from the axis scaled by a power of two
-// (exact, so the same bits as axis / |axis| wherever that is finite): sin / |axis|
-// itself overflows for a subnormal axis, and |axis| for one near the float maximum.
-// An infinite or NaN component leaves no direction: NaN throughout. (Selects between
-// computed values rather than early returns, so that a batch vectorises.)
-template <class T, class SinCos> inline quat<T> from_axis_angle(vec3<T> axis, T angle, SinCos sin_cos_of) {
-  const vec3<T> b = safe_direction(axis);
-  const T len = std::sqrt(glm::dot(b, b));
-  // A zero axis takes angle 0, which makes the identity below (whatever the angle:
-  // selecting the input rather than the output, see zero_unless).
-  const T half = zero_unless(magnitude_bits(len) != 0, T(0.5) * angle);
-  const auto [sin_half, cos_half] = sin_cos_of(half);
-  const T w = cos_half + (len - len);  // + NaN when there is no axis: NaN throughout
-  return nonnegative_w(make_quat(b * (sin_half / (len + one_if_zero(len))), w));
-}
 // sin and cos of a half angle: on the range of from_axis_angle_kernel's fast path,
 // reduced by one quadrant (past π/4, cos h = sin(π/2 − h), with π/2 in two parts, the
 // first subtraction exact) and then as series in the square of the reduced angle, so
 // that both components keep their relative accuracy up to the bound; both paths give
 // the same bits there. glibc's (vector) sin and cos elsewhere.
 template <class T> struct half_angle_sin_cos {
-  static constexpr T max_half_angle = T(0.5 * (3.141592653589793 - 1.0 / 1024));
+  static constexpr T max_half_angle = T(0.5) * fast_path_max_angle<T>;
   static std::pair<T, T> series(T h) {
     // π/2 rounded to T, and the rest of it (π/2 − the first, also rounded to T).
     constexpr bool single = std::is_same_v<T, float>;
@@ -143,21 +126,34 @@ template <class T> struct half_angle_sin_cos {
     return {select(short_angle, s, math::sin(h)), select(short_angle, c, math::cos(h))};
   }
 };
+
+// Rotation by `angle` (radians) about `axis`, which need not be unit: [u sin(θ/2), cos(θ/2)].
+// A zero axis gives the identity. u comes from the axis scaled by a power of two
+// (exact, so the same bits as axis / |axis| wherever that is finite): sin / |axis|
+// itself overflows for a subnormal axis, and |axis| for one near the float maximum.
+// An infinite or NaN component leaves no direction: NaN throughout. (Selects between
+// computed values rather than early returns, so that a batch vectorises.)
 template <class T> inline quat<T> from_axis_angle(vec3<T> axis, T angle) {
-  return from_axis_angle(axis, angle, half_angle_sin_cos<T>{});
+  const vec3<T> b = safe_direction(axis);
+  const T len = std::sqrt(glm::dot(b, b));
+  // A zero axis takes angle 0, which makes the identity below (whatever the angle:
+  // selecting the input rather than the output, see zero_unless).
+  const T half = zero_unless(magnitude_bits(len) != 0, T(0.5) * angle);
+  const auto [sin_half, cos_half] = half_angle_sin_cos<T>{}(half);
+  const T w = cos_half + (len - len);  // + NaN when there is no axis: NaN throughout
+  return nonnegative_w(make_quat(b * (sin_half / (len + one_if_zero(len))), w));
 }
 
 // The ufunc's kernel: from_axis_angle, with a fast path for what nearly every call
-// holds, |angle| < π − 2⁻¹⁰ and an axis of moderate length (loops/adapters.hpp): the
-// series for sin and cos, and no rescaling of the axis. Power-of-two scaling of the
-// axis is exact both ways, so both paths give the same bits (w = cos(angle/2) > 4.8e-4:
-// no sign to fix).
+// holds, |angle| < fast_path_max_angle and an axis of moderate length
+// (loops/adapters.hpp): the series for sin and cos, and no rescaling of the axis.
+// Power-of-two scaling of the axis is exact both ways, so both paths give the same bits.
 template <class T> struct from_axis_angle_kernel {
   static quat<T> apply(vec3<T> axis, T angle) { return from_axis_angle(axis, angle); }
   static bool on_fast_path(vec3<T> axis, T angle) {
     // A plain comparison: only the fast loop tests this, where the flag a NaN raises
     // costs at most a recheck of its block.
-    const bool short_angle = std::fabs(angle) < T(2) * half_angle_sin_cos<T>::max_half_angle;
+    const bool short_angle = std::fabs(angle) < fast_path_max_angle<T>;
     return short_angle & moderate_size<T>(max_abs_bits(axis));
   }
   static quat<T> fast(vec3<T> axis, T angle) {
@@ -215,7 +211,7 @@ template <class T> inline quat<T> from_rotvec(vec3<T> r) {
 // gives zero (0 times a patched quotient), NaN input NaN.
 // With t as in half_angle, 2 atan2(s, w) / s = 4 atan(t) / s = 4 atan_of_root_over_root(t²)
 // / (|q| + w), and t² = |v|² / (|q| + w)²: one square root and one division, no |v|.
-// (|v|² may underflow for a tiny v: t² is then 0 where the factor needs it to be.)
+// guard_underflow: see negligible_beside.
 template <bool guard_underflow, class T> inline vec3<T> rotvec_of_nonnegative_w(quat<T> q) {
   const vec3<T> v = vector_part(q);
   vec3<T> v_part = v;  // as squared; as in half_angle
@@ -257,16 +253,15 @@ template <class T> struct to_axis_angle_kernel {
   }
 };
 
-// The ufunc's kernel: from_rotvec, with a fast path for |r| < π − 2⁻¹⁰, the principal
-// range (loops/adapters.hpp): sin(θ/2)/θ and cos(θ/2) as series in (θ/2)² = |r|²/4,
-// so no square root, division or range reduction; w > 4.8e-4 there, no sign to fix.
+// The ufunc's kernel: from_rotvec, with a fast path for |r| < fast_path_max_angle, the
+// principal range (loops/adapters.hpp): sin(θ/2)/θ and cos(θ/2) as series in (θ/2)² =
+// |r|²/4, so no square root, division or range reduction.
 template <class T> struct from_rotvec_kernel {
-  static constexpr T max_square = T((3.141592653589793 - 1.0 / 1024) * (3.141592653589793 - 1.0 / 1024));
+  static constexpr T max_square = fast_path_max_angle<T> * fast_path_max_angle<T>;
   static quat<T> apply(vec3<T> r) { return from_rotvec(r); }
   // (A plain comparison, as in from_axis_angle_kernel: NaN costs at most a recheck.)
   static bool on_fast_path(vec3<T> r) { return glm::dot(r, r) < max_square; }
   static quat<T> fast(vec3<T> r) {
-    // An h² under the series' rounding is taken as 0 (the same bits): its powers would underflow.
     const T h2 = zero_below_rounding(T(0.25) * glm::dot(r, r));
     return make_quat(r * (T(0.5) * sinc_of_square(h2)), cos_of_square(h2));
   }
