@@ -469,7 +469,9 @@ def small_call(ufuncs, facade, timing: Timing) -> dict:
 
 THREAD_SCALING_N = 10**6
 THREAD_SCALING_TARGET = 1.7
-THREAD_SCALING_KERNELS = ("slerp", "exp", "from_euler_xyz_extrinsic", "to_euler_xyz_extrinsic", "from_rotvec")
+# Compute-bound at 10⁶: from_rotvec was one until its sines and cosines became series
+# (it then runs at the copy limit on two threads, where a second thread cannot help).
+THREAD_SCALING_KERNELS = ("slerp", "exp", "log", "from_euler_xyz_extrinsic", "to_euler_xyz_extrinsic")
 # Seconds of pairs at least: 3 pairs of 20-40 ms calls are too few, and a burst of
 # steal time on the other vCPU (a shared VM) can last most of 0.15 s.
 THREAD_SCALING_BUDGET = 0.3
@@ -486,8 +488,8 @@ def thread_scaling(ufuncs, timing: Timing) -> dict:
     p = rng.standard_normal((THREAD_SCALING_N, 4))
     t = rng.uniform(0, 1, THREAD_SCALING_N)
     angles = rng.uniform(-3, 3, (THREAD_SCALING_N, 3))
-    inputs = {"slerp": (p, q, t), "exp": (q,), "from_euler_xyz_extrinsic": (angles,),
-              "to_euler_xyz_extrinsic": (q,), "from_rotvec": (angles,)}
+    inputs = {"slerp": (p, q, t), "exp": (q,), "log": (q,), "from_euler_xyz_extrinsic": (angles,),
+              "to_euler_xyz_extrinsic": (q,)}
     before = get_num_threads()
     result = {}
     try:

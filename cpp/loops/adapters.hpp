@@ -201,6 +201,13 @@ template <class K> struct gufunc {
   // (measured, two threads at 10⁷, float64, ns an element: from_rotvec 4.1 → 3.4 and
   // from_matrix 6.5 → 5.1 on a Xeon with AVX-512; from_matrix 7.8 → 7.0 on an AVX2
   // EPYC, where the kernels that move fewer bytes per computation gain nothing).
+  // The next block's inputs are fetched into L1 while they are a third of it or less,
+  // into L2 beyond: a next block as large as from_matrix's float64 matrices (18 KB)
+  // evicts lines the current block still reads and writes (one thread at 10⁷, ns an
+  // element: from_matrix 9.7 → 8.7 fetched into L2; kernels with smaller blocks, such
+  // as multiply's 16 KB, were 2–6% slower so).
+  static constexpr bool fetch_into_l2 = block * in_size * index_t(sizeof(scalar)) > (index_t(16) << 10);
+
   struct drain {
     static constexpr index_t line = 64;   // bytes a prefetch brings in
     scalar* to[2] = {nullptr, nullptr};  // where each output's rows go; nullptr: not streamed
@@ -222,7 +229,10 @@ template <class K> struct gufunc {
     inline __attribute__((always_inline)) void step(scalar* const* rows, index_t ready, index_t most) {
       for (int i = 0; i < nin; ++i)
         for (index_t l = 0; l < fetch_step[i] && fetch[i] < fetch_end[i]; ++l, fetch[i] += line)
-          __builtin_prefetch(fetch[i], 0, 3);
+          if constexpr (fetch_into_l2)
+            __builtin_prefetch(fetch[i], 0, 1);  // prefetcht2
+          else
+            __builtin_prefetch(fetch[i], 0, 3);  // prefetcht0
       const index_t upto = std::min(std::min(ready, valid), done + most);
       if (upto <= done) return;
       for (int o = 0; o < nout; ++o)
