@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 from scipy.spatial.transform import Rotation, Slerp
 
 import quatkit as qk
@@ -399,6 +402,166 @@ def test_a_batch_of_tracks_gives_each_query_what_it_gives_alone(rng, kernel, dty
     strided = np.zeros((batch, 8), dtype)[:, ::2]
     ufunc(times, keys, *controls, t, out=strided)
     np.testing.assert_array_equal(strided, together)
+
+
+# A track shared by many queries (its times broadcast over them, as interpolate calls
+# the ufunc) is searched through a table of buckets built for the call
+# (loops/track.hpp); a track given once per query (an outer stride) never is. These
+# sizes take the table: at least 16 keys and 64 queries, and a query for every two keys.
+SHARED_SPACINGS = {
+    **SPACINGS,
+    # so wide or so narrow that the bucket arithmetic (t - t0) * scale works far from 1
+    "huge": lambda rng, k: np.cumsum(rng.uniform(0.5, 1.5, k)) * 1e30,
+    "tiny": lambda rng, k: np.cumsum(rng.uniform(0.5, 1.5, k)) * 1e-30,
+}
+
+
+def shared_track(rng, spacing, k, dtype):
+    """Times of one spacing, strictly increasing in dtype (roundings that collide are
+    dropped), and unit keys near ±identity whose signs alternate: the nlerp kernel
+    flips the later key of a segment to the earlier one's side, so a query on a key or
+    a rounding either side of it comes out with one sign on the right segment and the
+    other sign on its neighbour."""
+    times = np.unique(SHARED_SPACINGS[spacing](rng, k).astype(dtype))
+    k = len(times)
+    keys = normalize(np.concatenate([rng.normal(scale=0.2, size=(k, 3)), np.ones((k, 1))], axis=1))
+    keys[1::2] *= -1
+    return times, keys.astype(dtype)
+
+
+def queries_at_every_edge(rng, times, count=20_000):
+    """On every key, one rounding either side of it, half way between keys, anywhere on
+    the track and a little off it, its ends and NaN, shuffled."""
+    span = times[-1] - times[0]
+    t = np.concatenate([
+        times, np.nextafter(times, -np.inf), np.nextafter(times, np.inf),
+        times[:-1] + (times[1:] - times[:-1]) / 2,
+        times[0] + rng.uniform(-0.1, 1.1, count).astype(times.dtype) * span,
+        [times[0], times[-1], np.nan],
+    ]).astype(times.dtype)
+    rng.shuffle(t)
+    return t
+
+
+def nlerp_track_reference(times, keys, t):
+    """track_nlerp in NumPy: the segment from np.searchsorted, its local time in the
+    dtype as the loop computes it, then the kernel's formula in float64."""
+    k = len(times)
+    i = np.clip(np.searchsorted(times, t, side="right") - 1, 0, k - 2)
+    u = ((t - times[i]) / (times[i + 1] - times[i])).astype(float)[:, None]
+    p, q = normalize(keys[i]), normalize(keys[i + 1])
+    q = q * np.copysign(1.0, np.sum(p * q, axis=1))[:, None]
+    result = normalize(p * (1 - u) + q * u)
+    result[t <= times[0]] = normalize(keys[0])
+    result[t >= times[-1]] = normalize(keys[-1])
+    result[np.isnan(t)] = np.nan
+    return result
+
+
+def with_a_track_each(ufunc, track, t, budget=2**24):
+    """ufunc(*track, t) with the track's arrays repeated once per query (copies, a few
+    queries at a time): the times operand then has an outer stride, so every query
+    searches alone (find_segment)."""
+    per_query = sum(a.nbytes for a in track)
+    chunk = max(1, budget // per_query)
+    out = []
+    for start in range(0, len(t), chunk):
+        part = t[start : start + chunk]
+        each = [np.broadcast_to(a, (len(part),) + a.shape).copy() for a in track]
+        assert each[0].strides[0] == track[0].nbytes  # not broadcast: no table
+        out.append(ufunc(*each, part))
+    return np.concatenate(out)
+
+
+@pytest.mark.parametrize("spacing", SHARED_SPACINGS)
+@pytest.mark.parametrize("k", [2, 3, 16, 17, 1000, 70_000])
+def test_a_shared_track_finds_every_segment(rng, spacing, k, dtype):
+    # Through the table: every query's segment against np.searchsorted (a wrong one
+    # flips the sign at a key, or lands far off between keys). Clustered and geometric
+    # times put many keys in one bucket, where the bracket is bisected; 2 and 3 keys are
+    # below the table's size and search alone.
+    from quatkit import ufuncs
+
+    times, keys = shared_track(rng, spacing, k, dtype)
+    t = queries_at_every_edge(rng, times)
+    expected = nlerp_track_reference(times, keys, t)
+    np.testing.assert_allclose(ufuncs.track_nlerp(times, keys, t), expected, rtol=0, atol=20 * ATOL[dtype])
+
+
+TRACK_KERNELS = ["track_slerp", "track_nlerp", "track_squad"]
+
+
+@pytest.mark.parametrize("kernel", TRACK_KERNELS)
+@pytest.mark.parametrize(
+    "spacing, k",
+    [("irregular", 16), ("irregular", 300), ("clustered", 300), ("geometric", 300), ("huge", 40), ("tiny", 40)],
+)
+def test_a_shared_track_gives_what_a_track_of_its_own_gives(rng, kernel, spacing, k, dtype):
+    # The table only finds segments faster: each query's result must be, bit for bit,
+    # what it is when the query searches alone.
+    from quatkit import ufuncs
+
+    ufunc = getattr(ufuncs, kernel)
+    times, keys = shared_track(rng, spacing, k, dtype)
+    controls = (unit_quats(rng, len(times)).astype(dtype),) if kernel == "track_squad" else ()
+    track = (times, keys, *controls)
+    t = queries_at_every_edge(rng, times, count=600)
+    shared = ufunc(*track, t)
+    np.testing.assert_array_equal(shared, with_a_track_each(ufunc, track, t))
+    assert np.isnan(shared[np.isnan(t)]).all() and np.isfinite(shared[~np.isnan(t)]).all()
+
+
+def float_track(dtype):
+    """Times of any order and kind (NaN, infinities, repeats, subnormals, both ends of
+    the range), half of them sorted and made distinct: a track, or garbage."""
+    width = np.finfo(dtype).bits
+    values = st.lists(st.floats(width=width), min_size=16, max_size=48)
+    return st.tuples(values, st.booleans()).map(
+        lambda vs: np.unique(np.array(vs[0], dtype)) if vs[1] else np.array(vs[0], dtype)
+    )
+
+
+@settings(max_examples=40)
+@given(data=st.data(), dtype=st.sampled_from(DTYPES), kernel=st.sampled_from(TRACK_KERNELS))
+def test_a_shared_track_behaves_as_alone_on_any_times(data, dtype, kernel):
+    # Any times the raw ufunc may be given: a table is built over a real track only,
+    # and either way every result, and every floating-point error numpy would report
+    # (underflow aside, which the bucket arithmetic may raise), is the query's alone.
+    # (Here a first time of -inf turned out to send the one-query search's first guess
+    # out of the track: a NaN converted to an index.)
+    from quatkit import ufuncs
+
+    times = data.draw(float_track(dtype))
+    k = len(times)
+    if k < 2:
+        return
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    keys = unit_quats(rng, k).astype(dtype)
+    controls = (unit_quats(rng, k).astype(dtype),) if kernel == "track_squad" else ()
+    track = (times, keys, *controls)
+    finite = times[np.isfinite(times)]
+    lo, hi = (finite.min(), finite.max()) if len(finite) else (dtype(0), dtype(1))
+    anywhere = data.draw(hnp.arrays(dtype, 8, elements=st.floats(width=np.finfo(dtype).bits)))
+    with np.errstate(all="ignore"):  # a span that overflows
+        t = np.concatenate([
+            times, np.nextafter(times, -np.inf), np.nextafter(times, np.inf),
+            np.linspace(lo, hi, 64, dtype=dtype), anywhere,
+        ]).astype(dtype)
+    ufunc = getattr(ufuncs, kernel)
+
+    def outcome(call):
+        with np.errstate(all="raise", under="ignore"):
+            try:
+                return call()
+            except FloatingPointError as error:
+                return str(error)
+
+    shared = outcome(lambda: ufunc(*track, t))
+    alone = outcome(lambda: with_a_track_each(ufunc, track, t))
+    if isinstance(shared, str) or isinstance(alone, str):
+        assert shared == alone
+    else:
+        np.testing.assert_array_equal(shared, alone)
 
 
 @pytest.mark.parametrize(

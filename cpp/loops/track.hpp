@@ -13,12 +13,118 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <new>
 
 #include "loops/adapters.hpp"
 #include "loops/sequence.hpp"
 #include "quatkit/interpolate.hpp"
 
 namespace quatkit::loops {
+
+// Many queries into one track (interpolate's usual call: the times broadcast over the
+// queries). There each query's own search for its segment cost more than its
+// interpolation, mostly in mispredicted branches (10⁶ random queries into 10⁵ keys,
+// float32, one thread: 48 ns a query, 8.5 of them the slerp), so the loop first cuts
+// the track's span into B equal buckets,
+//   bucket_of(t) = min(⌊(t − t0) · scale⌋, B),  scale = B / (times[n − 1] − t0),
+// and records for each bucket b first[b], the last key whose bucket is below b
+// (clamped into [0, n − 2]). bucket_of is non-decreasing in t whatever its rounding (a
+// rounded subtraction, a product with a positive number, truncation and the clamp all
+// keep order), so the keys in buckets below t's come before t and those in buckets
+// above it after t: t's segment lies in [first[b], first[b + 1]], a bracket of a key
+// or two on a smoothly spaced track (find_segment_between). It is the segment
+// find_segment finds, so u and the result are the same, bit for bit. One table per
+// call, built before the queries are split over threads and only read by them.
+//
+// Built only over finite, strictly increasing times whose span and scale are finite
+// (checked in the same pass); otherwise, or when memory is short, every query searches
+// alone as before. The build's arithmetic leaves no floating-point flag behind. A
+// query's bucket_of can raise underflow alone (numpy ignores it by default), and only
+// when (t − t0) · scale is below the smallest normal number, which makes the one-query
+// search's fraction (t − t0) / span smaller still.
+
+// The search through a built table: a few words, passed by value to the loops so that
+// they stay in registers.
+template <class T> struct table_search {
+  // Locate a block's queries in a pass of their own, then gather their keys: with
+  // nothing else in the loop, more of the searches' cache misses overlap (10⁶ random
+  // queries into 10⁵ keys, float32, one thread: 28.5 → 25.5 ns a query).
+  static constexpr bool apart = true;
+  const std::uint32_t* first;
+  T t0, scale;
+  index_t buckets;
+
+  // For t in [t0, times[n − 1]], where the product stays within rounding of B.
+  index_t bucket_of(T t) const { return std::min(index_t((t - t0) * scale), buckets); }
+
+  // The segment of a t with times[0] < t < times[n − 1].
+  index_t find(const sequence<T>& times, T t) const {
+    const index_t b = bucket_of(t);
+    return find_segment_between(times, t, first[b], first[b + 1]);
+  }
+};
+
+template <class T> class segment_table {
+ public:
+  segment_table(const sequence<T>& times, index_t n) {
+    if (n < 2 || n >= max_keys) return;
+    const T t0 = times[0], last = times[n - 1];
+    if (!std::isfinite(t0) || !std::isfinite(last) || !std::isless(t0, last)) return;
+    const int flags = fp_flags_raised();
+    build(times, n, t0, last);
+    fp_flags_clear(), fp_flags_raise(flags);
+  }
+
+  explicit operator bool() const { return first_ != nullptr; }
+  table_search<T> search() const { return search_; }
+
+ private:
+  static constexpr index_t max_keys = index_t(1) << 31;  // first[] holds uint32
+  // 16 MB at most: a longer track shares buckets between keys (and float32's product,
+  // of 24 bits, would not tell many more buckets apart).
+  static constexpr index_t max_buckets = index_t(1) << 22;
+
+  void build(const sequence<T>& times, index_t n, T t0, T last) {
+    const index_t buckets = std::min(n, max_buckets);
+    const T span = last - t0, scale = T(buckets) / span;
+    if (!std::isfinite(span) || !std::isfinite(scale) || !std::isgreater(scale, T(0))) return;
+    std::unique_ptr<std::uint32_t[]> first(new (std::nothrow) std::uint32_t[buckets + 2]());
+    if (!first) return;
+    const table_search<T> search{first.get(), t0, scale, buckets};
+    // Counts the keys of each bucket c in first[c + 1], then sums the counts up: first[b]
+    // is then the number of keys in buckets below b, less one for the index of the last.
+    // (Rather than filling the entries from key to key: no branch on the gaps, 1.8 ns
+    // a key instead of 3–5.)
+    ++first[1];  // key 0, in bucket 0
+    T previous = t0;
+    for (index_t i = 1; i < n; ++i) {
+      const T t = times[i];
+      if (!std::isless(previous, t) || !std::islessequal(t, last)) return;  // also NaN
+      previous = t;
+      ++first[search.bucket_of(t) + 1];
+    }
+    index_t below = 0;
+    for (index_t b = 0; b <= buckets + 1; ++b) {
+      below += first[b];
+      first[b] = std::uint32_t(std::clamp<index_t>(below - 1, 0, n - 2));
+    }
+    first_ = std::move(first);
+    search_ = search;
+  }
+
+  std::unique_ptr<std::uint32_t[]> first_;
+  table_search<T> search_{};
+};
+
+// Each query searched alone, located and gathered in one pass (where each query has a
+// track of its own, its keys follow its times).
+template <class T> struct search_alone {
+  static constexpr bool apart = false;
+  index_t find(const sequence<T>& times, T t) const { return find_segment(times, t); }
+};
 
 // Sequence: the sequence_gufunc of the one-query kernel (it gives the signature, the
 // operand counts and the scalar type); Segment: the interpolation kernel on the keys
@@ -38,33 +144,54 @@ template <class Sequence, class Segment, bool Squad> struct track_gufunc : Seque
   // dims: outer, then n (the first core dimension of the signature "(n),(n,4),..."), 4.
   static void loop(char** args, const index_t* dims, const index_t* steps, void*) {
     const index_t n = dims[1];
-    parallel_for(dims[0], block, [&](index_t begin, index_t end) {
-      for (index_t k0 = begin; k0 < end; k0 += block) run_block(args, k0, std::min(block, end - k0), n, steps);
-    });
+    if (steps[0] == 0 && worth_a_table(dims[0], n)) {
+      const segment_table<T> table(sequence<T>(args[0], n, steps[nargs], nullptr), n);
+      if (table) return run(args, dims, steps, table.search());
+    }
+    run(args, dims, steps, search_alone<T>());
   }
 
  private:
+  // The table costs 1.8 ns a key to build (this Xeon, either type) and saves a random
+  // query 10–25 ns of search, a sorted one 0–10 (whose branches the one-query search
+  // predicts). Measured on whole calls, old and new alternated: from n / 2 queries into
+  // 10³–10⁵ keys random ones gain 25–50% and sorted ones break even; a smaller track,
+  // which the one-query search crosses faster, breaks even from about 64 queries. Below
+  // 16 keys that search takes a step or two from its guess and a table gains nothing.
+  static bool worth_a_table(index_t queries, index_t n) { return n >= 16 && queries >= 64 && 2 * queries >= n; }
+
+  template <class Search> static void run(char** args, const index_t* dims, const index_t* steps, Search search) {
+    const index_t n = dims[1];
+    parallel_for(dims[0], block, [&](index_t begin, index_t end) {
+      for (index_t k0 = begin; k0 < end; k0 += block) run_block(args, k0, std::min(block, end - k0), n, steps, search);
+    });
+  }
+
   static void put(T* rows, index_t j, const quat<T>& q) { layout<quat<T>>::store(rows + 4 * j, q); }
 
   static sequence<quat<T>> keys_of(char** args, index_t k, index_t n, const index_t* steps, int arg, int core) {
     return {args[arg] + k * steps[arg], n, steps[nargs + core], steps + nargs + core + 1};
   }
 
-  static void run_block(char** args, index_t k0, index_t m, index_t n, const index_t* steps) {
+  template <class Search>
+  static void run_block(char** args, index_t k0, index_t m, index_t n, const index_t* steps, Search search) {
     alignas(64) T around[keys_in][4 * block];  // the keys (and controls) around each query
     alignas(64) T local[block];
     alignas(64) T result[4 * block];
     track_position<T> at[block];
 
-    for (index_t j = 0; j < m; ++j) {
+    const char* t_at = args[t_arg] + k0 * steps[t_arg];
+    const auto locate_one = [&](index_t j) {
+      const sequence<T> times(args[0] + (k0 + j) * steps[0], n, steps[nargs], nullptr);
+      at[j] = locate(times, n, get<T>(t_at + j * steps[t_arg]), [&](T t) { return search.find(times, t); });
+    };
+    const auto gather = [&](index_t j) {
       const index_t k = k0 + j;
-      const sequence<T> times(args[0] + k * steps[0], n, steps[nargs], nullptr);
-      at[j] = locate(times, n, get<T>(args[t_arg] + k * steps[t_arg]));
       if (at[j].place != track_place::segment) {
         // Placeholders the segment kernel evaluates without a flag; the result is replaced.
         for (auto& rows : around) put(rows, j, identity_quat<T>());
         local[j] = T(0);
-        continue;
+        return;
       }
       const index_t i = at[j].i;
       const sequence<quat<T>> keys = keys_of(args, k, n, steps, 1, keys_core);
@@ -76,6 +203,12 @@ template <class Sequence, class Segment, bool Squad> struct track_gufunc : Seque
         put(around[2], j, controls[i + 1]);
       }
       local[j] = at[j].u;
+    };
+    if constexpr (Search::apart) {
+      for (index_t j = 0; j < m; ++j) locate_one(j);
+      for (index_t j = 0; j < m; ++j) gather(j);
+    } else {
+      for (index_t j = 0; j < m; ++j) locate_one(j), gather(j);
     }
 
     // The segment ufunc's own loop over the packed block: (4),...,(4),()->(4).
