@@ -81,7 +81,12 @@ def traced_growth(call, calls):
 def test_repeated_calls_leave_no_traced_memory(key, rng):
     pub = PUBLIC[key]
     for label, calls, call, _ in patterns(pub, rng):
-        for _ in range(calls // 4):  # warm up numpy's small-array cache and the like
+        # Warm up numpy's small-array cache and the like. As long as the rounds: after
+        # the first ~2500 tests, the error paths' message strings were once seen kept
+        # by some bounded cache outside quatkit (tracemalloc: numpy's dtype.name and the
+        # message itself, ~60 B each, fewer in the second round than the first), which
+        # a warm-up of a quarter of the calls left unfilled: 7 KB over 150 calls.
+        for _ in range(calls):
             call()
         tracemalloc.start()
         try:
