@@ -146,6 +146,54 @@ def test_to_rotvec_and_to_axis_angle_near_the_identity_and_half_turns(dtype, rng
             np.testing.assert_allclose(ax, axis, rtol=0, atol=4 * eps)
 
 
+# The angle's worst error from the exact angle of the rounded input, measured at 2.3 ulp
+# (most of it |v|'s rounding, a square root of a sum of three squares).
+ANGLE_ULPS = 3
+
+
+def ulps_from_exact_angle(q: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """|angle − 2 atan2(|v|, |w|)| in ulps of the result's dtype, the reference in mpmath at 40 digits."""
+    import mpmath
+
+    out = []
+    with mpmath.workdps(40):
+        for row, a in zip(q.astype(np.float64), angle):
+            s = mpmath.sqrt(sum(mpmath.mpf(float(c)) ** 2 for c in row[:3]))
+            exact = 2 * mpmath.atan2(s, abs(mpmath.mpf(float(row[3]))))
+            out.append(float(abs(mpmath.mpf(float(a)) - exact) / np.spacing(angle.dtype.type(float(exact)))))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_to_axis_angle_across_a_quarter_turn(dtype, rng):
+    # The angle is 2 atan(min / max) of |v| and w, taken from π/2 where |v| > w: the two
+    # formulas meet at a quarter turn (|v| = w), and both must be accurate and agree there.
+    eps = np.finfo(dtype).eps
+    axis = unit_vectors(rng, 400)
+    ratio = np.concatenate([1 + np.linspace(-1e-3, 1e-3, 201), 1 + np.arange(-99, 100) * eps])
+    s = np.sqrt(ratio**2 / (1 + ratio**2))
+    q = np.concatenate([axis[: len(ratio)] * s[:, None], np.sqrt(1 - s**2)[:, None]], axis=-1).astype(dtype)
+    q[-1, :3] = q[-1, 3] * np.array([0.6, 0.8, 0.0], dtype)  # |v| = w up to rounding of |v|
+    ax, an = qk.to_axis_angle(q)
+    assert ulps_from_exact_angle(q, an).max() <= ANGLE_ULPS
+    # and through the full kernel (a quaternion too large for the fast path): the same bits
+    big = q * dtype(2.0 ** (600 if dtype == np.float64 else 100))
+    assert_same_bits(qk.to_axis_angle(big), (ax, an))
+    # nor does the angle step back as |v| / w grows through 1
+    order = np.argsort(np.linalg.norm(q[:, :3].astype(np.float64), axis=-1) / q[:, 3].astype(np.float64))
+    assert np.all(np.diff(an[order].astype(np.float64)) >= -2 * eps)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_to_axis_angle_is_accurate_over_the_whole_range(dtype, rng):
+    angle = np.concatenate([np.geomspace(1e-6, np.pi, 300), np.pi - np.geomspace(1e-6, 1, 100)])
+    axis = unit_vectors(rng, len(angle))
+    q = np.concatenate([axis * np.sin(angle / 2)[:, None], np.cos(angle / 2)[:, None]], axis=-1)
+    q = (q * rng.uniform(0.5, 2.0, (len(angle), 1))).astype(dtype)  # not unit: the angle is scale-free
+    ax, an = qk.to_axis_angle(q)
+    assert ulps_from_exact_angle(q, an).max() <= ANGLE_ULPS
+
+
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 def test_tiny_and_huge_angles_raise_no_flag(dtype, rng):
     # A review found the polynomials' high powers of a tiny argument underflowing, and

@@ -84,6 +84,13 @@ template <class T> inline bool moderate_size(typename float_bits<T>::uint larges
 
 // The bound on the angle of the from_rotvec and from_axis_angle fast paths: short of a
 // half turn by 2⁻¹⁰, so that w = cos(angle/2) > 4.8e-4 there (no sign to fix).
+// π/2 rounded to T, and the rest of it (π/2 − the first, also rounded to T): a
+// reduction by a quarter turn subtracts the first and then adds the rest.
+template <class T>
+inline constexpr T half_pi_high = std::is_same_v<T, float> ? T(1.5707963705062866) : T(1.5707963267948966);
+template <class T>
+inline constexpr T half_pi_low = std::is_same_v<T, float> ? T(-4.3711390001862426e-08) : T(6.123233995736766e-17);
+
 template <class T> inline constexpr T fast_path_max_angle = T(3.141592653589793 - 1.0 / 1024);
 
 // Whether a >= 0 is below 2^-k b (k = 27 in double, 12 in float), from their magnitude
@@ -106,13 +113,9 @@ template <class T> inline bool negligible_beside(typename float_bits<T>::uint a,
 template <class T> struct half_angle_sin_cos {
   static constexpr T max_half_angle = T(0.5) * fast_path_max_angle<T>;
   static std::pair<T, T> series(T h) {
-    // π/2 rounded to T, and the rest of it (π/2 − the first, also rounded to T).
-    constexpr bool single = std::is_same_v<T, float>;
-    constexpr T half_pi_high = single ? T(1.5707963705062866) : T(1.5707963267948966);
-    constexpr T half_pi_low = single ? T(-4.3711390001862426e-08) : T(6.123233995736766e-17);
     const T a = std::fabs(h);
     const bool past_eighth_turn = !magnitude_below(a, T(0.7853981633974483));
-    const T d = select(past_eighth_turn, (half_pi_high - a) + half_pi_low, a);
+    const T d = select(past_eighth_turn, (half_pi_high<T> - a) + half_pi_low<T>, a);
     const T d2 = d * zero_unless(!magnitude_below(d, tiny_root), d);  // 0 rather than an underflow
     const T sin_d = d * sinc_of_square<T, series::reach::eighth_turn>(d2);
     const T cos_d = cos_of_square<T, series::reach::eighth_turn>(d2);
@@ -162,21 +165,21 @@ template <class T> struct from_axis_angle_kernel {
   }
 };
 
-// atan2(s, w) for s, w >= 0 whose squares do not overflow (a quaternion after
-// safe_direction, or of moderate size), without the vector atan2: it is 2 atan(t),
-// t = s / (|(s, w)| + w) in [0, 1] (the tangent of half the angle; no cancellation,
-// since w >= 0), and atan(t) = t atan_of_root_over_root(t²). s = w = 0 gives 0 (a
-// patched divisor), as atan2 does. guard_underflow: see negligible_beside.
+// atan2(s, w) for s, w >= 0, without the vector atan2 and with one division: atan(z)
+// of the quotient z = min / max in [0, 1], as z atan_of_root_over_root(z²), and
+// π/2 − atan(w / s) where s > w (π/2 in two parts). No square root, so no |(s, w)|
+// to overflow; s = w = 0 gives 0 (a patched divisor), as atan2 does. The comparison
+// is on the bits (NaN, above every number, leaves NaN). guard_underflow: z² is not
+// formed where the smaller is negligible beside the larger (negligible_beside).
 template <bool guard_underflow, class T> inline T half_angle(T s, T w) {
-  bool s_counts = true, w_counts = true;  // in the squares
-  if constexpr (guard_underflow) {
-    s_counts = !negligible_beside<T>(magnitude_bits(s), magnitude_bits(w));
-    w_counts = !negligible_beside<T>(magnitude_bits(w), magnitude_bits(s));
-  }
-  const T s_part = zero_unless(s_counts, s), w_part = zero_unless(w_counts, w);
-  const T t = s / patched(std::sqrt(s_part * s_part + w_part * w_part) + w);
-  const T t_part = zero_unless(s_counts, t);
-  return T(2) * t * atan_of_root_over_root(t_part * t_part);
+  const bool past_eighth_turn = magnitude_bits(s) > magnitude_bits(w);
+  const T smaller = select(past_eighth_turn, w, s), larger = select(past_eighth_turn, s, w);
+  const T z = smaller / patched(larger);
+  T z_part = z;
+  if constexpr (guard_underflow)
+    z_part = zero_unless(!negligible_beside<T>(magnitude_bits(smaller), magnitude_bits(larger)), z);
+  const T a = z * atan_of_root_over_root(z_part * z_part);
+  return select(past_eighth_turn, (half_pi_high<T> - a) + half_pi_low<T>, a);
 }
 
 // Unit axis and angle in [0, π] of the rotation q / |q| (sign-blind: ±q agree);
