@@ -29,6 +29,7 @@ import math
 import os
 import platform
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
@@ -359,6 +360,41 @@ class SizeCache:
     peer_times: dict = field(default_factory=dict)
 
 
+def other_threads_cpu_ns() -> int | None:
+    """CPU time (ns) used so far by this process's threads other than the calling one,
+    from /proc/self/task/*/schedstat; None where that is not available (not Linux)."""
+    me, total = threading.get_native_id(), 0
+    try:
+        for task in os.listdir("/proc/self/task"):
+            if int(task) != me:
+                try:
+                    with open(f"/proc/self/task/{task}/schedstat") as stat:
+                        total += int(stat.read().split()[0])
+                except (FileNotFoundError, ProcessLookupError):  # a thread that just ended
+                    pass
+    except OSError:
+        return None
+    return total
+
+
+def wait_for_idle_threads(window: float = 0.005, busy: float = 0.2, longest: float = 0.5) -> float:
+    """Wait (at most `longest` s) until the process's other threads use under `busy` of
+    a CPU over `window` s; returns the seconds waited. OpenBLAS's threads spin for
+    about 0.1 s after a multi-threaded BLAS call (SciPy's and numpy-quaternion's
+    rotations of 10⁶ points are matrix products), on the core that quatkit's second
+    thread and the copy limit's second half need: timed then, the next case would
+    measure the spinning rather than itself."""
+    start = time.perf_counter()
+    before = other_threads_cpu_ns()
+    while before is not None and time.perf_counter() - start < longest:
+        time.sleep(window)
+        after = other_threads_cpu_ns()
+        if after is None or after - before < busy * window * 1e9:
+            break
+        before = after
+    return time.perf_counter() - start
+
+
 def measure_case(case: Case, ufunc, layout: Layout, n: int, dtype, cache: SizeCache, copy_limit: CopyLimit,
                  timing: Timing, compare: bool, peers: bool) -> dict:
     """Time one (case, N, dtype): quatkit and its copy limit always; with `compare`,
@@ -373,6 +409,7 @@ def measure_case(case: Case, ufunc, layout: Layout, n: int, dtype, cache: SizeCa
            "bytes": sum(a.nbytes for a in inputs) + sum(o.nbytes for o in outputs),
            "seconds": {}, "samples": {}, "shared_times": [], "errors": {}}
     seconds, samples = row["seconds"], row["samples"]
+    wait_for_idle_threads()  # the previous case's peers may have left BLAS threads spinning
 
     def timed(name, call):
         seconds[name], samples[name] = seconds_per_call(call, timing)
@@ -452,6 +489,7 @@ def small_call(ufuncs, facade, timing: Timing) -> dict:
         # The façade against the raw ufunc alternately, as the copy limit: the overhead
         # is a tenth of a call, less than the load on a shared machine moves a call
         # between two measurements taken apart.
+        wait_for_idle_threads()
         facade_s, raw_s = paired_seconds(lambda: facade.rotate(q, v), raw, timing)[:2]
         result = {UFUNC_CALL: raw_s * 1e6, FACADE_CALL: facade_s * 1e6}
     # numpy's own generalized ufunc on as little data: the floor a gufunc call can reach
@@ -509,6 +547,7 @@ def thread_scaling(ufuncs, timing: Timing) -> dict:
             # One and two threads alternately, the median of the pairs' ratios: the
             # other core's load on a shared machine comes and goes within seconds.
             pairs_timing = replace(timing, budget=max(timing.budget, THREAD_SCALING_BUDGET))
+            wait_for_idle_threads()
             result[name] = paired_seconds(on(2), on(1), pairs_timing)[2]
     finally:
         set_num_threads(before)

@@ -82,8 +82,6 @@ template <class T> inline bool moderate_size(typename float_bits<T>::uint larges
   return (largest > one - (reach << B::mantissa)) & (largest < one + (reach << B::mantissa));
 }
 
-// The bound on the angle of the from_rotvec and from_axis_angle fast paths: short of a
-// half turn by 2⁻¹⁰, so that w = cos(angle/2) > 4.8e-4 there (no sign to fix).
 // π/2 rounded to T, and the rest of it (π/2 − the first, also rounded to T): a
 // reduction by a quarter turn subtracts the first and then adds the rest.
 template <class T>
@@ -91,6 +89,8 @@ inline constexpr T half_pi_high = std::is_same_v<T, float> ? T(1.570796370506286
 template <class T>
 inline constexpr T half_pi_low = std::is_same_v<T, float> ? T(-4.3711390001862426e-08) : T(6.123233995736766e-17);
 
+// The bound on the angle of the from_rotvec and from_axis_angle fast paths: short of a
+// half turn by 2⁻¹⁰, so that w = cos(angle/2) > 4.8e-4 there (no sign to fix).
 template <class T> inline constexpr T fast_path_max_angle = T(3.141592653589793 - 1.0 / 1024);
 
 // Whether a >= 0 is below 2^-k b (k = 27 in double, 12 in float), from their magnitude
