@@ -29,7 +29,6 @@ import math
 import os
 import platform
 import sys
-import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
@@ -360,21 +359,10 @@ class SizeCache:
     peer_times: dict = field(default_factory=dict)
 
 
-def other_threads_cpu_ns() -> int | None:
+def other_threads_cpu_ns() -> int:
     """CPU time (ns) used so far by this process's threads other than the calling one,
-    from /proc/self/task/*/schedstat; None where that is not available (not Linux)."""
-    me, total = threading.get_native_id(), 0
-    try:
-        for task in os.listdir("/proc/self/task"):
-            if int(task) != me:
-                try:
-                    with open(f"/proc/self/task/{task}/schedstat") as stat:
-                        total += int(stat.read().split()[0])
-                except (FileNotFoundError, ProcessLookupError):  # a thread that just ended
-                    pass
-    except OSError:
-        return None
-    return total
+    those that have ended included: the process's CPU clock less the thread's own."""
+    return time.process_time_ns() - time.thread_time_ns()
 
 
 def wait_for_idle_threads(window: float = 0.005, busy: float = 0.2, longest: float = 0.5) -> float:
@@ -385,13 +373,13 @@ def wait_for_idle_threads(window: float = 0.005, busy: float = 0.2, longest: flo
     thread and the copy limit's second half need: timed then, the next case would
     measure the spinning rather than itself."""
     start = time.perf_counter()
-    before = other_threads_cpu_ns()
-    while before is not None and time.perf_counter() - start < longest:
+    before, then = other_threads_cpu_ns(), start
+    while then - start < longest:
         time.sleep(window)
-        after = other_threads_cpu_ns()
-        if after is None or after - before < busy * window * 1e9:
+        after, now = other_threads_cpu_ns(), time.perf_counter()
+        if after - before < busy * (now - then) * 1e9:
             break
-        before = after
+        before, then = after, now
     return time.perf_counter() - start
 
 

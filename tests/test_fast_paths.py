@@ -146,9 +146,10 @@ def test_to_rotvec_and_to_axis_angle_near_the_identity_and_half_turns(dtype, rng
             np.testing.assert_allclose(ax, axis, rtol=0, atol=4 * eps)
 
 
-# The angle's worst error from the exact angle of the rounded input, measured at 2.3 ulp
-# (most of it |v|'s rounding, a square root of a sum of three squares).
-ANGLE_ULPS = 3
+# The angle's worst error from the exact angle of the rounded input: 2.3 ulp on these
+# samples, 3.0 over millions (most of it |v|'s rounding, a square root of a sum of three
+# squares); the accuracy table's bound.
+ANGLE_ULPS = 4
 
 
 def ulps_from_exact_angle(q: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -182,6 +183,24 @@ def test_to_axis_angle_across_a_quarter_turn(dtype, rng):
     # nor does the angle step back as |v| / w grows through 1
     order = np.argsort(np.linalg.norm(q[:, :3].astype(np.float64), axis=-1) / q[:, 3].astype(np.float64))
     assert np.all(np.diff(an[order].astype(np.float64)) >= -2 * eps)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+@pytest.mark.parametrize("batch", [1, 64])
+def test_to_axis_angle_of_a_half_turn_with_w_below_the_normal_range_raises_no_flag(dtype, batch):
+    # Past a quarter turn the angle is π − 2 atan(w / |v|). A review found w / |v|
+    # underflowing where the angle is π (w subnormal, or normal but tiny beside |v|).
+    tiny = np.finfo(dtype).tiny
+    rows = [[1.5, 0, 0, 2 * tiny], [1.5, 0, 0, tiny / 8], [1.5, 0, 0, tiny * 2**-20],
+            [3e5, 0, 0, tiny * 100]]
+    if dtype == np.float32:
+        rows += [[3e38, 0, 0, 3], [3e38, 3e38, 3e38, 1]]
+    else:
+        rows += [[0, 0, -1.7847491813691924e275, 2.6831897981712843e-33]]
+    q = np.repeat(np.array(rows, dtype), batch, axis=0)
+    with np.errstate(all="raise"):
+        ax, an = qk.to_axis_angle(q)
+    np.testing.assert_array_equal(an, np.full(len(q), np.pi, dtype))
 
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)

@@ -170,14 +170,24 @@ template <class T> struct from_axis_angle_kernel {
 // π/2 − atan(w / s) where s > w (π/2 in two parts). No square root, so no |(s, w)|
 // to overflow; s = w = 0 gives 0 (a patched divisor), as atan2 does. The comparison
 // is on the bits (NaN, above every number, leaves NaN). guard_underflow: z² is not
-// formed where the smaller is negligible beside the larger (negligible_beside).
+// formed where the smaller is negligible beside the larger (negligible_beside), nor z
+// where it could only underflow (below).
 template <bool guard_underflow, class T> inline T half_angle(T s, T w) {
   const bool past_eighth_turn = magnitude_bits(s) > magnitude_bits(w);
-  const T smaller = select(past_eighth_turn, w, s), larger = select(past_eighth_turn, s, w);
+  T smaller = select(past_eighth_turn, w, s);
+  const T larger = select(past_eighth_turn, s, w);
+  bool z_counts = true;  // in z²
+  if constexpr (guard_underflow) {
+    const auto smaller_bits = magnitude_bits(smaller), larger_bits = magnitude_bits(larger);
+    z_counts = !negligible_beside<T>(smaller_bits, larger_bits);
+    // Past an eighth turn, a quotient under a quarter ulp of π/2 gives the same bits as 0
+    // and is not formed: it could underflow (w subnormal beside s) where the angle is π.
+    using B = float_bits<T>;
+    const bool vanishes = (smaller_bits >> B::mantissa) + (B::mantissa + 3) < (larger_bits >> B::mantissa);
+    smaller = zero_unless(!(past_eighth_turn & vanishes), smaller);
+  }
   const T z = smaller / patched(larger);
-  T z_part = z;
-  if constexpr (guard_underflow)
-    z_part = zero_unless(!negligible_beside<T>(magnitude_bits(smaller), magnitude_bits(larger)), z);
+  const T z_part = zero_unless(z_counts, z);
   const T a = z * atan_of_root_over_root(z_part * z_part);
   return select(past_eighth_turn, (half_pi_high<T> - a) + half_pi_low<T>, a);
 }
