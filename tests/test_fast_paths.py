@@ -224,13 +224,19 @@ def test_tiny_and_huge_angles_raise_no_flag(dtype, rng):
     for angle in tiny:
         v = (axis * (angle / 2)).astype(dtype)
         q = np.concatenate([v, np.ones((64, 1), dtype)], axis=-1)
+        rotvec = (axis * angle).astype(dtype)
         with np.errstate(all="raise"):
             r = qk.to_rotvec(q)
             ax, an = qk.to_axis_angle(q)
             p = qk.from_axis_angle(axis.astype(dtype), np.full(64, angle, dtype))
+            # (sin θ / θ's series once squared a tiny θ: from_rotvec and exp raised underflow)
+            from_r = qk.from_rotvec(rotvec)
+            e = qk.exp(np.concatenate([rotvec, np.zeros((64, 1), dtype)], axis=-1))
         np.testing.assert_allclose(r, 2 * v.astype(np.float64), rtol=4 * eps)
         np.testing.assert_allclose(an, np.full(64, angle), rtol=4 * eps)
         np.testing.assert_allclose(p[:, :3], v, rtol=4 * eps)
+        np.testing.assert_allclose(from_r, np.concatenate([rotvec / 2, np.ones((64, 1))], axis=-1), rtol=4 * eps)
+        np.testing.assert_allclose(e, np.concatenate([rotvec, np.ones((64, 1))], axis=-1), rtol=4 * eps)
     with np.errstate(all="raise"):
         for angle in [2e4, 1e5, 1e16, 1e30]:
             qk.from_axis_angle(axis.astype(dtype), np.full(64, angle, dtype))

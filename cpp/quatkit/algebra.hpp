@@ -81,11 +81,18 @@ template <class T> inline quat<T> canonical(quat<T> q) {
   return flip ? -q : q;
 }
 
+// |x| < bound for a bound >= 0, compared as magnitude bits: no flag, and NaN is never
+// below (its bits are above every number's). Cheaper than order_key's comparison.
+template <class T> inline bool magnitude_below(T x, T bound) { return magnitude_bits(x) < magnitude_bits(bound); }
+
 // sin(θ)/θ; the Taylor series below 1e-3 (its first omitted term, θ⁶/5040, is under
 // double's rounding there) avoids 0/0 at θ = 0.
 template <class T> inline T sinc(T theta) {
   const bool small = less(std::fabs(theta), T(1e-3));
-  const T t2 = theta * theta;
+  // θ² not formed below the series' rounding (1 − θ²/6 rounds to 1 from |θ| < 2^-13 in
+  // float, 2^-27 in double): the same bits, and no underflow flag for a tiny θ.
+  const T tiny_root = T(std::is_same_v<T, float> ? 0x1p-13 : 0x1p-27);
+  const T t2 = theta * zero_unless(!magnitude_below(theta, tiny_root), theta);
   // Multiplied by the rounded reciprocals rather than divided (two divisions would
   // cost more than the sin): below 1e-3 the terms after 1 are under 2e-7, so the
   // reciprocals' rounding moves the sum by less than 1e-22.
@@ -99,10 +106,6 @@ template <class T> inline T sinc(T theta) {
   const T w = select(small, T(1), T(0));
   return series * w + ratio * (T(1) - w);
 }
-
-// |x| < bound for a bound >= 0, compared as magnitude bits: no flag, and NaN is never
-// below (its bits are above every number's). Cheaper than order_key's comparison.
-template <class T> inline bool magnitude_below(T x, T bound) { return magnitude_bits(x) < magnitude_bits(bound); }
 
 // x >= 0, or 0 where a series 1 − c x + ... (c <= 1/2) rounds to 1 anyway: its powers,
 // which would underflow and raise the flag, are then not formed. The same bits either way.
