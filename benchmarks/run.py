@@ -495,18 +495,22 @@ def small_call(ufuncs, facade, timing: Timing) -> dict:
 
 THREAD_SCALING_N = 10**6
 THREAD_SCALING_TARGET = 1.7
-# Compute-bound at 10⁶: from_rotvec was one until its sines and cosines became series
-# (it then runs at the copy limit on two threads, where a second thread cannot help).
-THREAD_SCALING_KERNELS = ("slerp", "exp", "log", "from_euler_xyz_extrinsic", "to_euler_xyz_extrinsic")
+# The transcendental kernels. The report gives, beside each speed-up, the fraction of
+# the copy limit of its bytes that the two threads reach: near 1, a kernel is close to
+# memory-bound at 10⁶ and a second thread has little left to gain (exp and log come
+# close; from_rotvec, once listed, got there when its sines and cosines became series).
+THREAD_SCALING_KERNELS = ("slerp", "squad", "exp", "log", "power", "from_euler_xyz_extrinsic",
+                          "to_euler_xyz_extrinsic")
 # Seconds of pairs at least: 3 pairs of 20-40 ms calls are too few, and a burst of
 # steal time on the other vCPU (a shared VM) can last most of 0.15 s.
 THREAD_SCALING_BUDGET = 0.3
 
 
-def thread_scaling(ufuncs, timing: Timing) -> dict:
-    """Two threads against one on compute-bound kernels at N = 10⁶ (float64, out=
+def thread_scaling(ufuncs, timing: Timing, copy_limit: CopyLimit) -> tuple[dict, dict]:
+    """Two threads against one on the transcendental kernels at N = 10⁶ (float64, out=
     given): the issue's target 5. Same inputs, same process, the thread count set
-    before each call, the two sampled alternately."""
+    before each call, the two sampled alternately. Returns the speed-ups and the
+    fractions of the copy limit that the two threads reach."""
     from quatkit import get_num_threads, set_num_threads
 
     rng = np.random.default_rng(1)
@@ -514,10 +518,11 @@ def thread_scaling(ufuncs, timing: Timing) -> dict:
     p = rng.standard_normal((THREAD_SCALING_N, 4))
     t = rng.uniform(0, 1, THREAD_SCALING_N)
     angles = rng.uniform(-3, 3, (THREAD_SCALING_N, 3))
-    inputs = {"slerp": (p, q, t), "exp": (q,), "log": (q,), "from_euler_xyz_extrinsic": (angles,),
-              "to_euler_xyz_extrinsic": (q,)}
+    a, b = rng.standard_normal((2, THREAD_SCALING_N, 4))
+    inputs = {"slerp": (p, q, t), "squad": (p, a, b, q, t), "exp": (q,), "log": (q,), "power": (q, t),
+              "from_euler_xyz_extrinsic": (angles,), "to_euler_xyz_extrinsic": (q,)}
     before = get_num_threads()
-    result = {}
+    result, fractions = {}, {}
     try:
         for name in THREAD_SCALING_KERNELS:
             if not hasattr(ufuncs, name):
@@ -536,10 +541,12 @@ def thread_scaling(ufuncs, timing: Timing) -> dict:
             # other core's load on a shared machine comes and goes within seconds.
             pairs_timing = replace(timing, budget=max(timing.budget, THREAD_SCALING_BUDGET))
             wait_for_idle_threads()
-            result[name] = paired_seconds(on(2), on(1), pairs_timing)[2]
+            two_threads, _, result[name], _ = paired_seconds(on(2), on(1), pairs_timing)
+            nbytes = sum(x.nbytes for x in args) + sum(o.nbytes for o in outputs)
+            fractions[name] = copy_limit.seconds(nbytes)["copy"] / two_threads
     finally:
         set_num_threads(before)
-    return result
+    return result, fractions
 
 
 # --------------------------------------------------------------------------- reporting
@@ -571,7 +578,8 @@ def table_cells(row: dict) -> list[str]:
             numpy_cell, peer_cell, f"{row['copy_fraction']:.2f}", row["target"] or ""]
 
 
-def report(rows: list[dict], small: dict, scaling: dict, problems: list[str], notes: list[str], args) -> str:
+def report(rows: list[dict], small: dict, scaling: dict, scaling_fractions: dict, problems: list[str],
+           notes: list[str], args) -> str:
     """The final text: the table, the small-call times, the correctness verdict, notes."""
     header = ["op", "N", "dtype", "ns/elt", "vs NumPy", "vs best peer", "copy frac", "target"]
     right_aligned = {1, 3, 4, 6}
@@ -618,6 +626,9 @@ def report(rows: list[dict], small: dict, scaling: dict, problems: list[str], no
         width = max(map(len, scaling))
         for name, ratio in scaling.items():
             verdict = "ok" if ratio >= THREAD_SCALING_TARGET else f"MISS <{THREAD_SCALING_TARGET:g}x"
+            fraction = scaling_fractions.get(name)
+            if fraction is not None:
+                verdict += f"  (two threads at {fraction:.2f} of the copy limit)"
             lines.append(f"  {name.ljust(width)}  {ratio:5.2f}x  {verdict}")
     lines.append("")
     if problems:
@@ -820,7 +831,7 @@ def main(argv=None) -> int:
 
     small = small_call(ufuncs, facade, timing) if any(c.kernel == "rotate" for c in cases) else {}
     log("thread scaling (1 vs 2 threads, N = 1e6)")
-    scaling = thread_scaling(ufuncs, timing) if facade is not None else {}
+    scaling, scaling_fractions = thread_scaling(ufuncs, timing, copy_limit) if facade is not None else ({}, {})
     machine = machine_info(ufuncs, facade)
     png_note = draw_png(rows, args.png, f"{machine['cpu']}, {machine['cpus_available']} CPUs, "
                                         f"quatkit {machine['quatkit']} on {machine['quatkit_threads']} threads, "
@@ -839,12 +850,13 @@ def main(argv=None) -> int:
         "results": rows,
         "small_call_microseconds": small,
         "two_thread_speedup": scaling,
+        "two_thread_copy_fraction": scaling_fractions,
         "correctness_problems": problems,
         "notes": notes,
     }
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(document, indent=1))
-    print(report(rows, small, scaling, problems, notes, args))
+    print(report(rows, small, scaling, scaling_fractions, problems, notes, args))
     print(f"\nWall time {wall:.1f} s; results in {args.json}" + ("" if png_note else f" and {args.png}"))
     return 1 if problems else 0
 
