@@ -398,6 +398,26 @@ def test_exp_of_pure_quaternion_is_rotation(rng):
     assert_close(sign_aligned(q, expected), expected)
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_exp_and_from_rotvec_of_huge_angles_are_finite(dtype):
+    # sinc's series (used below 1e-3) was evaluated at every angle and blended with
+    # weight 0, and θ⁴/120 overflows from θ ≈ 1.4e10 in float32 (3.8e77 in float64):
+    # inf times 0 made the result NaN. sin and cos of such an angle keep none of its
+    # digits once |u θ| is rounded, so the checks are unit length, the axis, and
+    # from_rotvec(2 v) = ±exp(v) (the same half angle, to the bit).
+    theta = np.array([1.5e10, 1e15, 3e30] if dtype == np.float32 else [4e77, 1e100, 1e300], dtype)
+    u = np.array([0.6, 0.0, 0.8], dtype)
+    v = np.concatenate([u * theta[:, None], np.zeros((len(theta), 1), dtype)], axis=-1)
+    tol = 1e-6 if dtype == np.float32 else 1e-12
+    for batch in (1, 64):
+        got = qk.exp(np.repeat(v, batch, axis=0))[::batch]
+        assert np.all(np.isfinite(got))
+        np.testing.assert_allclose(np.linalg.norm(got.astype(np.float64), axis=-1), 1, rtol=tol)
+        np.testing.assert_allclose(got[:, 0] * 0.8, got[:, 2] * 0.6, atol=tol)
+        r = qk.from_rotvec(np.repeat(v[:, :3] * 2, batch, axis=0))[::batch]
+        np.testing.assert_array_equal(r, got * np.where(got[:, 3:] < 0, -1, 1).astype(dtype))
+
+
 # ------------------------------------------------------------------- power
 
 

@@ -218,6 +218,29 @@ def test_round_trip_at_and_near_gimbal_lock(seq, dtype):
             assert_same_rotation(back, q, tol)
 
 
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("seq", SEQUENCES)
+def test_tiny_rotations_and_exact_locks_raise_no_flag(seq, dtype):
+    # The lock test once formed tau² times the smaller of |(a, b)|² and |(c, d)|²,
+    # which underflowed (raising the flag numpy reports) for a rotation of 1e-13 rad
+    # about the middle axis in float32, though nothing in the angles is that tiny.
+    # Proper sequences: that tiny rotation, next to the lock at 0. Tait-Bryan ones: at
+    # the lock exactly, with a tiny component about the third axis.
+    axis = {"x": 0, "y": 1, "z": 2}
+    middle, third = axis[seq[1].lower()], axis[seq[2].lower()]
+    for tiny in {np.float32: [1e-13, 1e-16, 1e-18], np.float64: [1e-100, 1e-140, 1e-150]}[dtype]:
+        q = np.zeros((64, 4))
+        q[:, 3] = 1
+        if is_proper(seq):
+            q[:, middle] = tiny
+        else:
+            q[:, middle], q[:, third] = -1, tiny
+        q = q.astype(dtype)
+        with np.errstate(all="raise"):
+            got = qk.to_euler(q, seq)
+        assert_same_rotation(qk.from_euler(got, seq), q / np.linalg.norm(q, axis=-1, keepdims=True), QUAT_TOL[dtype])
+
+
 @pytest.mark.parametrize("seq", SEQUENCES)
 def test_rotations_of_the_cube(seq):
     # The 24 rotations of the cube: quarter and half turns whose angles are multiples

@@ -89,10 +89,12 @@ template <class T> inline bool magnitude_below(T x, T bound) { return magnitude_
 // double's rounding there) avoids 0/0 at θ = 0.
 template <class T> inline T sinc(T theta) {
   const bool small = less(std::fabs(theta), T(1e-3));
-  // θ² not formed below the series' rounding (1 − θ²/6 rounds to 1 from |θ| < 2^-13 in
-  // float, 2^-27 in double): the same bits, and no underflow flag for a tiny θ.
+  // θ² formed only where the series is used, and not below its rounding (1 − θ²/6
+  // rounds to 1 from |θ| < 2^-13 in float, 2^-27 in double): the same bits, no
+  // underflow flag for a tiny θ, and a series that stays finite for a huge one (whose
+  // θ⁴ would overflow, and inf times its weight 0 is NaN).
   const T tiny_root = T(std::is_same_v<T, float> ? 0x1p-13 : 0x1p-27);
-  const T t2 = theta * zero_unless(!magnitude_below(theta, tiny_root), theta);
+  const T t2 = theta * zero_unless(small & !magnitude_below(theta, tiny_root), theta);
   // Multiplied by the rounded reciprocals rather than divided (two divisions would
   // cost more than the sin): below 1e-3 the terms after 1 are under 2e-7, so the
   // reciprocals' rounding moves the sum by less than 1e-22.

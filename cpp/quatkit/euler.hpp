@@ -85,7 +85,10 @@ template <class T, int I, int J, int K, bool ZeroFirst> inline vec3<T> extrinsic
     a = w - qj, b = qi + eps * qk, c = qj + w, d = eps * qk - qi;
   }
   const T p = a * a + b * b, r = c * c + d * d;  // ∝ cos²(θ/2), sin²(θ/2) of the proper middle angle θ
-  const T tau2 = lock_ratio<T> * lock_ratio<T>;
+  // r <= tau² p written as r / tau² <= p: tau is a power of two, so the two agree
+  // exactly, but tau² r underflowed (raising the flag) where r is below ~2^-922
+  // (float: ~2^-84), as near the identity.
+  constexpr T inverse_tau2 = T(1) / (lock_ratio<T> * lock_ratio<T>);
 
   T middle;
   if constexpr (proper) {
@@ -100,8 +103,8 @@ template <class T, int I, int J, int K, bool ZeroFirst> inline vec3<T> extrinsic
   // loop scalar on AVX2. (The zero quaternion is at θ = 0 with every atan2(0, +0) = 0:
   // the identity's angles; NaN input is in no lock case and gives NaN throughout.)
   const bool defined = !std::isnan(p + r);
-  const bool at_zero = defined & less_equal(r, tau2 * p);
-  const bool at_pi = defined & !at_zero & less_equal(p, tau2 * r);
+  const bool at_zero = defined & less_equal(r * inverse_tau2, p);
+  const bool at_pi = defined & !at_zero & less_equal(p * inverse_tau2, r);
   const bool locked = at_zero | at_pi;
   const T lock_y = select(at_zero, T(2) * a * b, T(2) * c * d);
   const T lock_x = select(at_zero, a * a - b * b, c * c - d * d);
