@@ -418,6 +418,32 @@ def test_exp_and_from_rotvec_of_huge_angles_are_finite(dtype):
         np.testing.assert_array_equal(r, got * np.where(got[:, 3:] < 0, -1, 1).astype(dtype))
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_exp_where_it_overflows_matches_complex_exp(dtype):
+    # [x, 0, 0, w] multiplies like the complex w + x i, so numpy's complex exp is a
+    # reference, including where e^w overflows: a zero component stays zero there
+    # (it was 0 times inf, NaN).
+    w = np.array([1000.0, 1000.0, -1000.0, 5.0, np.inf, 200.0])
+    x = np.array([0.0, 1.0, 0.0, 0.0, 0.0, -2.0])
+    q = np.stack([x, np.zeros_like(x), np.zeros_like(x), w], axis=-1).astype(dtype)
+    with np.errstate(over="ignore", invalid="ignore"):
+        expected = np.exp((w + 1j * x).astype(np.complex64 if dtype == np.float32 else np.complex128))
+        for batch in (1, 64):
+            got = qk.exp(np.repeat(q, batch, axis=0))[::batch]
+            np.testing.assert_allclose(got[:, 3], expected.real, rtol=1e-6)
+            np.testing.assert_allclose(got[:, 0], expected.imag, rtol=1e-6)
+            np.testing.assert_array_equal(got[:, 1:3], 0)
+
+
+def test_inverse_where_it_overflows_keeps_zero_components():
+    # 1 / 1e-310 is beyond the largest double: the nonzero component overflows, the
+    # others stay (signed) zero, not 0 times inf.
+    for batch in (1, 64):
+        with np.errstate(over="ignore"):
+            got = qk.inverse(np.tile([1e-310, 0.0, 0.0, 0.0], (batch, 1)))
+        np.testing.assert_array_equal(got, np.tile([-np.inf, 0.0, 0.0, 0.0], (batch, 1)))
+
+
 # ------------------------------------------------------------------- power
 
 

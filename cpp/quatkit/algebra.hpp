@@ -21,12 +21,15 @@ template <class T> inline quat<T> multiply(quat<T> p, quat<T> q) { return p * q;
 template <class T> inline quat<T> conjugate(quat<T> q) { return make_quat(-q.x, -q.y, -q.z, q.w); }
 
 // conjugate(q) / N(q), formed on q scaled by a power of two 2^-e (exact) and scaled
-// back, so that huge and tiny q neither overflow nor flush to zero on the way.
-// Zero gives the IEEE 0/0 (NaN and numpy's "invalid value" warning).
+// back, so that huge and tiny q neither overflow nor flush to zero on the way. The
+// scale goes back on last (the same bits as with the quotient: it is a power of two),
+// so that where the inverse of a subnormal q overflows, its zero components stay zero
+// rather than 0 times inf. Zero gives the IEEE 0/0 (NaN and numpy's "invalid value"
+// warning).
 template <class T> inline quat<T> inverse(quat<T> q) {
   const T scale = unit_scale<T>(q);
   const quat<T> b = q * scale;
-  return conjugate(b) * (scale / norm_of(b));
+  return (conjugate(b) * (T(1) / norm_of(b))) * scale;
 }
 
 // N(q) = x² + y² + z² + w² (the reference text's norm; overflows like any sum of squares).
@@ -217,12 +220,16 @@ template <class T> inline T atan_of_root_over_root(T x) {
     return polynomial(in_double, x);
 }
 
-// exp([v, w]) = e^w [v sin|v| / |v|, cos|v|] for any quaternion.
+// exp([v, w]) = e^w [v sin|v| / |v|, cos|v|] for any quaternion. A zero component of
+// v stays zero where e^w overflows (0 times inf would be NaN), as complex exp keeps
+// the imaginary zero of exp(1000 + 0i).
 template <class T> inline quat<T> exp(quat<T> q) {
   const vec3<T> v = vector_part(q);
   const T theta = safe_length(v);
   const T ew = math::exp(q.w);
-  return make_quat(v * (ew * sinc(theta)), ew * math::cos(theta));
+  const vec3<T> u = v * (ew * sinc(theta));
+  const auto kept = [](T vi, T ui) { return select(magnitude_bits(vi) == 0, vi, ui); };
+  return make_quat(kept(v.x, u.x), kept(v.y, u.y), kept(v.z, u.z), ew * math::cos(theta));
 }
 
 // log(q) = [v/|v| · atan2(|v|, w), ln|q|] for any quaternion, the principal branch
