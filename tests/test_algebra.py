@@ -457,6 +457,32 @@ def test_power_special_exponents(rng, dtype):
     assert_close(ref.multiply(half, half), q, dtype, scale=10)
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_power_of_large_and_small_norms_keeps_its_accuracy(rng, dtype):
+    # |q|^t was exp(t ln|q|), whose error grows with |t ln|q||: q^1 of a quaternion of
+    # norm 1e199 was 189 ulp off q. The error must now be the rounding's, whatever |q|.
+    eps = np.finfo(dtype).eps
+    for scale in ([1e100, 1e-100, 1e10] if dtype == np.float64 else [1e12, 1e-11, 1e5]):
+        q = (quats(rng, 20) * scale).astype(dtype)
+        q64 = q.astype(np.float64)
+        for t, expected in [(1, q64), (2, ref.multiply(q64, q64)), (-1, ref.inverse(q64)), (3, None)]:
+            if expected is None:
+                expected = ref.multiply(ref.multiply(q64, q64), q64)
+            got = qk.power(q, dtype(t)).astype(np.float64)
+            size = np.abs(expected).max(axis=-1, keepdims=True)  # so that the norms do not overflow
+            error = np.linalg.norm((got - expected) / size, axis=-1) / np.linalg.norm(expected / size, axis=-1)
+            assert error.max() <= 16 * eps, (scale, t, error.max() / eps)
+
+
+def test_power_zero_and_infinite_edge_cases():
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # q^0 is the identity for every q without NaN, zero included (pow(0, 0) = 1)
+        np.testing.assert_array_equal(qk.power(np.zeros((3, 4)), 0.0), np.tile([0, 0, 0, 1.0], (3, 1)))
+        np.testing.assert_array_equal(qk.power(np.zeros(4), 2.0), np.zeros(4))
+        # where |q|^t overflows, components that are zero in q's direction stay zero
+        np.testing.assert_array_equal(qk.power(np.tile([0, 0, 0, 2.0], (64, 1)), 2000.0), np.tile([0, 0, 0, np.inf], (64, 1)))
+
+
 def test_power_scales_rotation_angle(rng):
     q = unit_quats(rng, 30)
     t = rng.uniform(0, 1, size=30)

@@ -220,6 +220,10 @@ template <class T> inline T atan_of_root_over_root(T x) {
     return polynomial(in_double, x);
 }
 
+// d's component where it is ±0, else u's: for u = d × (a factor that may overflow),
+// a zero direction component stays zero rather than 0 times inf (NaN).
+template <class T> inline T kept_zero(T d, T u) { return select(magnitude_bits(d) == 0, d, u); }
+
 // exp([v, w]) = e^w [v sin|v| / |v|, cos|v|] for any quaternion. A zero component of
 // v stays zero where e^w overflows (0 times inf would be NaN), as complex exp keeps
 // the imaginary zero of exp(1000 + 0i).
@@ -228,8 +232,7 @@ template <class T> inline quat<T> exp(quat<T> q) {
   const T theta = safe_length(v);
   const T ew = math::exp(q.w);
   const vec3<T> u = v * (ew * sinc(theta));
-  const auto kept = [](T vi, T ui) { return select(magnitude_bits(vi) == 0, vi, ui); };
-  return make_quat(kept(v.x, u.x), kept(v.y, u.y), kept(v.z, u.z), ew * math::cos(theta));
+  return make_quat(kept_zero(v.x, u.x), kept_zero(v.y, u.y), kept_zero(v.z, u.z), ew * math::cos(theta));
 }
 
 // log(q) = [v/|v| · atan2(|v|, w), ln|q|] for any quaternion, the principal branch
@@ -256,7 +259,9 @@ template <class T> inline quat<T> log(quat<T> q) {
 // for a positive one; φ = atan2(|v|, w) in [0, π]) that is |q|^t [d sin(tφ), cos(tφ)]:
 // log's pieces, then one sin and one cos of tφ, rather than exp's length and sinc of
 // the vector t d φ, whose extra roundings cost accuracy (worst measured error of
-// q^t on the accuracy samples: 11.8 ulp before, 7.4 now).
+// q^t on the accuracy samples: 11.8 ulp before, 7.4 now). |q|^t is pow's, not
+// exp(t ln|q|): that one's error grows with |t ln|q|| (189 ulp for |q| = 1e199, t = 1),
+// and pow(0, 0) = 1 makes q^0 the identity for every q without NaN, zero included.
 template <class T> inline quat<T> power(quat<T> q, T t) {
   const vec3<T> v = vector_part(q);
   const auto bits = max_abs_bits(v);
@@ -266,9 +271,10 @@ template <class T> inline quat<T> power(quat<T> q, T t) {
   const vec3<T> axis = b * (T(1) / (bl + one_if_zero(bl)));
   const vec3<T> d = vec3<T>(select(negative(q.w), T(1), T(0)), T(0), T(0)) * no_axis + axis * (T(1) - no_axis);
   const T angle = math::atan2(bl * inverse_unit_scale_of_bits<T>(bits), q.w);
-  const T scale = math::exp(t * math::log(magnitude(q)));
+  const T scale = math::pow(magnitude(q), t);
   const T turn = t * angle;
-  return make_quat(d * (scale * math::sin(turn)), scale * math::cos(turn));
+  const vec3<T> u = d * (scale * math::sin(turn));
+  return make_quat(kept_zero(d.x, u.x), kept_zero(d.y, u.y), kept_zero(d.z, u.z), scale * math::cos(turn));
 }
 
 }  // namespace quatkit

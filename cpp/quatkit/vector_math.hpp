@@ -1,7 +1,7 @@
 // The scalar math functions the kernels call: quatkit::math::sin and kin, which
 // vectorise where the C library has vector variants.
 //
-// glibc's libmvec (part of libc on x86-64 Linux) implements sin, cos, exp, log and,
+// glibc's libmvec (part of libc on x86-64 Linux) implements sin, cos, exp, log, pow and,
 // since glibc 2.35, atan2 for 2, 4 and 8 lanes (SSE, AVX2, AVX-512), documented to
 // within 4 ulp. GCC emits calls to them for a loop when the scalar function is
 // declared `simd` and `const`, which glibc's own headers do only under -ffast-math;
@@ -25,11 +25,13 @@ QUATKIT_VECTOR_VARIANT double cos(double) noexcept;
 QUATKIT_VECTOR_VARIANT double exp(double) noexcept;
 QUATKIT_VECTOR_VARIANT double log(double) noexcept;
 QUATKIT_VECTOR_VARIANT double atan2(double, double) noexcept;
+QUATKIT_VECTOR_VARIANT double pow(double, double) noexcept;
 QUATKIT_VECTOR_VARIANT float sinf(float) noexcept;
 QUATKIT_VECTOR_VARIANT float cosf(float) noexcept;
 QUATKIT_VECTOR_VARIANT float expf(float) noexcept;
 QUATKIT_VECTOR_VARIANT float logf(float) noexcept;
 QUATKIT_VECTOR_VARIANT float atan2f(float, float) noexcept;
+QUATKIT_VECTOR_VARIANT float powf(float, float) noexcept;
 }
 #undef QUATKIT_VECTOR_VARIANT
 #endif
@@ -47,5 +49,7 @@ QUATKIT_FORWARD(log)
 
 inline __attribute__((always_inline)) double atan2(double y, double x) { return ::atan2(y, x); }
 inline __attribute__((always_inline)) float atan2(float y, float x) { return ::atan2f(y, x); }
+inline __attribute__((always_inline)) double pow(double x, double y) { return ::pow(x, y); }
+inline __attribute__((always_inline)) float pow(float x, float y) { return ::powf(x, y); }
 
 }  // namespace quatkit::math
