@@ -235,6 +235,40 @@ template <class T> inline quat<T> exp(quat<T> q) {
   return make_quat(kept_zero(v.x, u.x), kept_zero(v.y, u.y), kept_zero(v.z, u.z), ew * math::cos(theta));
 }
 
+// The largest component's magnitude bits of a vector or quaternion far enough inside
+// the normal range (2^-250 .. 2^250 in double, 2^-30 .. 2^30 in float) that its length
+// needs no rescaling (safe_direction) to neither overflow nor underflow: the test of
+// log_magnitude and of the conversions' fast paths (convert.hpp), which skip it.
+// Integer comparisons: no flag, even for NaN (which fails, its exponent being the largest).
+template <class T> inline bool moderate_size(typename float_bits<T>::uint largest) {
+  using B = float_bits<T>;
+  constexpr typename B::uint one = (B::exponent_mask >> 1) << B::mantissa, reach = std::is_same_v<T, float> ? 30 : 250;
+  return (largest > one - (reach << B::mantissa)) & (largest < one + (reach << B::mantissa));
+}
+
+// ln|q| = ln N(q) / 2, with no square root: as accurate (N's rounding is halved where
+// ln|q| ≈ 0, and a unit q gives exactly 0). A q whose largest component is beyond
+// 2^±250 (float: 2^±30), whose N could overflow or underflow, is scaled to [1, 4) by
+// 2^-e first and e ln 2 added back, in two parts so that e times the first is exact.
+template <class T> inline T log_magnitude(quat<T> q) {
+  using B = float_bits<T>;
+  using U = typename B::uint;
+  constexpr bool single = std::is_same_v<T, float>;
+  constexpr T ln2_high = single ? T(0.693145751953125) : T(6.93147180369123816490e-01);
+  constexpr T ln2_low = single ? T(1.428606765330187e-06) : T(1.90821492927058770002e-10);
+  const auto bits = max_abs_bits(q);
+  const bool moderate = moderate_size<T>(bits);
+  // e: the exponent unit_scale_of_bits takes out (clamped at the normal range), 0 for
+  // moderate q and for inf and NaN (which scale by 1)
+  const U field = (bits >> B::mantissa) & B::exponent_mask;
+  const U clamped = field < B::exponent_max - 1 ? field : B::exponent_max - 1;
+  const U e = mask_select<U>(moderate | (field == B::exponent_mask), U(0), clamped - (B::exponent_mask >> 1));
+  const T scale = select(moderate, T(1), unit_scale_of_bits<T>(bits));
+  const T half_ln_n = T(0.5) * math::log(norm_of(q * scale));
+  const T e_value = T(std::int32_t(e));  // through int32: AVX-512F has no int64 conversion to double
+  return (half_ln_n + e_value * ln2_low) + e_value * ln2_high;
+}
+
 // log(q) = [v/|v| · atan2(|v|, w), ln|q|] for any quaternion, the principal branch
 // (vector part of length ≤ π). A negative real [0, 0, 0, −a] has no preferred axis;
 // it gets [π, 0, 0, ln a]. Zero gives ln 0 = −inf with numpy's divide warning.
@@ -248,7 +282,7 @@ template <class T> inline quat<T> log(quat<T> q) {
   const bool axisless = bl == 0;
   const vec3<T> axis = b * (T(1) / (bl + one_if_zero(bl)));  // one division, not three
   const T angle = math::atan2(bl * inverse_unit_scale_of_bits<T>(bits), q.w);
-  const T lnm = math::log(magnitude(q));
+  const T lnm = log_magnitude(q);
   const vec3<T> negative_real(negative(q.w) ? pi_v<T> : T(0), T(0), T(0));
   const T no_axis = select(axisless, T(1), T(0));  // a blend, as in sinc: both terms are finite
   return make_quat(negative_real * no_axis + axis * (angle * (T(1) - no_axis)), lnm);

@@ -71,17 +71,6 @@ template <class T> inline quat<T> from_matrix(mat3<T> m) {
   return nonnegative_w(normalize(q));
 }
 
-// The largest component's magnitude bits of a vector or quaternion far enough inside
-// the normal range (2^-250 .. 2^250 in double, 2^-30 .. 2^30 in float) that its length
-// needs no rescaling (safe_direction) to neither overflow nor underflow: the test of
-// the fast paths below, which skip it. Integer comparisons: no flag, even for NaN
-// (which fails, its exponent being the largest).
-template <class T> inline bool moderate_size(typename float_bits<T>::uint largest) {
-  using B = float_bits<T>;
-  constexpr typename B::uint one = (B::exponent_mask >> 1) << B::mantissa, reach = std::is_same_v<T, float> ? 30 : 250;
-  return (largest > one - (reach << B::mantissa)) & (largest < one + (reach << B::mantissa));
-}
-
 // π/2 rounded to T, and the rest of it (π/2 − the first, also rounded to T): a
 // reduction by a quarter turn subtracts the first and then adds the rest.
 template <class T>
