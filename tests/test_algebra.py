@@ -444,6 +444,22 @@ def test_inverse_where_it_overflows_keeps_zero_components():
         np.testing.assert_array_equal(got, np.tile([-np.inf, 0.0, 0.0, 0.0], (batch, 1)))
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_log_real_part_at_every_scale(rng, dtype):
+    # ln|q| is ln N(q) / 2, on q scaled by 2^-e where N could overflow or underflow,
+    # with e ln 2 added back: checked across the exponent range, subnormals included,
+    # against ln of the norm in long double from the scaled-down components.
+    info = np.finfo(dtype)
+    scales = np.geomspace(float(info.smallest_subnormal) * 8, float(info.max) / 8, 60)
+    q = quats(rng, 60) / 3 * scales[:, None]  # components up to the scale
+    q = q.astype(dtype)
+    m = np.abs(q).max(axis=-1, keepdims=True).astype(np.longdouble)
+    exact = np.log(m[:, 0]) + 0.5 * np.log(np.sum((q.astype(np.longdouble) / m) ** 2, axis=-1))
+    got = qk.log(q)[:, 3].astype(np.longdouble)
+    np.testing.assert_allclose(got, exact, rtol=4 * info.eps, atol=info.eps)
+    np.testing.assert_array_equal(qk.log(np.array([[0.0, 0.0, 0.6, 0.8], [0.6, 0.0, 0.0, -0.8]], dtype))[:, 3], 0)
+
+
 # ------------------------------------------------------------------- power
 
 
