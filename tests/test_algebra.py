@@ -435,6 +435,19 @@ def test_exp_where_it_overflows_matches_complex_exp(dtype):
             np.testing.assert_array_equal(got[:, 1:3], 0)
 
 
+def test_inverse_keeps_subnormal_components_and_largest_subnormal_q_exact():
+    # Review findings: scaling back after the product rounded a tiny component through
+    # a subnormal intermediate (189 ulp off); a q whose largest component is subnormal
+    # overflowed its scale's quotient where 1/q is finite.
+    cases = [([3e-320, 0, 0, 1e-9], [-3e-320 / 1e-18, 0, 0, 1e9]), ([0, 0, 0, 6.675e-309], [0, 0, 0, 1 / 6.675e-309])]
+    for q, expected in cases:
+        for batch in (1, 64):
+            got = qk.inverse(np.tile(q, (batch, 1)))
+            np.testing.assert_allclose(got, np.tile(expected, (batch, 1)), rtol=4 * np.finfo(np.float64).eps)
+    got = qk.inverse(np.tile(np.array([1.4e-45, 0, 0, 2.3e-4], np.float32), (64, 1)))
+    np.testing.assert_allclose(got[:, 0], -np.float64(np.float32(1.4e-45)) / np.float64(np.float32(2.3e-4)) ** 2, rtol=1e-6)
+
+
 def test_inverse_where_it_overflows_keeps_zero_components():
     # 1 / 1e-310 is beyond the largest double: the nonzero component overflows, the
     # others stay (signed) zero, not 0 times inf.
@@ -458,6 +471,9 @@ def test_log_real_part_at_every_scale(rng, dtype):
     got = qk.log(q)[:, 3].astype(np.longdouble)
     np.testing.assert_allclose(got, exact, rtol=4 * info.eps, atol=info.eps)
     np.testing.assert_array_equal(qk.log(np.array([[0.0, 0.0, 0.6, 0.8], [0.6, 0.0, 0.0, -0.8]], dtype))[:, 3], 0)
+    # a component whose square underflows unscaled, beside a largest one below 1/2: no flag
+    with np.errstate(all="raise"):
+        qk.log(np.tile(np.array([1e-19 if dtype == np.float32 else 1e-154, 0, 0, 0.1], dtype), (64, 1)))
 
 
 # ------------------------------------------------------------------- power

@@ -21,15 +21,22 @@ template <class T> inline quat<T> multiply(quat<T> p, quat<T> q) { return p * q;
 template <class T> inline quat<T> conjugate(quat<T> q) { return make_quat(-q.x, -q.y, -q.z, q.w); }
 
 // conjugate(q) / N(q), formed on q scaled by a power of two 2^-e (exact) and scaled
-// back, so that huge and tiny q neither overflow nor flush to zero on the way. The
-// scale goes back on last (the same bits as with the quotient: it is a power of two),
-// so that where the inverse of a subnormal q overflows, its zero components stay zero
-// rather than 0 times inf. Zero gives the IEEE 0/0 (NaN and numpy's "invalid value"
-// warning).
+// back, so that huge and tiny q neither overflow nor flush to zero on the way: one
+// rounding, b_i × (2^-e / N(b)). Where q's largest component is subnormal, 2^-e is
+// clamped at the largest power of two and N(b) can be small, so 2^-e / N(b) would
+// overflow (giving inf, and NaN for zero components, where 1/q may be finite): there
+// the last 2^128 (float: 2^64) of the scale goes on after the product (N(b) >= 2^-102,
+// float 2^-44, so the rest of the quotient stays finite).
+// Zero gives the IEEE 0/0 (NaN and numpy's "invalid value" warning).
 template <class T> inline quat<T> inverse(quat<T> q) {
-  const T scale = unit_scale<T>(q);
+  using B = float_bits<T>;
+  const auto bits = max_abs_bits(q);
+  const T scale = unit_scale_of_bits<T>(bits);
   const quat<T> b = q * scale;
-  return (conjugate(b) * (T(1) / norm_of(b))) * scale;
+  constexpr T rest = std::is_same_v<T, float> ? T(0x1p64) : T(0x1p128);
+  const bool subnormal = (bits >> B::mantissa) == 0;
+  const T after = select(subnormal, rest, T(1));
+  return (conjugate(b) * ((scale / after) / norm_of(b))) * after;
 }
 
 // N(q) = x² + y² + z² + w² (the reference text's norm; overflows like any sum of squares).
@@ -247,17 +254,22 @@ template <class T> inline bool moderate_size(typename float_bits<T>::uint larges
 }
 
 // ln|q| = ln N(q) / 2, with no square root: as accurate (N's rounding is halved where
-// ln|q| ≈ 0, and a unit q gives exactly 0). A q whose largest component is beyond
-// 2^±250 (float: 2^±30), whose N could overflow or underflow, is scaled to [1, 4) by
-// 2^-e first and e ln 2 added back, in two parts so that e times the first is exact.
+// ln|q| ≈ 0, and a unit q gives exactly 0). A q whose largest component is below 1/2
+// or beyond 2^250 (float: 2^30) is scaled to [1, 4) by 2^-e first and e ln 2 added
+// back, in two parts so that e times the first is exact.
 template <class T> inline T log_magnitude(quat<T> q) {
   using B = float_bits<T>;
-  using U = typename B::uint;
   constexpr bool single = std::is_same_v<T, float>;
   constexpr T ln2_high = single ? T(0.693145751953125) : T(6.93147180369123816490e-01);
   constexpr T ln2_low = single ? T(1.428606765330187e-06) : T(1.90821492927058770002e-10);
   const auto bits = max_abs_bits(q);
-  const bool moderate = moderate_size<T>(bits);
+  // N unscaled where the largest component is from 1/2 (every unit q) to 2^250 (float
+  // 2^30): no square overflows, and one that underflows would in the scaled N too,
+  // but for components within a factor 2 of 2^-511 (float 2^-63) beside a largest
+  // below 1 (the flag is then raised; the value is the same).
+  using U = typename B::uint;
+  const U half = ((B::exponent_mask >> 1) - 1) << B::mantissa;
+  const bool moderate = (bits >= half) & moderate_size<T>(bits);
   // e: the exponent unit_scale_of_bits takes out (clamped at the normal range), 0 for
   // moderate q and for inf and NaN (which scale by 1)
   const U field = (bits >> B::mantissa) & B::exponent_mask;
@@ -295,7 +307,7 @@ template <class T> inline quat<T> log(quat<T> q) {
 // the vector t d φ, whose extra roundings cost accuracy (worst measured error of
 // q^t on the accuracy samples: 11.8 ulp before, 7.4 now). |q|^t is pow's, not
 // exp(t ln|q|): that one's error grows with |t ln|q|| (189 ulp for |q| = 1e199, t = 1),
-// and pow(0, 0) = 1 makes q^0 the identity for every q without NaN, zero included.
+// and pow(0, 0) = 1 makes q^0 the identity for every finite q, zero included.
 template <class T> inline quat<T> power(quat<T> q, T t) {
   const vec3<T> v = vector_part(q);
   const auto bits = max_abs_bits(v);
