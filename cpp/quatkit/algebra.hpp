@@ -230,6 +230,9 @@ template <class T> inline T atan_of_root_over_root(T x) {
 // d's component where it is ±0, else u's: for u = d × (a factor that may overflow),
 // a zero direction component stays zero rather than 0 times inf (NaN).
 template <class T> inline T kept_zero(T d, T u) { return select(magnitude_bits(d) == 0, d, u); }
+template <class T> inline vec3<T> kept_zero(vec3<T> d, vec3<T> u) {
+  return vec3<T>(kept_zero(d.x, u.x), kept_zero(d.y, u.y), kept_zero(d.z, u.z));
+}
 
 // exp([v, w]) = e^w [v sin|v| / |v|, cos|v|] for any quaternion. A zero component of
 // v stays zero where e^w overflows (0 times inf would be NaN), as complex exp keeps
@@ -238,8 +241,7 @@ template <class T> inline quat<T> exp(quat<T> q) {
   const vec3<T> v = vector_part(q);
   const T theta = safe_length(v);
   const T ew = math::exp(q.w);
-  const vec3<T> u = v * (ew * sinc(theta));
-  return make_quat(kept_zero(v.x, u.x), kept_zero(v.y, u.y), kept_zero(v.z, u.z), ew * math::cos(theta));
+  return make_quat(kept_zero(v, v * (ew * sinc(theta))), ew * math::cos(theta));
 }
 
 // The largest component's magnitude bits of a vector or quaternion far enough inside
@@ -268,14 +270,10 @@ template <class T> inline T log_magnitude(quat<T> q) {
   // but for components within a factor 2 of 2^-511 (float 2^-63) beside a largest
   // below 1 (the flag is then raised; the value is the same).
   using U = typename B::uint;
-  const U half = ((B::exponent_mask >> 1) - 1) << B::mantissa;
+  const U bias = B::exponent_mask >> 1, half = (bias - 1) << B::mantissa;
   const bool moderate = (bits >= half) & moderate_size<T>(bits);
-  // e: the exponent unit_scale_of_bits takes out (clamped at the normal range), 0 for
-  // moderate q and for inf and NaN (which scale by 1)
-  const U field = (bits >> B::mantissa) & B::exponent_mask;
-  const U clamped = field < B::exponent_max - 1 ? field : B::exponent_max - 1;
-  const U e = mask_select<U>(moderate | (field == B::exponent_mask), U(0), clamped - (B::exponent_mask >> 1));
-  const T scale = select(moderate, T(1), unit_scale_of_bits<T>(bits));
+  const T scale = select(moderate, T(1), unit_scale_of_bits<T>(bits));  // 2^-e, a normal number
+  const U e = bias - (magnitude_bits(scale) >> B::mantissa);
   const T half_ln_n = T(0.5) * math::log(norm_of(q * scale));
   const T e_value = T(std::int32_t(e));  // through int32: AVX-512F has no int64 conversion to double
   return (half_ln_n + e_value * ln2_low) + e_value * ln2_high;
@@ -319,8 +317,7 @@ template <class T> inline quat<T> power(quat<T> q, T t) {
   const T angle = math::atan2(bl * inverse_unit_scale_of_bits<T>(bits), q.w);
   const T scale = math::pow(magnitude(q), t);
   const T turn = t * angle;
-  const vec3<T> u = d * (scale * math::sin(turn));
-  return make_quat(kept_zero(d.x, u.x), kept_zero(d.y, u.y), kept_zero(d.z, u.z), scale * math::cos(turn));
+  return make_quat(kept_zero(d, d * (scale * math::sin(turn))), scale * math::cos(turn));
 }
 
 }  // namespace quatkit
