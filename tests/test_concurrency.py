@@ -267,10 +267,11 @@ def test_fork_after_the_pool_has_started(shared, pool_threads):
 
 @pytest.mark.parametrize("pause", [0.0, 1e-4, 2e-3])
 def test_calls_split_or_not_as_the_pool_wakes_give_the_same_bits(pool_threads, pause):
-    # Batches of a few thousand elements are split only while the workers are awake
-    # (they spin for a while after a call, and a call too short to wake them wakes them
-    # for the next one); pauses longer and shorter than that spin make a run of calls
-    # go through cold, waking and warm pools in turn. Every call must give the bits of
+    # Batches of a few thousand elements are shared in pieces with a worker that joins
+    # whenever it is awake: at once after a call (workers spin for a while), late or
+    # not at all after a pause that put it to sleep. Pauses longer and shorter than
+    # that spin make a run of calls go through cold, waking and warm pools in turn, so
+    # the pieces fall differently from call to call. Every call must give the bits of
     # the unsplit one-thread call.
     rng = np.random.default_rng(11)
     q, v = quats(rng, 12_000), vectors(rng, 12_000)
@@ -284,6 +285,25 @@ def test_calls_split_or_not_as_the_pool_wakes_give_the_same_bits(pool_threads, p
         for n, expected in zip((3000, 7000, 12_000), want[0]):
             assert_identical(qk.rotate(q[:n], v[:n]), expected)
         assert_identical(qk.to_rotvec(q), want[1])
+        time.sleep(pause)
+
+
+@pytest.mark.parametrize("pause", [0.0, 1e-4, 2e-3])
+def test_a_flag_raised_in_any_piece_reaches_numpy(pool_threads, pause):
+    # The pieces a worker takes depend on when it wakes, so a bad row anywhere, in a
+    # batch of any size the pool shares, must raise numpy's warning or error whichever
+    # thread computed it; and the batch without it must raise nothing.
+    rng = np.random.default_rng(12)
+    q = quats(rng, 60_000)
+    for _ in range(25):
+        n = int(rng.integers(3_000, len(q)))
+        row = int(rng.integers(0, n))
+        bad = q[:n].copy()
+        bad[row] = 0.0
+        with np.errstate(all="raise"):
+            qk.log(q[:n])
+            with pytest.raises(FloatingPointError):
+                qk.log(bad)
         time.sleep(pause)
 
 

@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include <pthread.h>
@@ -52,31 +53,11 @@ inline void fp_flags_raise(int flags) { std::feraiseexcept(flags & reported_fp_f
 
 class thread_pool {
  public:
-  using part_fn = void (*)(void* context, int part, int parts);
+  using range_fn = void (*)(void* context, index_t begin, index_t end);
 
   explicit thread_pool(int threads) : threads_(std::max(1, threads)) {}
 
   int threads() const { return threads_.load(std::memory_order_relaxed); }
-
-  // True while at least one worker is still spinning after its last part: a call
-  // posted now starts on it within a microsecond instead of a futex wake-up (which
-  // takes 20-70 µs on a virtual machine like ours).
-  bool hot() const { return spinning_.load(std::memory_order_relaxed) > 0; }
-
-  // Wakes the workers without giving them anything, so that they spin for the next
-  // call: for a call that is too short to repay a futex wake-up but would be worth
-  // splitting once they are awake. The caller does not wait for them.
-  void warm() {
-    std::unique_lock<std::mutex> submit(submit_, std::try_to_lock);
-    if (!submit.owns_lock() || threads() <= 1) return;
-    start_workers(threads() - 1);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      fn_ = nullptr, context_ = nullptr, parts_ = 0;
-      generation_.store(generation_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
-    }
-    wake_.notify_all();
-  }
 
   void set_threads(int n) {
     std::lock_guard<std::mutex> submit(submit_);
@@ -84,34 +65,50 @@ class thread_pool {
     threads_.store(std::max(1, n), std::memory_order_relaxed);
   }
 
-  // Runs fn(context, part, parts) for part = 0 .. parts-1, part 0 on the calling
-  // thread. When another call holds the pool (several Python threads at once), this
-  // one runs all parts itself rather than wait: never a deadlock, never idle.
-  // Floating-point flags raised on the workers are raised again here, where numpy
-  // looks for them.
-  void run(part_fn fn, void* context, int parts) {
+  // Runs fn(context, b, e) over pieces [b, e) that tile [begin, end), each starting
+  // at begin plus a multiple of `grain` and at least `least` long (the last excepted).
+  // The calling thread and the workers take pieces from a shared counter until none
+  // is left, each piece half the remainder's share per thread (guided scheduling):
+  // a worker that wakes late, or a core the machine lends elsewhere for a while, gets
+  // less, instead of the whole call waiting for a fixed half. The caller starts at
+  // once and waits only for pieces already taken, never for a worker to wake.
+  //
+  // When another call holds the pool (several Python threads at once), or a worker
+  // has not yet woken to see the previous call end, this call takes every piece
+  // itself: never a deadlock, never idle. Floating-point flags raised on the
+  // workers are raised again here, where numpy looks for them.
+  void run(range_fn fn, void* context, index_t begin, index_t end, index_t grain, index_t least) {
     std::unique_lock<std::mutex> submit(submit_, std::try_to_lock);
-    if (!submit.owns_lock() || parts <= 1) {
-      for (int p = 0; p < parts; ++p) fn(context, p, parts);
+    if (submit.owns_lock() && threads() > 1) start_workers(threads() - 1);
+    // A worker that has not answered the previous job may still read the job's fields
+    // and counters: they are reused only once every worker has let go of them.
+    if (!submit.owns_lock() || workers_.empty() || left_.load(std::memory_order_acquire) != 0) {
+      fn(context, begin, end);
       return;
     }
-    start_workers(parts - 1);
-    // Every worker answers every job (those without a part at once), so none can
-    // still be reading this job's fields when the next one writes them.
+    const job j{fn, context, end, grain, std::max(grain, least), static_cast<index_t>(workers_.size()) + 1};
     flags_.store(0, std::memory_order_relaxed);
-    pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+    next_.store(begin, std::memory_order_relaxed);
+    unfinished_.store(end - begin, std::memory_order_relaxed);
+    left_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      fn_ = fn, context_ = context, parts_ = parts;
+      job_ = j;
       generation_.store(generation_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
     }
     wake_.notify_all();
-    fn(context, 0, parts);
-    wait_until([this] { return pending_.load(std::memory_order_acquire) == 0; }, done_, done_spin);
+    take_pieces(j, false);
+    wait_until([this] { return unfinished_.load(std::memory_order_acquire) == 0; }, done_, done_spin);
     if (const int flags = flags_.load(std::memory_order_relaxed)) fp_flags_raise(flags);
   }
 
  private:
+  struct job {
+    range_fn fn;
+    void* context;
+    index_t end, grain, least, threads;
+  };
+
   // How long a thread spins (a pause per turn) before it sleeps: a worker after its
   // part, so that back-to-back calls find it awake; the caller waiting for the last part.
   static constexpr std::chrono::microseconds worker_spin{200}, done_spin{2000};
@@ -123,11 +120,8 @@ class thread_pool {
   }
 
   // Spins on `ready` for up to `spin`, then sleeps on `cv` (the notifier takes mutex_
-  // after making `ready` true, so the wake-up cannot be lost). `awake`, if given,
-  // counts this thread out while it sleeps.
-  template <class Ready>
-  void wait_until(Ready ready, std::condition_variable& cv, std::chrono::microseconds spin,
-                  std::atomic<int>* awake = nullptr) {
+  // after making `ready` true, so the wake-up cannot be lost).
+  template <class Ready> void wait_until(Ready ready, std::condition_variable& cv, std::chrono::microseconds spin) {
     const auto start = std::chrono::steady_clock::now();
     for (int turn = 1; !ready(); ++turn) {
       pause();
@@ -138,12 +132,34 @@ class thread_pool {
       // off the CPU.
       std::this_thread::yield();
       if (std::chrono::steady_clock::now() - start > spin) {
-        if (awake) awake->fetch_sub(1, std::memory_order_relaxed);
         std::unique_lock<std::mutex> lock(mutex_);
         cv.wait(lock, ready);
-        if (awake) awake->fetch_add(1, std::memory_order_relaxed);
         return;
       }
+    }
+  }
+
+  // Takes pieces of `j` until none is left. Each piece is a multiple of the grain
+  // from where the counter stands, so every boundary lies on the grain's grid.
+  void take_pieces(const job& j, bool worker) {
+    index_t at = next_.load(std::memory_order_relaxed);
+    while (at < j.end) {
+      const index_t left = j.end - at;
+      index_t piece = std::max(j.least, (left + 2 * j.threads - 1) / (2 * j.threads));
+      piece = std::min(left, (piece + j.grain - 1) / j.grain * j.grain);
+      if (!next_.compare_exchange_weak(at, at + piece, std::memory_order_relaxed)) continue;
+      if (worker) fp_flags_clear();
+      j.fn(j.context, at, at + piece);
+      if (worker) {
+        if (const int raised = fp_flags_raised()) flags_.fetch_or(raised, std::memory_order_relaxed);
+        if (unfinished_.fetch_sub(piece, std::memory_order_acq_rel) == piece) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          done_.notify_one();
+        }
+      } else {
+        unfinished_.fetch_sub(piece, std::memory_order_acq_rel);
+      }
+      at = next_.load(std::memory_order_relaxed);
     }
   }
 
@@ -151,9 +167,8 @@ class thread_pool {
   // posted (generation + 1) is one it will see.
   void start_workers(int count) {
     while (static_cast<int>(workers_.size()) < count) {
-      const int part = static_cast<int>(workers_.size()) + 1;
       const std::uint64_t current = generation_.load(std::memory_order_acquire);
-      workers_.emplace_back([this, part, current] { work(part, current); });
+      workers_.emplace_back([this, current] { work(current); });
     }
   }
 
@@ -166,38 +181,25 @@ class thread_pool {
     for (std::thread& t : workers_) t.join();
     workers_.clear();
     stop_.store(false, std::memory_order_relaxed);
+    left_.store(0, std::memory_order_relaxed);
   }
 
-  void work(int part, std::uint64_t seen) {
+  void work(std::uint64_t seen) {
     for (;;) {
-      spinning_.fetch_add(1, std::memory_order_relaxed);
       wait_until(
           [&] {
             return stop_.load(std::memory_order_relaxed) || generation_.load(std::memory_order_acquire) != seen;
           },
-          wake_, worker_spin, &spinning_);
-      spinning_.fetch_sub(1, std::memory_order_relaxed);
+          wake_, worker_spin);
       if (stop_.load(std::memory_order_relaxed)) return;
-      part_fn fn;
-      void* context;
-      int parts;
+      job j;
       {
-        // The newest job, read together with its generation: a worker may skip a
-        // wake-up call (warm) and see the job after it.
         std::lock_guard<std::mutex> lock(mutex_);
         seen = generation_.load(std::memory_order_relaxed);
-        fn = fn_, context = context_, parts = parts_;
+        j = job_;
       }
-      if (!fn) continue;  // a wake-up call: nothing to do, nobody waits for an answer
-      if (part < parts) {
-        fp_flags_clear();
-        fn(context, part, parts);
-        if (const int raised = fp_flags_raised()) flags_.fetch_or(raised, std::memory_order_relaxed);
-      }
-      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        done_.notify_one();
-      }
+      take_pieces(j, true);
+      left_.fetch_sub(1, std::memory_order_release);
     }
   }
 
@@ -207,10 +209,10 @@ class thread_pool {
   std::condition_variable wake_, done_;
   std::vector<std::thread> workers_;
   std::atomic<std::uint64_t> generation_{0};
-  part_fn fn_ = nullptr;
-  void* context_ = nullptr;
-  int parts_ = 0;
-  std::atomic<int> pending_{0}, flags_{0}, spinning_{0};
+  job job_{};
+  std::atomic<index_t> next_{0}, unfinished_{0};  // the next piece's start; elements not yet computed
+  std::atomic<int> left_{0};  // workers that have not yet let go of the last job
+  std::atomic<int> flags_{0};
   std::atomic<bool> stop_{false};
 };
 
@@ -264,45 +266,35 @@ inline thread_pool& pool() {
 
 // Calls body(begin, end) over [0, n), splitting only at multiples of `grain`. The
 // first elements run on the calling thread and are timed; only when the rest would
-// take long enough to repay handing half of it out is it split, so small batches
-// never pay for threads. Handing out costs a microsecond or two while a worker is
-// still spinning from the previous call, and a futex wake-up of a sleeping one
-// (measured 20-70 µs here, a virtual machine) otherwise; the split pays only when
-// half the rest is longer than that.
+// take long enough to repay posting it to the pool is it shared, so small batches
+// never pay for threads. Posting costs a microsecond or two while a worker is still
+// spinning from the previous call; a futex wake-up of a sleeping one takes 20-70 µs
+// here (a virtual machine), but the caller does not wait for it: it starts on the
+// pieces itself, and the worker takes what is left when it arrives.
 template <class Body> void parallel_for(index_t n, index_t grain, Body&& body) {
-  constexpr double worth_splitting_hot_ns = 10e3, worth_splitting_cold_ns = 150e3;
+  // Below this, the posting and the wait at the end are a tenth of the call or more.
+  constexpr double worth_sharing_ns = 10e3;
+  // The shortest piece: taking one costs an atomic exchange on a line both cores use.
+  constexpr double shortest_piece_ns = 2e3;
   const index_t probe = 2 * grain;
   thread_pool& tp = pool();
-  const int threads = tp.threads();
-  if (threads <= 1 || n < 4 * probe) {
+  if (tp.threads() <= 1 || n < 4 * probe) {
     body(index_t(0), n);
     return;
   }
   const auto t0 = std::chrono::steady_clock::now();
   body(index_t(0), probe);
   const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+  const double ns_per_element = ns / static_cast<double>(probe);
   const index_t rest = n - probe;
-  const bool hot = tp.hot();
-  const double rest_ns = ns * static_cast<double>(rest) / static_cast<double>(probe);
-  if (rest_ns < (hot ? worth_splitting_hot_ns : worth_splitting_cold_ns)) {
-    // Repeated calls of this size would split once the workers are awake.
-    if (!hot && rest_ns >= worth_splitting_hot_ns) tp.warm();
+  if (ns_per_element * static_cast<double>(rest) < worth_sharing_ns) {
     body(probe, n);
     return;
   }
-  struct context_t {
-    Body* body;
-    index_t begin, count, grain;
-  } context{&body, probe, rest, grain};
-  tp.run(
-      [](void* c, int part, int parts) {
-        auto* ctx = static_cast<context_t*>(c);
-        const index_t per_part = (ctx->count + parts - 1) / parts;
-        const index_t share = (per_part + ctx->grain - 1) / ctx->grain * ctx->grain;
-        const index_t b = std::min(ctx->count, share * part), e = std::min(ctx->count, share * (part + 1));
-        if (b < e) (*ctx->body)(ctx->begin + b, ctx->begin + e);
-      },
-      &context, threads);
+  const index_t least = static_cast<index_t>(std::min(static_cast<double>(rest), shortest_piece_ns / std::max(ns_per_element, 1e-3)));
+  using body_t = std::remove_reference_t<Body>;
+  tp.run([](void* b, index_t begin, index_t end) { (*static_cast<body_t*>(b))(begin, end); },
+         const_cast<void*>(static_cast<const void*>(&body)), probe, n, grain, least);
 }
 
 }  // namespace quatkit::loops
