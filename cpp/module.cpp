@@ -191,6 +191,10 @@ std::deque<ufunc_row>& table() {
 
 PYBIND11_MODULE(_core, m) {
   if (_import_array() < 0 || _import_umath() < 0) throw py::error_already_set();
+  // The pool object now, in one thread, under the GIL (its threads start on first use):
+  // its fork handler is then registered before any call could be inside that
+  // registration when some thread forks.
+  quatkit::loops::pool();
   py::dict arguments;
   for (ufunc_row& r : table()) {
     PyObject* uf = PyUFunc_FromFuncAndDataAndSignature(r.funcs, r.data, r.types.data(), 2, r.nin, r.nout,

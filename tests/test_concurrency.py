@@ -9,9 +9,13 @@ and a watchdog dumps every thread's traceback and exits if a test blocks anyway.
 from __future__ import annotations
 
 import _thread
+import ctypes
+import ctypes.util
 import faulthandler
 import multiprocessing
 import os
+import platform
+import select
 import signal
 import threading
 import time
@@ -305,6 +309,69 @@ def test_a_flag_raised_in_any_piece_reaches_numpy(pool_threads, pause):
             with pytest.raises(FloatingPointError):
                 qk.log(bad)
         time.sleep(pause)
+
+
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="FE_UPWARD's value is x86's")
+def test_workers_compute_under_the_callers_rounding_mode():
+    # The workers exist before the caller changes its rounding mode (a library built
+    # with -ffast-math changes FTZ/DAZ the same way): the elements they compute must
+    # still be rounded as the caller's are, so that the bits match one thread's.
+    libm = ctypes.CDLL(ctypes.util.find_library("m"))
+    fe_upward, fe_tonearest = 0x800, 0
+    rng = np.random.default_rng(13)
+    q, v = quats(rng, 200_000), vectors(rng, 200_000)
+    before = qk.get_num_threads()
+    try:
+        qk.set_num_threads(1)
+        nearest = qk.rotate(q, v)
+        libm.fesetround(fe_upward)
+        upward = qk.rotate(q, v)
+        libm.fesetround(fe_tonearest)
+        assert not np.array_equal(upward, nearest)  # the mode reaches the kernel
+        qk.set_num_threads(2)
+        assert_identical(qk.rotate(q, v), nearest)  # the workers are running now
+        libm.fesetround(fe_upward)
+        got = [qk.rotate(q, v) for _ in range(5)]
+        libm.fesetround(fe_tonearest)
+        for g in got:
+            assert_identical(g, upward)
+        assert_identical(qk.rotate(q, v), nearest)  # and back
+    finally:
+        libm.fesetround(fe_tonearest)
+        qk.set_num_threads(before)
+
+
+@pytest.mark.filterwarnings(FORK_WARNING)
+def test_the_thread_count_survives_a_fork_of_a_fork(shared):
+    # A child that forks again before it has used the pool passes the setting on.
+    jobs, expected = shared
+    before = qk.get_num_threads()
+    qk.set_num_threads(3)
+    try:
+        f, args, kw = jobs["rotate"]
+        assert_identical(f(*args, **kw), expected["rotate"])
+        read_end, write_end = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child forks at once, without a call of its own
+            try:
+                grandchild = os.fork()
+                if grandchild == 0:
+                    os.write(write_end, str(qk.get_num_threads()).encode())
+                    os._exit(0)
+                os.waitpid(grandchild, 0)
+            finally:
+                os._exit(0)
+        os.close(write_end)
+        ready, _, _ = select.select([read_end], [], [], TIMEOUT)
+        if not ready:
+            os.kill(pid, signal.SIGKILL)
+            pytest.fail("a forked grandchild hung")
+        reported = os.read(read_end, 16)
+        os.close(read_end)
+        os.waitpid(pid, 0)
+        assert reported == b"3"
+    finally:
+        qk.set_num_threads(before)
 
 
 def test_more_threads_than_cpus(shared):

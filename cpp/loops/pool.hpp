@@ -16,6 +16,7 @@
 #include <condition_variable>
 #include <cstdlib>
 #include <mutex>
+#include <system_error>
 #include <thread>
 #include <type_traits>
 #include <vector>
@@ -73,28 +74,27 @@ class thread_pool {
   // less, instead of the whole call waiting for a fixed half. The caller starts at
   // once and waits only for pieces already taken, never for a worker to wake.
   //
-  // When another call holds the pool (several Python threads at once), or a worker
-  // has not yet woken to see the previous call end, this call takes every piece
-  // itself: never a deadlock, never idle. Floating-point flags raised on the
-  // workers are raised again here, where numpy looks for them.
+  // When another call holds the pool (several Python threads at once), this call
+  // takes every piece itself: never a deadlock, never idle. Floating-point flags
+  // raised on the workers are raised again here, where numpy looks for them.
   void run(range_fn fn, void* context, index_t begin, index_t end, index_t grain, index_t least) {
     std::unique_lock<std::mutex> submit(submit_, std::try_to_lock);
     if (submit.owns_lock() && threads() > 1) start_workers(threads() - 1);
-    // A worker that has not answered the previous job may still read the job's fields
-    // and counters: they are reused only once every worker has let go of them.
-    if (!submit.owns_lock() || workers_.empty() || left_.load(std::memory_order_acquire) != 0) {
+    const index_t grains = (end - begin + grain - 1) / grain;
+    if (!submit.owns_lock() || workers_.empty() || static_cast<std::uint64_t>(grains) > offset_mask) {
       fn(context, begin, end);
       return;
     }
-    const job j{fn, context, end, grain, std::max(grain, least), static_cast<index_t>(workers_.size()) + 1};
+    const std::uint64_t generation = generation_.load(std::memory_order_relaxed) + 1;
+    const job j{fn,     context, begin, end, grain, grains, (std::max(grain, least) + grain - 1) / grain,
+                static_cast<index_t>(workers_.size()) + 1, tag_of(generation), control_word()};
     flags_.store(0, std::memory_order_relaxed);
-    next_.store(begin, std::memory_order_relaxed);
     unfinished_.store(end - begin, std::memory_order_relaxed);
-    left_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+    next_.store(j.tag, std::memory_order_relaxed);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       job_ = j;
-      generation_.store(generation_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+      generation_.store(generation, std::memory_order_release);
     }
     wake_.notify_all();
     take_pieces(j, false);
@@ -103,11 +103,33 @@ class thread_pool {
   }
 
  private:
+  // next_ holds the job's tag (its generation's low 32 bits) above the offset, in
+  // grains from begin, of the first piece not yet taken. A worker claims a piece
+  // only by a compare-exchange that sees its own job's tag: one that wakes late,
+  // after its job has ended and others have been posted, fails it, and never calls
+  // an old job's function, whose context may be gone, nor counts into a new job.
+  static constexpr std::uint64_t offset_mask = 0xffffffff;
+  static std::uint64_t tag_of(std::uint64_t generation) { return generation << 32; }
+
   struct job {
     range_fn fn;
     void* context;
-    index_t end, grain, least, threads;
+    index_t begin, end, grain, grains, least_grains, threads;
+    std::uint64_t tag;
+    unsigned control;  // the caller's rounding mode and denormal handling
   };
+
+  // The caller's floating-point control (MXCSR without its flags): workers compute
+  // under it, so that a rounding mode or flush-to-zero set by the caller's thread
+  // (a library built with -ffast-math sets FTZ/DAZ) gives the same bits whichever
+  // thread computes an element.
+#if defined(__SSE2__) && defined(__x86_64__)
+  static unsigned control_word() { return _mm_getcsr() & ~static_cast<unsigned>(0x3f); }
+  static void adopt_control_word(unsigned control) { _mm_setcsr(control); }
+#else
+  static unsigned control_word() { return static_cast<unsigned>(std::fegetround()); }
+  static void adopt_control_word(unsigned control) { std::fesetround(static_cast<int>(control)); }
+#endif
 
   // How long a thread spins (a pause per turn) before it sleeps: a worker after its
   // part, so that back-to-back calls find it awake; the caller waiting for the last part.
@@ -139,25 +161,28 @@ class thread_pool {
     }
   }
 
-  // Takes pieces of `j` until none is left. Each piece is a multiple of the grain
-  // from where the counter stands, so every boundary lies on the grain's grid.
+  // Takes pieces of `j` until none is left. Each piece is a whole number of grains
+  // from begin, so every boundary lies on the grain's grid (the last piece ends at end).
   void take_pieces(const job& j, bool worker) {
-    index_t at = next_.load(std::memory_order_relaxed);
-    while (at < j.end) {
-      const index_t left = j.end - at;
-      index_t piece = std::max(j.least, (left + 2 * j.threads - 1) / (2 * j.threads));
-      piece = std::min(left, (piece + j.grain - 1) / j.grain * j.grain);
-      if (!next_.compare_exchange_weak(at, at + piece, std::memory_order_relaxed)) continue;
+    std::uint64_t at = next_.load(std::memory_order_relaxed);
+    for (;;) {
+      if ((at & ~offset_mask) != j.tag) return;  // another job's counter: this one has ended
+      const index_t taken = static_cast<index_t>(at & offset_mask);
+      if (taken >= j.grains) return;
+      const index_t left = j.grains - taken;
+      const index_t piece = std::min(left, std::max(j.least_grains, (left + 2 * j.threads - 1) / (2 * j.threads)));
+      if (!next_.compare_exchange_weak(at, at + static_cast<std::uint64_t>(piece), std::memory_order_relaxed)) continue;
+      const index_t b = j.begin + taken * j.grain, e = std::min(j.end, b + piece * j.grain);
       if (worker) fp_flags_clear();
-      j.fn(j.context, at, at + piece);
+      j.fn(j.context, b, e);
       if (worker) {
         if (const int raised = fp_flags_raised()) flags_.fetch_or(raised, std::memory_order_relaxed);
-        if (unfinished_.fetch_sub(piece, std::memory_order_acq_rel) == piece) {
+        if (unfinished_.fetch_sub(e - b, std::memory_order_acq_rel) == e - b) {
           std::lock_guard<std::mutex> lock(mutex_);
           done_.notify_one();
         }
       } else {
-        unfinished_.fetch_sub(piece, std::memory_order_acq_rel);
+        unfinished_.fetch_sub(e - b, std::memory_order_acq_rel);
       }
       at = next_.load(std::memory_order_relaxed);
     }
@@ -165,10 +190,16 @@ class thread_pool {
 
   // A new worker starts from the generation current now, so the job about to be
   // posted (generation + 1) is one it will see.
+  // Where the system refuses a thread (a process or thread limit), the pool goes on
+  // with those it has, down to none (then the caller computes alone).
   void start_workers(int count) {
     while (static_cast<int>(workers_.size()) < count) {
       const std::uint64_t current = generation_.load(std::memory_order_acquire);
-      workers_.emplace_back([this, current] { work(current); });
+      try {
+        workers_.emplace_back([this, current] { work(current); });
+      } catch (const std::system_error&) {
+        return;
+      }
     }
   }
 
@@ -181,7 +212,6 @@ class thread_pool {
     for (std::thread& t : workers_) t.join();
     workers_.clear();
     stop_.store(false, std::memory_order_relaxed);
-    left_.store(0, std::memory_order_relaxed);
   }
 
   void work(std::uint64_t seen) {
@@ -198,8 +228,8 @@ class thread_pool {
         seen = generation_.load(std::memory_order_relaxed);
         j = job_;
       }
+      adopt_control_word(j.control);
       take_pieces(j, true);
-      left_.fetch_sub(1, std::memory_order_release);
     }
   }
 
@@ -210,8 +240,8 @@ class thread_pool {
   std::vector<std::thread> workers_;
   std::atomic<std::uint64_t> generation_{0};
   job job_{};
-  std::atomic<index_t> next_{0}, unfinished_{0};  // the next piece's start; elements not yet computed
-  std::atomic<int> left_{0};  // workers that have not yet let go of the last job
+  std::atomic<std::uint64_t> next_{0};  // the job's tag and the grains taken (see offset_mask)
+  std::atomic<index_t> unfinished_{0};  // elements of the job not yet computed
   std::atomic<int> flags_{0};
   std::atomic<bool> stop_{false};
 };
@@ -241,26 +271,25 @@ inline std::atomic<int>& forked_thread_count() {
   return count;
 }
 
+// Installed by a compare-exchange rather than under a mutex: a fork() while another
+// thread held such a mutex would leave the child's copy locked forever.
 inline thread_pool& pool() {
   thread_pool* p = pool_slot().load(std::memory_order_acquire);
   if (p) return *p;
-  static std::mutex creation;
-  std::lock_guard<std::mutex> lock(creation);
-  p = pool_slot().load(std::memory_order_acquire);
-  if (!p) {
-    static const bool registered = [] {
-      pthread_atfork(nullptr, nullptr, [] {
-        thread_pool* old = pool_slot().load(std::memory_order_relaxed);
-        forked_thread_count().store(old ? old->threads() : 0, std::memory_order_relaxed);
-        pool_slot().store(nullptr, std::memory_order_relaxed);
-      });
-      return true;
-    }();
-    (void)registered;
-    const int inherited = forked_thread_count().load(std::memory_order_relaxed);
-    p = new thread_pool(inherited > 0 ? inherited : default_thread_count());
-    pool_slot().store(p, std::memory_order_release);
-  }
+  static const bool registered = [] {
+    pthread_atfork(nullptr, nullptr, [] {
+      // A child that forks again before using the pool passes the count on as it got it.
+      if (thread_pool* old = pool_slot().load(std::memory_order_relaxed))
+        forked_thread_count().store(old->threads(), std::memory_order_relaxed);
+      pool_slot().store(nullptr, std::memory_order_relaxed);
+    });
+    return true;
+  }();
+  (void)registered;
+  const int inherited = forked_thread_count().load(std::memory_order_relaxed);
+  thread_pool* fresh = new thread_pool(inherited > 0 ? inherited : default_thread_count());
+  if (pool_slot().compare_exchange_strong(p, fresh, std::memory_order_acq_rel, std::memory_order_acquire)) return *fresh;
+  delete fresh;  // another thread's came first (no thread of it had started)
   return *p;
 }
 
