@@ -219,6 +219,24 @@ def test_broadcasting_leading_shapes(name, loops, expected, rng, dtype):
     assert_same_results(call(name, *full), got, dtype)
 
 
+MULTI_INPUT = [name for name in FUNCTIONS if len(SIGNATURES[name]) > 1]
+
+
+@pytest.mark.parametrize("name", MULTI_INPUT)
+def test_one_operand_broadcast_over_many_blocks_gives_the_same_bits(name, rng, dtype):
+    # One operand with a zero stride over 1000 elements (several blocks and chunks of
+    # the loop, a short last one): its rows are replicated and transposed once, not
+    # per chunk, and every element must come out bit for bit as from contiguous copies.
+    n = 1000
+    for which in range(len(SIGNATURES[name])):
+        args = [a.astype(dtype) for a in sample_args(rng, name, n)]
+        args[which] = args[which][0]
+        cores = list(SIGNATURES[name].values())
+        full = [np.ascontiguousarray(np.broadcast_to(a, (n,) + c)) for a, c in zip(args, cores)]
+        for g, e in zip(as_tuple(call(name, *args)), as_tuple(call(name, *full))):
+            np.testing.assert_array_equal(g, e)
+
+
 def test_broadcast_against_reference(rng):
     p, q = quats(rng, (5, 1)), quats(rng, 3)
     got = qk.multiply(p, q)

@@ -256,11 +256,14 @@ template <class K> struct gufunc {
     operand out[nout];
     bool stream = false;
     bool prepare_once = false;
+    unsigned replicated = 0;  // bit i: input i is broadcast, its rows replicated (and not prepared)
 
     plan(char** args, index_t n, const index_t* steps) {
       classify(args, steps, steps + nargs, std::make_index_sequence<nin>{}, std::make_index_sequence<nout>{});
       stream = n * out_size * static_cast<index_t>(sizeof(scalar)) > stream_threshold_bytes;
       if constexpr (staged) prepare_once = in[0].mode == access::broadcast;
+      for (int i = 0; i < nin; ++i)
+        if (in[i].mode == access::broadcast && !(i == 0 && prepare_once)) replicated |= 1u << i;
     }
 
     template <std::size_t... I, std::size_t... O>
@@ -315,14 +318,14 @@ template <class K> struct gufunc {
       if constexpr (staged) {
         if (prepare_once) {
           if constexpr (Fast)
-            prepared_loop_fast(prepared, src, dst[0], dst[1], m, streamed);
+            prepared_loop_fast(prepared, src, dst[0], dst[1], m, streamed, replicated);
           else
             prepared_loop_exact(prepared, src, dst[0], dst[1], m);
           return;
         }
       }
       if constexpr (Fast)
-        loop_fast(src, dst[0], dst[1], m, streamed);
+        loop_fast(src, dst[0], dst[1], m, streamed, replicated);
       else
         loop_exact(src, dst[0], dst[1], m);
     }
@@ -345,9 +348,7 @@ template <class K> struct gufunc {
         ((out_slot[O] = out_buf + b, b += output<O>::size * block), ...);
       }
       const index_t first = std::min(block, round_up(end - begin));
-      ((in[I].mode == access::broadcast && !(I == 0 && prepare_once) ? replicate<input<I>>(in_slot[I], in[I], first)
-                                                                      : void()),
-       ...);
+      ((replicated >> I & 1 ? replicate<input<I>>(in_slot[I], in[I], first) : void()), ...);
       [[maybe_unused]] const auto prepared = make_prepared();
 
       for (index_t k0 = begin; k0 < end; k0 += block) {
@@ -515,8 +516,8 @@ template <class K> struct gufunc {
   // The kernel over m packed elements (a multiple of `lanes`), outputs that alias
   // nothing (__restrict, guaranteed by target()); see QUATKIT_FAST_LOOP.
   QUATKIT_FAST_LOOP static void loop_fast(const scalar* const* src, scalar* __restrict out0,
-                                          scalar* __restrict out1, index_t m, drain* streamed) {
-    by_columns<0>(0, src, out0, out1, m, streamed, std::make_index_sequence<nin>{});
+                                          scalar* __restrict out1, index_t m, drain* streamed, unsigned replicated) {
+    by_columns<0>(0, src, out0, out1, m, streamed, replicated, std::make_index_sequence<nin>{});
   }
   QUATKIT_EXACT_LOOP static void loop_exact(const scalar* const* src, scalar* __restrict out0, scalar* __restrict out1, index_t m) {
     compute_each(src, out0, out1, m, std::make_index_sequence<nin>{});
@@ -534,12 +535,16 @@ template <class K> struct gufunc {
 
   // Chunk by chunk: transpose the inputs in, run `apply` (or `finish` on a prepared
   // first operand: First = 1) over columns, transpose the outputs out. Operands of
-  // one scalar per element are their own columns and are used in place. A streamed
-  // block drains the previous chunk's rows between vectors of this one.
+  // one scalar per element are their own columns and are used in place; a broadcast
+  // operand's rows are all alike (`replicated`, bit per input), so its columns are
+  // transposed for the first chunk only (one pose's translation cost as much to
+  // transpose as the points). A streamed block drains the previous chunk's rows
+  // between vectors of this one.
   template <std::size_t First, class P, std::size_t... I>
   static inline __attribute__((always_inline)) void by_columns(const P& pre, const scalar* const* src,
                                                               scalar* __restrict out0, scalar* __restrict out1,
-                                                              index_t m, drain* streamed, std::index_sequence<I...>) {
+                                                              index_t m, drain* streamed, unsigned replicated,
+                                                              std::index_sequence<I...>) {
     [[maybe_unused]] const P local = pre;
     alignas(64) scalar in_cols[(in_size > 0 ? in_size : 1) * chunk];
     alignas(64) scalar out_cols[out_size * chunk];
@@ -550,8 +555,10 @@ template <class K> struct gufunc {
       const index_t n = std::min(chunk, m - k0);
       const scalar* cols[sizeof...(I) > 0 ? sizeof...(I) : 1] = {
           (input<First + I>::size == 1 ? src[First + I] + k0
-                                       : (columns<std::tuple_element_t<First + I, inputs>>::from_rows(
-                                              in_cols + in_offsets[I], src[First + I] + k0 * input<First + I>::size, n),
+                                       : ((k0 == 0 || !(replicated >> (First + I) & 1)
+                                               ? columns<std::tuple_element_t<First + I, inputs>>::from_rows(
+                                                     in_cols + in_offsets[I], src[First + I] + k0 * input<First + I>::size, n)
+                                               : void()),
                                           in_cols + in_offsets[I]))...};
       scalar* oc[2] = {output<0>::size == 1 ? out0 + k0 : out_cols, out_cols + out1_offset};
       if constexpr (nout == 2)
@@ -608,8 +615,9 @@ template <class K> struct gufunc {
 
   template <class P>
   QUATKIT_FAST_LOOP static void prepared_loop_fast(const P& pre, const scalar* const* src, scalar* __restrict out0,
-                                                   scalar* __restrict out1, index_t m, drain* streamed) {
-    by_columns<1>(pre, src, out0, out1, m, streamed, std::make_index_sequence<nin - 1>{});
+                                                   scalar* __restrict out1, index_t m, drain* streamed,
+                                                   unsigned replicated) {
+    by_columns<1>(pre, src, out0, out1, m, streamed, replicated, std::make_index_sequence<nin - 1>{});
   }
   template <class P>
   QUATKIT_EXACT_LOOP static void prepared_loop_exact(const P& pre, const scalar* const* src, scalar* __restrict out0,
