@@ -154,6 +154,24 @@ def test_from_matrix_closed_forms(m, expected, dtype):
     assert_same_quat_up_to_sign(got, expected, dtype)
 
 
+def test_from_matrix_of_exact_half_turns_whatever_the_signs_of_their_zeros(dtype):
+    # The identity and the half turns about x, y and z, with each of their six zero
+    # entries +0 or -0: always the same quaternion, its zeros +0 (a -0 in w would have
+    # the w >= 0 rule negate the whole quaternion).
+    cases = [(np.eye(3), [0, 0, 0, 1]), (np.diag([1.0, -1, -1]), [1, 0, 0, 0]),
+             (np.diag([-1.0, 1, -1]), [0, 1, 0, 0]), (np.diag([-1.0, -1, 1]), [0, 0, 1, 0])]
+    off_diagonal = [(r, c) for r in range(3) for c in range(3) if r != c]
+    for m, expected in cases:
+        batch = np.repeat(m[None].astype(dtype), 64, axis=0)
+        for k in range(64):
+            for bit, (r, c) in enumerate(off_diagonal):
+                if k >> bit & 1:
+                    batch[k, r, c] = -0.0
+        got = qk.from_matrix(batch)
+        np.testing.assert_array_equal(got, np.broadcast_to(np.asarray(expected, dtype), got.shape))
+        assert not np.signbit(got).any()
+
+
 @given(q=quaternion_strategy(bound=5.0, min_norm=0.05), dtype=dtype_strategy)
 def test_from_matrix_inverts_to_matrix(q, dtype):
     q = q.astype(dtype)

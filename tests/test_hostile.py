@@ -422,7 +422,8 @@ def test_to_axis_angle_of_a_subnormal_vector_part(dtype):
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 def test_no_direction_no_rotation(dtype, rng):
     # An infinite component leaves a quaternion, axis or matrix with no direction: NaN in
-    # every component of every output (with numpy's "invalid value" warning, as for inf - inf).
+    # every component of every output. (Whether numpy's "invalid value" warning comes
+    # with it differs from kernel to kernel, so warnings are not asserted here.)
     for key, arg, degree in HOMOGENEOUS + [("from_matrix", "m", None)]:
         if degree not in (0, None):
             continue

@@ -223,18 +223,20 @@ MULTI_INPUT = [name for name in FUNCTIONS if len(SIGNATURES[name]) > 1]
 
 
 @pytest.mark.parametrize("name", MULTI_INPUT)
-def test_one_operand_broadcast_over_many_blocks_gives_the_same_bits(name, rng, dtype):
-    # One operand with a zero stride over 1000 elements (several blocks and chunks of
-    # the loop, a short last one): its rows are replicated and transposed once, not
-    # per chunk, and every element must come out bit for bit as from contiguous copies.
-    n = 1000
-    for which in range(len(SIGNATURES[name])):
-        args = [a.astype(dtype) for a in sample_args(rng, name, n)]
-        args[which] = args[which][0]
-        cores = list(SIGNATURES[name].values())
-        full = [np.ascontiguousarray(np.broadcast_to(a, (n,) + c)) for a, c in zip(args, cores)]
-        for g, e in zip(as_tuple(call(name, *args)), as_tuple(call(name, *full))):
-            np.testing.assert_array_equal(g, e)
+def test_operands_broadcast_over_many_blocks_give_the_same_bits(name, rng, dtype):
+    # Some operands with a zero stride over up to 1000 elements (one vector, a chunk and
+    # one more, blocks and a short last one): their rows are replicated and transposed
+    # once a block, not per chunk, and every element must come out bit for bit as from
+    # contiguous copies.
+    cores = list(SIGNATURES[name].values())
+    count = len(cores)
+    for n in (16, 65, 257, 1000):
+        for subset in range(1, 2**count - 1):
+            args = [a.astype(dtype) for a in sample_args(rng, name, n)]
+            args = [a[0] if subset >> i & 1 else a for i, a in enumerate(args)]
+            full = [np.ascontiguousarray(np.broadcast_to(a, (n,) + c)) for a, c in zip(args, cores)]
+            for g, e in zip(as_tuple(call(name, *args)), as_tuple(call(name, *full))):
+                np.testing.assert_array_equal(g, e)
 
 
 def test_broadcast_against_reference(rng):

@@ -45,8 +45,9 @@ template <class T> inline mat3<T> to_matrix(quat<T> q) {
 // that, with no square root or division of its own and no loss of precision (every
 // term is a sum of entries of size ≤ 1). Each choice of c is a select rather than a
 // branch, so that a batch vectorises: a blend per component, where 0/1 weights
-// multiplied in and summed cost 5-9% more per batch. Each choice reads all six
-// off-diagonal entries, so a NaN or infinite entry still reaches every component.
+// multiplied in and summed cost 5-9% more per batch (and turned a finite matrix whose
+// unused sums overflow into NaN). Each choice reads all six off-diagonal entries, so
+// a NaN or infinite entry still reaches every component.
 // The result is normalized (a slightly non-orthogonal input still gives a unit
 // quaternion) and given w >= 0 (glm::quat_cast may return either sign).
 template <class T> inline quat<T> from_matrix(mat3<T> m) {
@@ -61,8 +62,12 @@ template <class T> inline quat<T> from_matrix(mat3<T> m) {
   const bool use_y = !use_w & !use_x & less_equal(tz, ty);
   const T dx = a(2, 1) - a(1, 2), dy = a(0, 2) - a(2, 0), dz = a(1, 0) - a(0, 1);  // 4w·(x, y, z)
   const T sxy = a(0, 1) + a(1, 0), sxz = a(0, 2) + a(2, 0), syz = a(1, 2) + a(2, 1);
-  // 4c·q for c = w, x, y or z, in that order
-  auto pick = [&](T if_w, T if_x, T if_y, T if_z) { return select(use_w, if_w, select(use_x, if_x, select(use_y, if_y, if_z))); };
+  // 4c·q for c = w, x, y or z, in that order. (+ 0 makes a picked −0 +0, as the
+  // weighted sum gave: a −0 in w would make nonnegative_w negate the whole quaternion,
+  // a quarter of exact half turns with zeros of either sign.)
+  auto pick = [&](T if_w, T if_x, T if_y, T if_z) {
+    return select(use_w, if_w, select(use_x, if_x, select(use_y, if_y, if_z))) + T(0);
+  };
   const quat<T> q = make_quat(pick(dx, tx, sxy, sxz), pick(dy, sxy, ty, syz), pick(dz, sxz, syz, tz), pick(tw, dx, dy, dz));
   // normalize rather than q / |q|: an infinite entry (not a rotation) gives NaN in
   // every component instead of in one.
