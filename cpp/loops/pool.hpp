@@ -60,10 +60,17 @@ class thread_pool {
 
   int threads() const { return threads_.load(std::memory_order_relaxed); }
 
+  // Workers beyond the new count are parked, not ended, so that switching between
+  // counts (a benchmark of one thread against two) costs no thread start; a parked
+  // worker sleeps on a condition of its own, which the calls never notify.
   void set_threads(int n) {
-    std::lock_guard<std::mutex> submit(submit_);
-    stop_workers();
-    threads_.store(std::max(1, n), std::memory_order_relaxed);
+    std::lock_guard<std::mutex> submit(submit_);  // no call is sharing out pieces now
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      threads_.store(std::max(1, n), std::memory_order_relaxed);
+    }
+    park_.notify_all();
+    wake_.notify_all();  // those now beyond the count go to park
   }
 
   // Runs fn(context, b, e) over pieces [b, e) that tile [begin, end), each starting
@@ -81,13 +88,14 @@ class thread_pool {
     std::unique_lock<std::mutex> submit(submit_, std::try_to_lock);
     if (submit.owns_lock() && threads() > 1) start_workers(threads() - 1);
     const index_t grains = (end - begin + grain - 1) / grain;
-    if (!submit.owns_lock() || workers_.empty() || static_cast<std::uint64_t>(grains) > offset_mask) {
+    const int helpers = submit.owns_lock() ? std::min(threads() - 1, static_cast<int>(workers_.size())) : 0;
+    if (helpers <= 0 || static_cast<std::uint64_t>(grains) > offset_mask) {
       fn(context, begin, end);
       return;
     }
     const std::uint64_t generation = generation_.load(std::memory_order_relaxed) + 1;
     const job j{fn,     context, begin, end, grain, grains, (std::max(grain, least) + grain - 1) / grain,
-                static_cast<index_t>(workers_.size()) + 1, tag_of(generation), control_word()};
+                static_cast<index_t>(helpers) + 1, tag_of(generation), control_word()};
     flags_.store(0, std::memory_order_relaxed);
     unfinished_.store(end - begin, std::memory_order_relaxed);
     next_.store(j.tag, std::memory_order_relaxed);
@@ -195,39 +203,36 @@ class thread_pool {
   void start_workers(int count) {
     while (static_cast<int>(workers_.size()) < count) {
       const std::uint64_t current = generation_.load(std::memory_order_acquire);
+      const int index = static_cast<int>(workers_.size());
       try {
-        workers_.emplace_back([this, current] { work(current); });
+        workers_.emplace_back([this, index, current] { work(index, current); });
       } catch (const std::system_error&) {
         return;
       }
     }
   }
 
-  void stop_workers() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_.store(true, std::memory_order_relaxed);
-    }
-    wake_.notify_all();
-    for (std::thread& t : workers_) t.join();
-    workers_.clear();
-    stop_.store(false, std::memory_order_relaxed);
-  }
-
-  void work(std::uint64_t seen) {
+  // Worker `index` (0 for the first) serves while index < threads() - 1. It never
+  // ends: the pool lives as long as the process (or until a fork abandons it).
+  void work(int index, std::uint64_t seen) {
+    const auto active = [this, index] { return index < threads() - 1; };
     for (;;) {
-      wait_until(
-          [&] {
-            return stop_.load(std::memory_order_relaxed) || generation_.load(std::memory_order_acquire) != seen;
-          },
-          wake_, worker_spin);
-      if (stop_.load(std::memory_order_relaxed)) return;
+      if (!active()) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        park_.wait(lock, active);
+        // `seen` stays as it was: the newest job is read next, and taken part in if it
+        // is still open and counted this worker in (set_threads raised the count and a
+        // call came at once, before this thread was back).
+      }
+      wait_until([&] { return generation_.load(std::memory_order_acquire) != seen || !active(); }, wake_, worker_spin);
+      if (!active()) continue;
       job j;
       {
         std::lock_guard<std::mutex> lock(mutex_);
         seen = generation_.load(std::memory_order_relaxed);
         j = job_;
       }
+      if (index >= j.threads - 1) continue;  // not one of this job's helpers
       adopt_control_word(j.control);
       take_pieces(j, true);
     }
@@ -236,14 +241,13 @@ class thread_pool {
   std::atomic<int> threads_;
   std::mutex submit_;  // one split call at a time
   std::mutex mutex_;
-  std::condition_variable wake_, done_;
+  std::condition_variable wake_, done_, park_;
   std::vector<std::thread> workers_;
   std::atomic<std::uint64_t> generation_{0};
   job job_{};
   std::atomic<std::uint64_t> next_{0};  // the job's tag and the grains taken (see offset_mask)
   std::atomic<index_t> unfinished_{0};  // elements of the job not yet computed
   std::atomic<int> flags_{0};
-  std::atomic<bool> stop_{false};
 };
 
 // CPUs this process may run on (its affinity mask), or QUATKIT_NUM_THREADS.
