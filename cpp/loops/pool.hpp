@@ -52,6 +52,8 @@ inline void fp_flags_clear() { std::feclearexcept(reported_fp_flags); }
 inline void fp_flags_raise(int flags) { std::feraiseexcept(flags & reported_fp_flags); }
 #endif
 
+// Never destroyed once a worker has started (pool() leaks it on purpose, and a fork
+// abandons it): its workers are joinable threads that only end with the process.
 class thread_pool {
  public:
   using range_fn = void (*)(void* context, index_t begin, index_t end);
@@ -65,12 +67,16 @@ class thread_pool {
   // worker sleeps on a condition of its own, which the calls never notify.
   void set_threads(int n) {
     std::lock_guard<std::mutex> submit(submit_);  // no call is sharing out pieces now
+    const int before = threads(), now = std::max(1, n);
+    if (now == before) return;  // (a benchmark sets the count before every call)
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      threads_.store(std::max(1, n), std::memory_order_relaxed);
+      threads_.store(now, std::memory_order_relaxed);
     }
-    park_.notify_all();
-    wake_.notify_all();  // those now beyond the count go to park
+    if (now > before)
+      park_.notify_all();
+    else
+      wake_.notify_all();  // those now beyond the count go to park
   }
 
   // Runs fn(context, b, e) over pieces [b, e) that tile [begin, end), each starting

@@ -13,7 +13,10 @@ def set_num_threads(n: int) -> None:
     The default is the number of CPUs this process may run on, or the
     ``QUATKIT_NUM_THREADS`` environment variable when set. Results are
     bit-identical for every thread count; small batches always run on the calling
-    thread alone. The setting survives ``fork``.
+    thread alone. The setting survives ``fork``. Lowering the count parks the
+    threads beyond it (asleep, using no CPU) rather than ending them, so that
+    changing it back is free; a process that is never to start one can set
+    ``QUATKIT_NUM_THREADS=1`` before it imports quatkit.
 
     Parameters
     ----------
