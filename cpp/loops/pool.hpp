@@ -315,7 +315,10 @@ template <class Body> void parallel_for(index_t n, index_t grain, Body&& body) {
   constexpr double worth_sharing_ns = 10e3;
   // The shortest piece: taking one costs an atomic exchange on a line both cores use.
   constexpr double shortest_piece_ns = 2e3;
-  const index_t probe = 2 * grain;
+  // One block, timed alone: the caller computes it before anything is shared, so at
+  // 10⁴ elements two blocks were 5% of the call spent serially (to_rotvec there
+  // 1.02-1.05× faster with one).
+  const index_t probe = grain;
   thread_pool& tp = pool();
   if (tp.threads() <= 1 || n < 4 * probe) {
     body(index_t(0), n);
