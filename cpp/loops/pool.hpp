@@ -203,9 +203,9 @@ class thread_pool {
   }
 
   // A new worker starts from the generation current now, so the job about to be
-  // posted (generation + 1) is one it will see.
-  // Where the system refuses a thread (a process or thread limit), the pool goes on
-  // with those it has, down to none (then the caller computes alone).
+  // posted (generation + 1) is one it will see. Where the system refuses a thread (a
+  // process or thread limit), the pool goes on with those it has, down to none (then
+  // the caller computes alone).
   void start_workers(int count) {
     while (static_cast<int>(workers_.size()) < count) {
       const std::uint64_t current = generation_.load(std::memory_order_acquire);

@@ -85,16 +85,21 @@ inline constexpr T half_pi_low = std::is_same_v<T, float> ? T(-4.371139000186242
 // half turn by 2⁻¹⁰, so that w = cos(angle/2) > 4.8e-4 there (no sign to fix).
 template <class T> inline constexpr T fast_path_max_angle = T(3.141592653589793 - 1.0 / 1024);
 
-// Whether a >= 0 is below 2^-k b (k = 27 in double, 12 in float), from their magnitude
-// bits, compared by exponents (no flag). The full kernels then leave a out of their
-// squares: a² / b² < 2^-52 (2^-22) changes no sum with b², nor the atan polynomial of
-// (a / 2b)² (atan_of_root_over_root), and squaring a might underflow. The fast paths
-// skip the test: where a square does underflow there, the flag sends the block to the
-// full kernel (recheck), whose result has the same bits.
-template <class T> inline bool negligible_beside(typename float_bits<T>::uint a, typename float_bits<T>::uint b) {
+// Whether the exponent of a >= 0 is more than k below that of b, from their magnitude
+// bits (no flag): then a < 2^-k b.
+template <class T>
+inline bool binades_below(typename float_bits<T>::uint a, typename float_bits<T>::uint b, typename float_bits<T>::uint k) {
   using B = float_bits<T>;
-  constexpr typename B::uint k = std::is_same_v<T, float> ? 12 : 27;
   return (a >> B::mantissa) + k < (b >> B::mantissa);
+}
+
+// Whether a >= 0 is below 2^-k b (k = 27 in double, 12 in float). The full kernels then
+// leave a out of their squares: a² / b² < 2^-52 (2^-22) changes no sum with b², nor
+// the atan polynomial of (a / 2b)² (atan_of_root_over_root), and squaring a might
+// underflow. The fast paths skip the test: where a square does underflow there, the
+// flag sends the block to the full kernel (recheck), whose result has the same bits.
+template <class T> inline bool negligible_beside(typename float_bits<T>::uint a, typename float_bits<T>::uint b) {
+  return binades_below<T>(a, b, std::is_same_v<T, float> ? 12 : 27);
 }
 
 // sin and cos of a half angle: on the range of from_axis_angle_kernel's fast path,
@@ -174,8 +179,7 @@ template <bool guard_underflow, class T> inline T half_angle(T s, T w) {
     z_counts = !negligible_beside<T>(smaller_bits, larger_bits);
     // Past an eighth turn, a quotient under a quarter ulp of π/2 gives the same bits as 0
     // and is not formed: it could underflow (w subnormal beside s) where the angle is π.
-    using B = float_bits<T>;
-    const bool vanishes = (smaller_bits >> B::mantissa) + (B::mantissa + 3) < (larger_bits >> B::mantissa);
+    const bool vanishes = binades_below<T>(smaller_bits, larger_bits, float_bits<T>::mantissa + 3);
     smaller = zero_unless(!(past_eighth_turn & vanishes), smaller);
   }
   const T z = smaller / patched(larger);
