@@ -23,6 +23,8 @@ cmake --install "$build" --prefix "$prefix" >/dev/null
 cp python/quatkit/*.py python/quatkit/py.typed python/quatkit/_core.pyi "$prefix/quatkit/"
 export PYTHONPATH="$prefix"
 "$PY" -c "import sys, quatkit._core as c; sys.exit(not c.__file__.startswith('$prefix'))"
-# Which clone runs is the CPU's choice: say so when this machine could not run AVX2 at all.
-grep -qw avx2 /proc/cpuinfo 2>/dev/null || echo "avx2.sh: this CPU has no AVX2; the baseline clone is tested" >&2
+# Which clone runs is the CPU's choice: say so when this machine could not run the AVX2
+# clone (x86-64-v3: AVX2 with FMA) at all.
+{ grep -qw avx2 /proc/cpuinfo && grep -qw fma /proc/cpuinfo; } 2>/dev/null ||
+  echo "avx2.sh: this CPU has no AVX2 with FMA; the baseline clone is tested" >&2
 "$PY" -m pytest -p no:cacheprovider "$@"

@@ -25,10 +25,17 @@ def fit(terms):
     return list(mp.lu_solve(vandermonde, mp.matrix([atan_over_root(x) for x in nodes])))
 
 
+def multiply_add(a, b, c):
+    """a b + c rounded once to the type of a, as common.hpp's multiply_add (std::fma)."""
+    dtype = type(a)
+    with mp.workprec(np.finfo(dtype).nmant + 1):
+        return dtype(mp.fadd(mp.fmul(a, b, exact=True), c))
+
+
 def horner(coefficients, x):
     total = coefficients[-1]
     for c in reversed(coefficients[:-1]):
-        total = c + x * total
+        total = multiply_add(x, total, c)
     return total
 
 
@@ -38,7 +45,7 @@ def estrin(coefficients, x):
     half, power = 1, x
     while 2 * half < len(coefficients):
         half, power = 2 * half, power * power
-    return estrin(coefficients[:half], x) + power * estrin(coefficients[half:], x)
+    return multiply_add(power, estrin(coefficients[half:], x), estrin(coefficients[:half], x))
 
 
 def polynomial(coefficients, x, head=3):

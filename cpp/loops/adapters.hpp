@@ -63,13 +63,15 @@
 // ones numpy reports. Elements that raise a flag there take the exact result; the
 // others keep the fast one (the two can differ in the last ulps where vector math is
 // used: within 4 ulp, vector_math.hpp).
+// The AVX2 clone is x86-64-v3 (AVX2 with FMA and the rest of Haswell's set), so that
+// the polynomials' multiply_add (common.hpp) is an instruction in both vector clones.
 // (QUATKIT_NO_AVX512 drops the AVX-512 clone: a build for testing the AVX2 code on a
 // machine that has AVX-512.)
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(QUATKIT_NO_CLONES)
 #if defined(QUATKIT_NO_AVX512)
-#define QUATKIT_FAST_LOOP __attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"), flatten))
+#define QUATKIT_FAST_LOOP __attribute__((target_clones("arch=x86-64-v3", "default"), optimize("no-trapping-math"), flatten))
 #else
-#define QUATKIT_FAST_LOOP __attribute__((target_clones("avx512f", "avx2", "default"), optimize("no-trapping-math"), flatten))
+#define QUATKIT_FAST_LOOP __attribute__((target_clones("avx512f", "arch=x86-64-v3", "default"), optimize("no-trapping-math"), flatten))
 #endif
 #define QUATKIT_EXACT_LOOP __attribute__((optimize("no-tree-vectorize")))
 #elif defined(__GNUC__) && !defined(__clang__)

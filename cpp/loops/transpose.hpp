@@ -34,14 +34,14 @@ namespace quatkit::loops::transpose {
 
 #if defined(QUATKIT_SHUFFLED_TRANSPOSE)
 
-// True where the fast loop's AVX2 clone is the one that runs (see adapters.hpp,
-// QUATKIT_FAST_LOOP). Read once at load.
+// True where the fast loop's AVX2 clone (x86-64-v3: AVX2 with FMA) is the one that
+// runs (see adapters.hpp, QUATKIT_FAST_LOOP): the resolver's own tests. Read once at load.
 inline const bool shuffles = [] {
   __builtin_cpu_init();  // static initialisers may run before libgcc's own
 #if defined(QUATKIT_NO_AVX512)
-  return __builtin_cpu_supports("avx2") != 0;
+  return __builtin_cpu_supports("x86-64-v3") != 0;
 #else
-  return __builtin_cpu_supports("avx2") && !__builtin_cpu_supports("avx512f");
+  return __builtin_cpu_supports("x86-64-v3") && !__builtin_cpu_supports("avx512f");
 #endif
 }();
 

@@ -130,8 +130,9 @@ template <class T> inline T zero_below_rounding(T x) {
 // or, with fewer terms, |h| <= π/4 (from_axis_angle's, after one quadrant's
 // reduction). The series alternate with falling terms, so the first omitted one
 // bounds the truncation: below 1e-18 in double and 3e-8 in float, half an ulp of 1.
-// Measured against mpmath, the quarter-range sums are within 0.74 eps of sin and cos
-// (relative), in both types. Horner from the last term.
+// Measured against mpmath (3001 points of h², each step one multiply_add), the
+// quarter-range sums are within 0.75 eps of sin(h)/h (relative) and 0.45 eps of cos
+// (absolute: cos(π/2) is 0), in both types. Horner from the last term.
 namespace series {
 // 1 / n!, rounded once: n! is exact in double up to 22!, 23! is its one rounding.
 constexpr double inverse_factorial(int n) {
@@ -149,7 +150,7 @@ template <class T, int first, int terms> inline T alternating(T x) {
   static constexpr std::array<T, terms> c = coefficients<T, first, terms>();
   T sum = c[terms - 1];
 #pragma GCC unroll 32
-  for (int k = terms - 2; k >= 0; --k) sum = c[k] - x * sum;
+  for (int k = terms - 2; k >= 0; --k) sum = multiply_add(-x, sum, c[k]);
   return sum;
 }
 enum class reach { quarter_turn, eighth_turn };  // |h| <= π/2, |h| <= π/4
@@ -183,7 +184,7 @@ inline T estrin(const std::array<T, n>& c, const T* powers) {
     return c[lo];
   } else {
     constexpr std::size_t half = power_of_two_below(count);
-    return estrin<lo, half>(c, powers) + powers[log2_of(half)] * estrin<lo + half, count - half>(c, powers);
+    return multiply_add(powers[log2_of(half)], estrin<lo + half, count - half>(c, powers), estrin<lo, half>(c, powers));
   }
 }
 
@@ -201,13 +202,13 @@ template <class T, std::size_t n> inline T polynomial(const std::array<T, n>& c,
   for (int j = 1; j < levels; ++j) powers[j] = powers[j - 1] * powers[j - 1];
   T sum = estrin<head, tail>(c, powers);
 #pragma GCC unroll 8
-  for (int k = int(head) - 1; k >= 0; --k) sum = c[k] + x * sum;
+  for (int k = int(head) - 1; k >= 0; --k) sum = multiply_add(x, sum, c[k]);
   return sum;
 }
 
 // atan(√x)/√x for 0 <= x <= 1 (to_rotvec and to_axis_angle, convert.hpp): the
 // polynomial interpolating it at Chebyshev nodes, of degree 20 in double and 9 in
-// float, evaluated within 0.67 (double) and 0.75 (float) eps of it on a grid of 20001
+// float, evaluated within 0.56 (double) and 0.61 (float) eps of it on a grid of 20001
 // points (scripts/fit_atan.py derives and checks the coefficients).
 template <class T> inline T atan_of_root_over_root(T x) {
   static constexpr std::array<double, 21> in_double = {

@@ -205,6 +205,14 @@ template <class T> inline T patched(T divisor) { return divisor + one_if_zero(di
 // side), and a branch does not vectorise; a mask it leaves alone.
 template <class T> inline T zero_unless(bool c, T x) { return select(c, x, T(0)); }
 
+// a b + c rounded once. The polynomials' steps (algebra.hpp) are written with it: one
+// instruction instead of two on every CPU the fast loop's clones run on (AVX-512 and
+// x86-64-v3 both have FMA, adapters.hpp), and, being correctly rounded, the same bits
+// wherever it runs, the C library's fma in the exact loop and the baseline clone
+// included (there a call, slow but right). The build otherwise forbids contraction
+// (CMakeLists.txt), which would fuse a b − b a into a nonzero.
+template <class T> inline T multiply_add(T a, T b, T c) { return std::fma(a, b, c); }
+
 template <class T> inline constexpr T pi_v = T(3.141592653589793238462643383279502884L);
 
 }  // namespace quatkit
