@@ -115,9 +115,21 @@ class Timing:
     long_call: float = 0.25  # a call longer than this is timed once (its first run)
 
 
-def batch_size(first: float) -> int:
-    """How many calls one sample runs, from the warm-up's time: enough to last MIN_SAMPLE_SECONDS."""
-    return max(1, math.ceil(MIN_SAMPLE_SECONDS / first)) if first > 0 else 1000
+def batch_size(call, first: float) -> int:
+    """How many calls one sample runs: enough to last MIN_SAMPLE_SECONDS, counted on warm
+    calls. `first` is the warm-up's time. The warm-up alone is a poor guide to a short
+    call: sized from it, the batches of the same 0.65 µs call came out anywhere from 3
+    to 200 calls, and in a short batch the first call after the other side of a pair
+    (caches and branch history left to it) counted up to 0.1 µs a call, as much as the
+    façade's whole overhead."""
+    if first >= MIN_SAMPLE_SECONDS:
+        return 1
+    number = 1
+    while True:  # doubling runs of warm calls until one lasts half a sample (timeit's autorange)
+        elapsed = one_sample(call, number)
+        if elapsed >= MIN_SAMPLE_SECONDS / 2:
+            return max(1, math.ceil(MIN_SAMPLE_SECONDS * number / elapsed))
+        number *= 2
 
 
 def one_sample(call, number: int) -> float:
@@ -155,7 +167,7 @@ def seconds_per_call(call, timing: Timing) -> tuple[float, int]:
         first = time.perf_counter() - start
         if timing.repeats is None and first > timing.long_call:
             return first, 1
-        number = batch_size(first)
+        number = batch_size(call, first)
         samples = [first] if (timing.repeats is None and first > timing.budget) else []
         spent = 0.0
         while not enough(len(samples), spent, timing.budget, timing):
@@ -177,7 +189,7 @@ def paired_seconds(call, reference, timing: Timing) -> tuple[float, float, float
     gc_was_enabled = gc.isenabled()
     gc.disable()
     try:
-        numbers = [batch_size(one_sample(f, 1)) for f in (call, reference)]
+        numbers = [batch_size(f, one_sample(f, 1)) for f in (call, reference)]
         pairs: list[tuple[float, float]] = []
         spent = 0.0
         while not enough(len(pairs), spent, 2 * timing.budget, timing):
