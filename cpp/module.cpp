@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "entry.hpp"
 #include "loops/adapters.hpp"
 #include "quatkit/algebra.hpp"
 #include "quatkit/convert.hpp"
@@ -218,4 +219,21 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "get_num_threads", [] { return quatkit::loops::pool().threads(); },
       "The number of threads large batches are split over.");
+
+  PyObject* entry_type = quatkit::entry::type();
+  if (entry_type == nullptr) throw py::error_already_set();
+  m.add_object("entry_point", py::reinterpret_borrow<py::object>(entry_type));
+  m.def(
+      "entry_point_for",
+      [](py::object function, py::object ufunc) {
+        if (!PyObject_TypeCheck(ufunc.ptr(), &PyUFunc_Type))
+          throw py::type_error("entry_point_for: `ufunc` must be a numpy ufunc");
+        if (!PyCallable_Check(function.ptr())) throw py::type_error("entry_point_for: `function` must be callable");
+        PyObject* e = quatkit::entry::make(function.ptr(), ufunc.ptr());
+        if (e == nullptr) throw py::error_already_set();
+        return py::reinterpret_steal<py::object>(e);
+      },
+      py::arg("function"), py::arg("ufunc"),
+      "`function` as a callable that hands a call of exactly ufunc.nin positional arguments and no keyword "
+      "straight to `ufunc`, and every other call, or one that raises, to `function` (entry.hpp).");
 }

@@ -7,7 +7,7 @@ type checking: at run time every ufunc is a plain numpy.ufunc. tests/test_typing
 checks this file against the extension's registrations.
 """
 
-from typing import Any, Final, Generic, Literal, TypeVar, overload, type_check_only
+from typing import Any, Callable, Final, Generic, Literal, TypeVar, overload, type_check_only
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -23,6 +23,14 @@ ARGUMENTS: Final[dict[str, tuple[str, ...]]]
 
 def set_num_threads(n: int) -> None: ...
 def get_num_threads() -> int: ...
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+@type_check_only
+class entry_point:  # a façade function's entry point (cpp/entry.hpp): it passes for the function
+    def __call__(self, *args: Any, **kwargs: Any) -> Any: ...
+
+def entry_point_for(function: _F, ufunc: np.ufunc) -> _F: ...
 
 # numpy.ufunc is final in numpy's stubs; numpy's own typed ufuncs subclass it all the
 # same (numpy/_typing/_ufunc.pyi), and so do these.

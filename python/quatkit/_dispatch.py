@@ -48,7 +48,7 @@ import importlib
 import math
 import re
 import sys
-from typing import TYPE_CHECKING, Any, Callable, Sequence, Union, overload
+from typing import TYPE_CHECKING, Any, Callable, Sequence, TypeVar, Union, overload
 
 import numpy as np
 
@@ -58,11 +58,33 @@ if TYPE_CHECKING:
     from ._core import _TwoOutputs
     from ._typing import FloatArray
 
-__all__ = ["call", "explain", "holds_dask", "apply_gufunc", "refuse_lazy_out"]
+__all__ = ["call", "raw_first", "explain", "holds_dask", "apply_gufunc", "refuse_lazy_out"]
 
 # Kinds numpy would never cast to a float loop: complex, object, bytes, str, void,
 # datetime, timedelta.
 _NON_REAL_KINDS = frozenset("cOSUVMm")
+
+
+_Function = TypeVar("_Function", bound=Callable[..., Any])
+
+
+def raw_first(ufunc: np.ufunc) -> Callable[[_Function], _Function]:
+    """Decorator: the façade function as an entry point that calls ``ufunc`` itself.
+
+    For a function that, given exactly the ufunc's inputs by position and no keyword,
+    only calls the ufunc. Such a call then goes to the ufunc from C (cpp/entry.hpp)
+    and costs about what a C-level call does, 0.01-0.03 µs over the bare ufunc, where
+    the Python frame and its ``**kwargs`` dict cost 0.07 µs (0.13-0.18 µs on a loaded
+    machine). Every other call, and one the ufunc refuses, runs the function, which
+    names the bad argument (:func:`call`) or routes dask arrays. The entry point passes
+    for the function: its attributes, ``__class__`` included, are the function's, so
+    ``inspect``, doctest, ``help`` and pickling (by reference) treat it as the function.
+    """
+
+    def decorate(function: _Function) -> _Function:
+        return _core.entry_point_for(function, ufunc)
+
+    return decorate
 
 
 @overload

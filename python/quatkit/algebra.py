@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 from . import _core
-from ._dispatch import call
+from ._dispatch import call, raw_first
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
@@ -43,6 +43,7 @@ __all__ = [
 def multiply(p: NDArray[FloatT], q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def multiply(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.multiply)
 def multiply(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Hamilton product ``p ⊗ q``.
 
@@ -69,11 +70,6 @@ def multiply(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Flo
     >>> qk.multiply(j, i)  # j i = -k
     array([ 0.,  0., -1.,  0.])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.multiply(p, q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.multiply, p, q, **kwargs)
 
 
@@ -81,6 +77,7 @@ def multiply(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Flo
 def conjugate(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def conjugate(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.conjugate)
 def conjugate(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Conjugate ``[-v, w]``: the inverse rotation of a unit quaternion.
 
@@ -101,11 +98,6 @@ def conjugate(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.conjugate([1.0, 2.0, 3.0, 4.0])
     array([-1., -2., -3.,  4.])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.conjugate(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.conjugate, q, **kwargs)
 
 
@@ -113,6 +105,7 @@ def conjugate(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 def inverse(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def inverse(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.inverse)
 def inverse(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Multiplicative inverse ``conjugate(q) / norm(q)``, so that ``q ⊗ q⁻¹ = 1``.
 
@@ -139,11 +132,6 @@ def inverse(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.multiply([1.0, 2, 3, 4], qk.inverse([1.0, 2, 3, 4])).round(12)
     array([0., 0., 0., 1.])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.inverse(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.inverse, q, **kwargs)
 
 
@@ -151,6 +139,7 @@ def inverse(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 def norm(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def norm(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.norm)
 def norm(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Norm ``N(q) = x² + y² + z² + w²``: the sum of squares, as the reference text defines it.
 
@@ -173,11 +162,6 @@ def norm(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.norm([[1.0, 2, 3, 4], [0, 0, 0, 2]])
     array([30.,  4.])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.norm(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.norm, q, **kwargs)
 
 
@@ -185,6 +169,7 @@ def norm(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 def magnitude(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def magnitude(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.magnitude)
 def magnitude(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Magnitude ``|q| = sqrt(norm(q))``, without overflow or underflow for any finite q.
 
@@ -205,11 +190,6 @@ def magnitude(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.magnitude([[0.0, 0, 3, 4], [3e300, 4e300, 0, 0]])
     array([5.e+000, 5.e+300])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.magnitude(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.magnitude, q, **kwargs)
 
 
@@ -217,6 +197,7 @@ def magnitude(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 def normalize(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def normalize(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.normalize)
 def normalize(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Unit quaternions ``q / |q|``; exact in direction even for huge or tiny q.
 
@@ -240,11 +221,6 @@ def normalize(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.normalize([0.0, 0.0, 3.0, 4.0])
     array([0. , 0. , 0.6, 0.8])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.normalize(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.normalize, q, **kwargs)
 
 
@@ -252,6 +228,7 @@ def normalize(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 def dot(p: NDArray[FloatT], q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def dot(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.dot)
 def dot(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Four-dimensional dot product ``p · q`` (``cos Ω`` of Slerp for unit quaternions).
 
@@ -272,11 +249,6 @@ def dot(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArr
     >>> qk.dot([1.0, 2, 3, 4], [0.0, 0, 1, 1])
     np.float64(7.0)
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.dot(p, q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.dot, p, q, **kwargs)
 
 
@@ -284,6 +256,7 @@ def dot(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArr
 def similarity(p: NDArray[FloatT], q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def similarity(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.similarity)
 def similarity(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Similarity ``|p · q| / (|p| |q|)`` of two rotations, in [0, 1].
 
@@ -307,11 +280,6 @@ def similarity(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> F
     >>> qk.similarity([0.0, 0, 0, 2], [0.0, 0, 0, -1])
     np.float64(1.0)
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.similarity(p, q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.similarity, p, q, **kwargs)
 
 
@@ -319,6 +287,7 @@ def similarity(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> F
 def angular_distance(p: NDArray[FloatT], q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def angular_distance(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.angular_distance)
 def angular_distance(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Angle in [0, π] of the rotation taking ``p`` to ``q``.
 
@@ -346,11 +315,6 @@ def angular_distance(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]
     >>> float(qk.angular_distance([0.0, 0, 0, 1], quarter_turn_z)) == np.pi / 2
     True
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.angular_distance(p, q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.angular_distance, p, q, **kwargs)
 
 
@@ -358,6 +322,7 @@ def angular_distance(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]
 def canonical(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def canonical(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.canonical)
 def canonical(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """The sign of ``±q`` whose first non-zero component of ``(w, x, y, z)`` is positive.
 
@@ -381,11 +346,6 @@ def canonical(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     array([[-1., -0., -0.,  1.],
            [-0.,  1., -2., -0.]])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.canonical(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.canonical, q, **kwargs)
 
 
@@ -393,6 +353,7 @@ def canonical(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 def exp(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def exp(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.exp)
 def exp(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Quaternion exponential ``exp([v, w]) = e^w [v sin|v| / |v|, cos|v|]``.
 
@@ -416,11 +377,6 @@ def exp(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.exp([0.0, 0.0, np.pi / 4, 0.0]).round(12)  # a quarter turn about z
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.exp(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.exp, q, **kwargs)
 
 
@@ -428,6 +384,7 @@ def exp(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 def log(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def log(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.log)
 def log(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Quaternion logarithm, principal branch: ``[v / |v| · atan2(|v|, w), ln |q|]``.
 
@@ -452,11 +409,6 @@ def log(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.log([0.0, 0.0, 0.0, -1.0])
     array([3.14159265, 0.        , 0.        , 0.        ])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.log(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.log, q, **kwargs)
 
 
@@ -464,6 +416,7 @@ def log(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 def power(q: NDArray[FloatT], t: NDArray[FloatT] | float, **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def power(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.power)
 def power(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Quaternion power ``q^t = exp(t log q)``.
 
@@ -490,11 +443,6 @@ def power(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatA
     >>> qk.power(half_turn_z, 0.5).round(12)  # a quarter turn
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.power(q, t)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.power, q, t, **kwargs)
 
 

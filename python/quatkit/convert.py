@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, overload
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call
+from ._dispatch import call, raw_first
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -26,6 +26,7 @@ __all__ = ["to_matrix", "from_matrix", "from_axis_angle", "to_axis_angle", "from
 def to_matrix(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def to_matrix(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.to_matrix)
 def to_matrix(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Rotation matrices of quaternions, acting on column vectors: ``p' = R @ p``.
 
@@ -52,11 +53,6 @@ def to_matrix(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
            [ 1.,  0.,  0.],
            [ 0.,  0.,  1.]])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.to_matrix(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.to_matrix, q, **kwargs)
 
 
@@ -64,6 +60,7 @@ def to_matrix(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 def from_matrix(m: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.from_matrix)
 def from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Unit quaternions (``w >= 0``) of rotation matrices, by Shoemake's method.
 
@@ -88,11 +85,6 @@ def from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.from_matrix([[-1.0, 0, 0], [0, -1.0, 0], [0, 0, 1.0]])  # half turn about z
     array([0., 0., 1., 0.])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.from_matrix(m)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.from_matrix, m, **kwargs)
 
 
@@ -102,6 +94,7 @@ def from_axis_angle(
 ) -> NDArray[FloatT]: ...
 @overload
 def from_axis_angle(axis: ArrayLike, angle: ArrayLike, **kwargs: Unpack[UFuncKeywordsNoAxis]) -> FloatArray: ...
+@raw_first(_core.from_axis_angle)
 def from_axis_angle(axis: ArrayLike, angle: ArrayLike, **kwargs: Unpack[UFuncKeywordsNoAxis]) -> FloatArray:
     """Unit quaternions (``w >= 0``) rotating by ``angle`` radians about ``axis``.
 
@@ -128,11 +121,6 @@ def from_axis_angle(axis: ArrayLike, angle: ArrayLike, **kwargs: Unpack[UFuncKey
     >>> qk.from_axis_angle([0.0, 0.0, 2.0], np.pi).round(12)
     array([0., 0., 1., 0.])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.from_axis_angle(axis, angle)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.from_axis_angle, axis, angle, **kwargs)
 
 
@@ -140,6 +128,7 @@ def from_axis_angle(axis: ArrayLike, angle: ArrayLike, **kwargs: Unpack[UFuncKey
 def to_axis_angle(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
 @overload
 def to_axis_angle(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]: ...
+@raw_first(_core.to_axis_angle)
 def to_axis_angle(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]:
     """Unit axes and angles in [0, π] of the rotations ``q / |q|``.
 
@@ -165,11 +154,6 @@ def to_axis_angle(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatA
     >>> axis, round(float(angle), 12)
     (array([ 0.,  0., -1.]), 1.570796326795)
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.to_axis_angle(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.to_axis_angle, q, **kwargs)
 
 
@@ -177,6 +161,7 @@ def to_axis_angle(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatA
 def from_rotvec(r: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def from_rotvec(r: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.from_rotvec)
 def from_rotvec(r: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Unit quaternions (``w >= 0``) of rotation vectors ``r = angle × axis``.
 
@@ -201,11 +186,6 @@ def from_rotvec(r: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.from_rotvec([0.0, np.pi / 2, 0.0]).round(12)
     array([0.        , 0.70710678, 0.        , 0.70710678])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.from_rotvec(r)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.from_rotvec, r, **kwargs)
 
 
@@ -213,6 +193,7 @@ def from_rotvec(r: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 def to_rotvec(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def to_rotvec(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.to_rotvec)
 def to_rotvec(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Rotation vectors (``|r| <= π``) of the rotations ``q / |q|``.
 
@@ -235,9 +216,4 @@ def to_rotvec(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.to_rotvec([0.0, 0.0, 1.0, 0.0]).round(12)  # half turn about z
     array([0.        , 0.        , 3.14159265])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.to_rotvec(q)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.to_rotvec, q, **kwargs)

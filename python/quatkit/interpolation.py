@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call
+from ._dispatch import call, raw_first
 from ._sequence import call_as
 
 if TYPE_CHECKING:
@@ -38,6 +38,7 @@ def slerp(
 def slerp(
     p: ArrayLike, q: ArrayLike, t: ArrayLike, *, spins: ArrayLike | None = ..., **kwargs: Unpack[UFuncKeywords]
 ) -> FloatArray: ...
+@raw_first(_core.slerp)
 def slerp(
     p: ArrayLike, q: ArrayLike, t: ArrayLike, *, spins: ArrayLike | None = None, **kwargs: Unpack[UFuncKeywords]
 ) -> FloatArray:
@@ -87,11 +88,6 @@ def slerp(
     3.14159265359
     """
     if spins is None:
-        if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-            try:
-                return _core.slerp(p, q, t)
-            except Exception:
-                pass  # call() repeats it and names the bad argument, or routes dask arrays
         return call(_core.slerp, p, q, t, **kwargs)
     return call_as("slerp", _core.slerp_spins, p, q, t, spins, **kwargs)
 
@@ -102,6 +98,7 @@ def nlerp(
 ) -> NDArray[FloatT]: ...
 @overload
 def nlerp(p: ArrayLike, q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.nlerp)
 def nlerp(p: ArrayLike, q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Normalized linear interpolation ``normalize((1 − t) p + t q)`` on the shorter arc.
 
@@ -128,11 +125,6 @@ def nlerp(p: ArrayLike, q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywor
     >>> qk.nlerp([0.0, 0, 0, 1], [0.0, 0, 1, 0], 0.5).round(12)
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.nlerp(p, q, t)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.nlerp, p, q, t, **kwargs)
 
 
@@ -149,6 +141,7 @@ def squad(
 def squad(
     q1: ArrayLike, a1: ArrayLike, b2: ArrayLike, q2: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]
 ) -> FloatArray: ...
+@raw_first(_core.squad)
 def squad(
     q1: ArrayLike, a1: ArrayLike, b2: ArrayLike, q2: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]
 ) -> FloatArray:
@@ -184,11 +177,6 @@ def squad(
     >>> bool(np.allclose(qk.squad(q1, q1, q2, q2, 0.3), qk.slerp(q1, q2, 0.3)))
     True
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.squad(q1, a1, b2, q2, t)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.squad, q1, a1, b2, q2, t, **kwargs)
 
 
@@ -198,6 +186,7 @@ def squad_control(
 ) -> NDArray[FloatT]: ...
 @overload
 def squad_control(prev: ArrayLike, cur: ArrayLike, next: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.squad_control)
 def squad_control(prev: ArrayLike, cur: ArrayLike, next: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Shoemake's Squad control point ("intermediate") of the key ``cur``.
 
@@ -224,11 +213,6 @@ def squad_control(prev: ArrayLike, cur: ArrayLike, next: ArrayLike, **kwargs: Un
     >>> qk.squad_control(keys[0], keys[1], keys[2]).round(12)  # evenly spaced: the key itself
     array([0.        , 0.        , 0.24740396, 0.96891242])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.squad_control(prev, cur, next)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.squad_control, prev, cur, next, **kwargs)
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
 from . import _core
-from ._dispatch import call
+from ._dispatch import call, raw_first
 from ._sequence import call_as, call_sequence, steps_like, weights_like
 
 if TYPE_CHECKING:
@@ -207,6 +207,7 @@ def integrate_path(
 def from_two_vectors(u: NDArray[FloatT], v: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def from_two_vectors(u: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.from_two_vectors)
 def from_two_vectors(u: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """The shortest-arc rotation turning ``u``'s direction into ``v``'s.
 
@@ -235,11 +236,6 @@ def from_two_vectors(u: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]
     >>> qk.rotate(qk.from_two_vectors([1.0, 0, 0], [-1.0, 0, 0]), [1.0, 0, 0]).round(12)
     array([-1.,  0.,  0.])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.from_two_vectors(u, v)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.from_two_vectors, u, v, **kwargs)
 
 
@@ -247,6 +243,7 @@ def from_two_vectors(u: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]
 def arcball(u1: NDArray[FloatT], u2: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def arcball(u1: ArrayLike, u2: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.arcball)
 def arcball(u1: ArrayLike, u2: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """The arcball rotation ``q = u2 u1⁻¹ = [u1 × u2, u1 · u2]`` of the reference text.
 
@@ -273,11 +270,6 @@ def arcball(u1: ArrayLike, u2: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Fl
     >>> qk.arcball([0.0, 0, 1], [1.0, 0, 0])  # a quarter arc: a half turn about y
     array([0., 1., 0., 0.])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.arcball(u1, u2)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.arcball, u1, u2, **kwargs)
 
 
@@ -285,6 +277,7 @@ def arcball(u1: ArrayLike, u2: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Fl
 def arcball_point(xy: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def arcball_point(xy: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.arcball_point)
 def arcball_point(xy: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Shoemake's map of a point of the unit disk to the unit sphere.
 
@@ -311,11 +304,6 @@ def arcball_point(xy: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
            [0.6, 0. , 0.8],
            [0. , 1. , 0. ]])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.arcball_point(xy)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.arcball_point, xy, **kwargs)
 
 
@@ -327,6 +315,7 @@ def swing_twist(
 def swing_twist(
     q: ArrayLike, axis: ArrayLike, **kwargs: Unpack[UFuncKeywordsNoAxis]
 ) -> tuple[FloatArray, FloatArray]: ...
+@raw_first(_core.swing_twist)
 def swing_twist(
     q: ArrayLike, axis: ArrayLike, **kwargs: Unpack[UFuncKeywordsNoAxis]
 ) -> tuple[FloatArray, FloatArray]:
@@ -364,11 +353,6 @@ def swing_twist(
     >>> qk.to_rotvec(twist).round(12)
     array([0.  , 0.  , 0.25])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.swing_twist(q, axis)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.swing_twist, q, axis, **kwargs)
 
 

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, overload
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call
+from ._dispatch import call, raw_first
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -22,6 +22,7 @@ __all__ = ["rotate", "transform"]
 def rotate(q: NDArray[FloatT], v: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def rotate(q: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.rotate)
 def rotate(q: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Rotate 3-vectors: ``q v q⁻¹`` (active rotation: the points move, the frame stays).
 
@@ -51,11 +52,6 @@ def rotate(q: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Float
     array([[0., 1., 0.],
            [0., 0., 1.]])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.rotate(q, v)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.rotate, q, v, **kwargs)
 
 
@@ -65,6 +61,7 @@ def transform(
 ) -> NDArray[FloatT]: ...
 @overload
 def transform(q: ArrayLike, translation: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.transform)
 def transform(q: ArrayLike, translation: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Apply rigid transforms (poses): ``rotate(q, v) + translation`` in one pass.
 
@@ -95,9 +92,4 @@ def transform(q: ArrayLike, translation: ArrayLike, v: ArrayLike, **kwargs: Unpa
     >>> qk.transform(quarter_turn_z, [10.0, 0, 0], [1.0, 0, 0]).round(12)
     array([10.,  1.,  0.])
     """
-    if not kwargs:  # the bare call first: a Python call through call() costs ~0.15 µs
-        try:
-            return _core.transform(q, translation, v)
-        except Exception:
-            pass  # call() repeats it and names the bad argument, or routes dask arrays
     return call(_core.transform, q, translation, v, **kwargs)
