@@ -13,6 +13,7 @@ import pickle
 import pydoc
 import sys
 import types
+import weakref
 
 import numpy as np
 import pytest
@@ -102,6 +103,20 @@ def test_a_refused_call_gets_the_functions_message(rng):
         qk.exp([0.0, 0.0, 0.0, 1000.0])
 
 
+def test_an_error_that_names_no_argument_comes_from_one_run():
+    # np.errstate's callback runs once per run of the ufunc: an error of its own is not
+    # a refusal of the arguments, and the function would only run the ufunc again.
+    calls = []
+
+    def callback(kind, flag):
+        calls.append(kind)
+        raise RuntimeError("from the callback")
+
+    with np.errstate(over="call", call=callback), pytest.raises(RuntimeError, match="from the callback"):
+        qk.exp([0.0, 0.0, 0.0, 1000.0])
+    assert calls == ["overflow"]
+
+
 def test_argument_lists_are_the_functions(rng):
     q, v = arguments("rotate", rng)
     # out= by position is numpy's, not the façade's: the function refuses it, as it did.
@@ -131,6 +146,8 @@ def test_it_passes_for_the_function(name):
     for protocol in range(pickle.HIGHEST_PROTOCOL + 1):
         assert pickle.loads(pickle.dumps(f, protocol)) is f
     assert copy.copy(f) is f and copy.deepcopy(f) is f
+    assert weakref.ref(f)() is f
+    assert hash(f) == f.__hash__() and f.__eq__(f) is True
 
 
 def test_it_binds_as_a_method_as_a_function_does(rng):
