@@ -269,7 +269,7 @@ def test_fork_after_the_pool_has_started(shared, pool_threads):
         assert_identical(tuple(got), want)
 
 
-@pytest.mark.parametrize("pause", [0.0, 1e-4, 2e-3])
+@pytest.mark.parametrize("pause", [0.0, 1e-4, 5e-3])  # within and past the workers' 2 ms spin
 def test_calls_split_or_not_as_the_pool_wakes_give_the_same_bits(pool_threads, pause):
     # Batches of a few thousand elements are shared in pieces with a worker that joins
     # whenever it is awake: at once after a call (workers spin for a while), late or
@@ -292,7 +292,7 @@ def test_calls_split_or_not_as_the_pool_wakes_give_the_same_bits(pool_threads, p
         time.sleep(pause)
 
 
-@pytest.mark.parametrize("pause", [0.0, 1e-4, 2e-3])
+@pytest.mark.parametrize("pause", [0.0, 1e-4, 5e-3])  # within and past the workers' 2 ms spin
 def test_a_flag_raised_in_any_piece_reaches_numpy(pool_threads, pause):
     # The pieces a worker takes depend on when it wakes, so a bad row anywhere, in a
     # batch of any size the pool shares, must raise numpy's warning or error whichever

@@ -145,9 +145,14 @@ class thread_pool {
   static void adopt_control_word(unsigned control) { std::fesetround(static_cast<int>(control)); }
 #endif
 
-  // How long a thread spins (a pause per turn) before it sleeps: a worker after its
-  // part, so that back-to-back calls find it awake; the caller waiting for the last part.
-  static constexpr std::chrono::microseconds worker_spin{200}, done_spin{2000};
+  // How long a thread spins (a pause per turn, a yield every few µs) before it sleeps:
+  // a worker after its part, so that calls which follow within that time find it
+  // awake; the caller waiting for the last part. Waking a sleeping worker is dear on
+  // a virtual machine: the notify alone held the caller 11-17 µs (the futex wake of
+  // a halted vCPU), and the worker took its first piece 30-50 µs after the post, so
+  // a 10⁴-element call after a pause of 0.3-1 ms took 40-48 µs on two threads against
+  // 33 µs on one and 19 µs back to back. With 2 ms instead of 0.2 ms, 19-21 µs.
+  static constexpr std::chrono::microseconds worker_spin{2000}, done_spin{2000};
 
   static void pause() {
 #if defined(__SSE2__)
