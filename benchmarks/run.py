@@ -106,6 +106,10 @@ def quatkit_threads(ufuncs, facade):
 
 MIN_SAMPLE_SECONDS = 2e-4  # short calls are batched so that each sample lasts at least this
 MIN_SAMPLES, MAX_SAMPLES = 3, 50
+# Pairs of the kernel and its copy limit: at 10⁷ a pair lasts 50-100 ms, so the budget
+# alone gave 3, and the median of 3 ratios moved a row by ±15% between runs (from
+# 0.75 to 1.1 of the copy limit for to_axis_angle); 5 cost some 3 s of a run.
+MIN_PAIRS = 5
 
 
 @dataclass(frozen=True)
@@ -140,11 +144,11 @@ def one_sample(call, number: int) -> float:
     return time.perf_counter() - start
 
 
-def enough(count: int, spent: float, budget: float, timing: Timing) -> bool:
+def enough(count: int, spent: float, budget: float, timing: Timing, least: int = MIN_SAMPLES) -> bool:
     """Whether `count` samples that took `spent` seconds end a measurement of this budget."""
     if timing.repeats is not None:
         return count >= timing.repeats
-    return (spent >= budget and count >= MIN_SAMPLES) or count >= MAX_SAMPLES
+    return (spent >= budget and count >= least) or count >= MAX_SAMPLES
 
 
 def seconds_per_call(call, timing: Timing) -> tuple[float, int]:
@@ -185,14 +189,15 @@ def paired_seconds(call, reference, timing: Timing) -> tuple[float, float, float
     reference / call, number of pairs), sampled alternately: on a shared machine the
     load changes from one second to the next, and a pair measured back to back sees the
     same load, so their ratio is steadier than a ratio of times taken apart. Batching,
-    warm-up and stopping rules as in seconds_per_call, with the budget spent on pairs."""
+    warm-up and stopping rules as in seconds_per_call, with the budget spent on pairs,
+    and at least MIN_PAIRS of them."""
     gc_was_enabled = gc.isenabled()
     gc.disable()
     try:
         numbers = [batch_size(f, one_sample(f, 1)) for f in (call, reference)]
         pairs: list[tuple[float, float]] = []
         spent = 0.0
-        while not enough(len(pairs), spent, 2 * timing.budget, timing):
+        while not enough(len(pairs), spent, 2 * timing.budget, timing, MIN_PAIRS):
             elapsed = [one_sample(f, number) for f, number in zip((call, reference), numbers)]
             pairs.append((elapsed[0] / numbers[0], elapsed[1] / numbers[1]))
             spent += sum(elapsed)
