@@ -108,7 +108,7 @@ MIN_SAMPLE_SECONDS = 2e-4  # short calls are batched so that each sample lasts a
 MIN_SAMPLES, MAX_SAMPLES = 3, 50
 # Pairs of the kernel and its copy limit: at 10⁷ a pair lasts 50-100 ms, so the budget
 # alone gave 3, and the median of 3 ratios moved a row by ±15% between runs (from
-# 0.75 to 1.1 of the copy limit for to_axis_angle); 5 cost some 3 s of a run.
+# 0.75 to 1.1 of the copy limit for to_axis_angle); 5 cost some 5-10 s of a run.
 MIN_PAIRS = 5
 
 

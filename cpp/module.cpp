@@ -235,5 +235,6 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("function"), py::arg("ufunc"),
       "`function` as a callable that hands a call of exactly ufunc.nin positional arguments and no keyword "
-      "straight to `ufunc`, and every other call, or one that raises, to `function` (entry.hpp).");
+      "straight to `ufunc`, and every other call, or one the ufunc refuses (ValueError, TypeError), to `function` "
+      "(entry.hpp).");
 }

@@ -84,8 +84,10 @@ class thread_pool {
   // The calling thread and the workers take pieces from a shared counter until none
   // is left, each piece half the remainder's share per thread (guided scheduling):
   // a worker that wakes late, or a core the machine lends elsewhere for a while, gets
-  // less, instead of the whole call waiting for a fixed half. The caller starts at
-  // once and waits only for pieces already taken, never for a worker to wake.
+  // less, instead of the whole call waiting for a fixed half. The caller starts as
+  // soon as it has posted the job (the notify holds it 11-17 µs where a worker
+  // sleeps: see worker_spin) and waits only for pieces already taken, never for a
+  // worker to wake.
   //
   // When another call holds the pool (several Python threads at once), this call
   // takes every piece itself: never a deadlock, never idle. Floating-point flags
@@ -312,9 +314,10 @@ inline thread_pool& pool() {
 // first elements run on the calling thread and are timed; only when the rest would
 // take long enough to repay posting it to the pool is it shared, so small batches
 // never pay for threads. Posting costs a microsecond or two while a worker is still
-// spinning from the previous call; a futex wake-up of a sleeping one takes 20-70 µs
-// here (a virtual machine), but the caller does not wait for it: it starts on the
-// pieces itself, and the worker takes what is left when it arrives.
+// spinning from the previous call; waking a sleeping one costs the caller its notify
+// (11-17 µs here, a virtual machine) and brings the worker 30-50 µs later, but the
+// caller does not wait for it: it starts on the pieces itself, and the worker takes
+// what is left when it arrives.
 template <class Body> void parallel_for(index_t n, index_t grain, Body&& body) {
   // Below this, the posting and the wait at the end are a tenth of the call or more.
   constexpr double worth_sharing_ns = 10e3;

@@ -72,16 +72,11 @@ def raw_first(ufunc: np.ufunc) -> Callable[[_Function], _Function]:
     """Decorator: the façade function as an entry point that calls ``ufunc`` itself.
 
     For a function that, given exactly the ufunc's inputs by position and no keyword,
-    only calls the ufunc. Such a call then goes to the ufunc from C (cpp/entry.hpp)
-    and costs about what a C-level call does, 0.01-0.03 µs over the bare ufunc, where
-    the Python frame and its ``**kwargs`` dict cost 0.07 µs (0.13-0.18 µs on a loaded
-    machine). Every other call, and one the ufunc refuses (``ValueError``,
-    ``TypeError``), runs the function, which names the bad argument (:func:`call`) or
-    routes dask arrays; other errors come from the one run. The entry point passes for
-    the function: its data attributes, ``__class__`` included, are the function's, so
-    ``inspect``, doctest, ``help``, weak references and pickling (by reference) treat
-    it as the function. A bare call runs no Python frame: profilers and coverage do not
-    see it, and numpy's warnings point at the caller's line, not at quatkit's.
+    only calls the ufunc: such a call then goes to the ufunc from C, 0.01-0.03 µs
+    over the bare ufunc where the Python frame cost 0.07 µs. Every other call, and one
+    the ufunc refuses (``ValueError``, ``TypeError``), runs the function, which names
+    the bad argument (:func:`call`) or routes dask arrays. The entry point passes for
+    the function (inspect, doctest, help, pickling); what differs is in cpp/entry.hpp.
     """
 
     def decorate(function: _Function) -> _Function:
