@@ -6,6 +6,8 @@ in NumPy (motion_reference), and identities of the formulas themselves.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -599,3 +601,121 @@ def test_errors_of_a_variant_name_the_function_called():
         qk.slerp([0.0, 0, 0, 1], [0.0, 0, 0, 1], 0.5, spins="one")
     with pytest.raises(TypeError, match=r"^interpolate: `t` must be a real number array"):
         qk.interpolate([0.0, 1], np.tile([0.0, 0, 0, 1], (2, 1)), np.ones(3, complex))
+
+
+# ------------------------------------------------------ outputs over inputs
+
+
+def test_a_track_written_over_its_own_keys_reads_them_first():
+    times = np.arange(4.0)
+    keys = qk.from_rotvec([[0, 0, 0.0], [0, 0, 1.0], [0, 0, 2.0], [0, 0, 3.0]])
+    t = np.array([2.5, 1.5, 0.5, 0.0])
+    assert qk.interpolate(times, keys, t, out=keys) is keys
+    # slerp between turns about z: the turn at time t is t (closed form)
+    np.testing.assert_allclose(qk.to_rotvec(keys), np.stack([0 * t, 0 * t, t], axis=-1), atol=1e-15)
+
+
+def continuous(keys):
+    """``keys`` with signs flipped so that neighbours have non-negative dot products."""
+    flips = np.einsum("ij,ij->i", keys[1:], keys[:-1]) < 0
+    return keys * np.concatenate([[1.0], np.where(np.cumsum(flips) % 2, -1.0, 1.0)])[:, None]
+
+
+@pytest.mark.parametrize("method", ["slerp", "nlerp", "squad"])
+@pytest.mark.parametrize("argument, offset", [("times", 0), ("times", 5), ("keys", 0), ("keys", 5), ("keys itself", 0)])
+@pytest.mark.parametrize("signs", ["continuous", "random"])
+def test_an_out_over_times_or_keys_gives_the_result_without_it(rng, method, offset, argument, signs):
+    times, keys = make_track(rng, k=300)
+    keys = continuous(keys) if signs == "continuous" else keys  # continuous: the track reads `keys` itself
+    # descending, over more than one block of queries (256) and past both ends: the
+    # first queries write over the keys that the last ones read
+    t = np.sort(rng.uniform(times[0] - 1, times[-1] + 1, 300))[::-1]
+    t[[0, -1]] = times[-1] + 1, times[0] - 1
+    expected = qk.interpolate(times.copy(), keys.copy(), t, method=method)
+    given = times if argument == "times" else keys
+    buffer = np.zeros(offset + expected.size + given.size)
+    shared = buffer[: given.size].reshape(given.shape)
+    shared[...] = given
+    # "keys itself": out is the keys array (numpy copies an overlapping input, but
+    # takes the very same array as safe for elementwise work)
+    out = shared if argument == "keys itself" else buffer[offset : offset + expected.size].reshape(expected.shape)
+    arguments = {"times": times, "keys": keys, argument.split()[0]: shared}
+    assert qk.interpolate(arguments["times"], arguments["keys"], t, method=method, out=out) is out
+    np.testing.assert_array_equal(out, expected)
+
+
+# ---------------------------------------------- times as the kernel sees them
+
+NANOSECONDS = np.int64(1_700_000_000_000_000_000)  # 2023 as int64 ns since 1970; float64 spacing there: 256
+
+
+def test_int64_times_equal_in_float64_are_refused():
+    times = NANOSECONDS + np.array([0, 100, 200], dtype=np.int64)  # distinct as int64, [x, x, x + 256] as float64
+    keys = qk.from_rotvec([[0, 0, 0.0], [0, 0, 1.0], [0, 0, 2.0]])
+    message = (
+        "interpolate: `times` must be strictly increasing in float64, the loop's precision; "
+        "times[0] == times[1] after conversion from int64"
+    )
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        qk.interpolate(times, keys, times[1])
+
+
+def test_int64_times_distinct_in_float64_are_interpolated():
+    times = NANOSECONDS + np.array([0, 1024, 2048], dtype=np.int64)  # multiples of 256: exact in float64
+    keys = qk.from_rotvec([[0, 0, 0.0], [0, 0, 1.0], [0, 0, 2.0]])
+    t = NANOSECONDS + np.array([256, 1024 + 512], dtype=np.int64)
+    np.testing.assert_allclose(qk.to_rotvec(qk.interpolate(times, keys, t))[:, 2], [0.25, 1.5], atol=1e-15)
+
+
+def test_times_equal_in_float32_are_refused_under_dtype_float32():
+    times = 1.0 + np.array([0.0, 1e-9, 1.0])  # distinct in float64, times[0] == times[1] in float32
+    keys = np.tile([0.0, 0, 0, 1], (3, 1))
+    qk.interpolate(times, keys, 0.5)  # float64: fine
+    message = (
+        "interpolate: `times` must be strictly increasing in float32, the loop's precision; "
+        "times[0] == times[1] after conversion from float64"
+    )
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        qk.interpolate(times, keys, 0.5, dtype=np.float32)
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        qk.interpolate(times, keys.astype(np.float32), np.float32(0.5), casting="same_kind", dtype=np.float32)
+
+
+def test_unsorted_times_name_the_pair():
+    message = "interpolate: `times` must be strictly increasing, got times[1] = 2.0, times[2] = 1.0"
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        qk.interpolate([0.0, 2.0, 1.0], np.tile([0.0, 0, 0, 1], (3, 1)), 0.5)
+
+
+@pytest.mark.parametrize(
+    "times, message",
+    [
+        ([-np.inf, 0.0, 1.0], "times[0] = -inf"),
+        ([0.0, 1.0, np.inf], "times[2] = inf"),
+        ([-np.inf], "times[0] = -inf"),
+    ],
+)
+@pytest.mark.parametrize("method", ["slerp", "nlerp", "squad"])
+def test_infinite_times_are_refused(times, message, method):
+    keys = np.tile([0.0, 0, 0, 1], (len(times), 1))
+    with pytest.raises(ValueError, match="^" + re.escape(f"interpolate: `times` must be finite, got {message}") + "$"):
+        qk.interpolate(times, keys, -5.0, method=method)
+
+
+def test_times_beyond_float32_are_refused_under_dtype_float32():
+    keys = np.tile([0.0, 0, 0, 1], (3, 1))
+    message = "interpolate: `times` must be finite, got times[2] = inf after conversion from float64"
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        qk.interpolate([0.0, 1e30, 1e39], keys, 0.5, dtype=np.float32)
+
+
+@pytest.mark.parametrize("method", ["slerp", "nlerp", "squad"])
+def test_nan_query_times_give_nan_and_infinite_ones_the_end_keys(rng, method, dtype):
+    times, keys = make_track(rng, k=6)
+    times, keys = times.astype(dtype), keys.astype(dtype)
+    result = qk.interpolate(times, keys, np.array([np.nan, -np.inf, np.inf], dtype), method=method)  # no warning
+    assert result.dtype == dtype
+    assert np.isnan(result[0]).all()
+    for got, key in ((result[1], keys[0]), (result[2], keys[-1])):
+        expected = normalize(np.asarray(key, float))
+        np.testing.assert_allclose(same_up_to_sign(got, expected), expected, atol=ATOL[dtype])

@@ -465,7 +465,7 @@ def test_random_is_reproducible_unit_and_shaped():
     generator = np.random.default_rng(3)
     first, second = qk.random(5, rng=generator), qk.random(5, rng=generator)
     assert not np.array_equal(first, second)  # a Generator advances
-    with pytest.raises(ValueError, match=r"^random: `dtype` must be float32 or float64, got int64"):
+    with pytest.raises(TypeError, match=r"^random: `dtype` must be float32 or float64, got int64"):
         qk.random(3, dtype=np.int64)
 
 
@@ -485,3 +485,67 @@ def test_errors_of_the_body_frame_name_the_function_called():
         qk.angular_velocity(np.ones((2, 4)), np.ones((3, 4)), 1.0, frame="body")
     with pytest.raises(ValueError, match=r"^integrate_path: `q0` must have shape \(\.\.\., 4\), got \(3,\)"):
         qk.integrate_path([0.0, 0, 1], np.zeros((2, 3)), 0.1, frame="body")
+
+
+# ------------------------------------------------------ outputs over inputs
+# Each output element of integrate_path, mean and align_vectors reads a whole
+# sequence of inputs. An out= array over an input must give what the call gives
+# without it: the reference is the same call on copies, without out=.
+
+
+def _sequence_cases(rng):
+    """(function, arguments, keywords) with every argument a float64 array."""
+    weights = rng.uniform(0.1, 1.0, (3, 5))
+    return {
+        "integrate_path": (qk.integrate_path, [unit_quats(rng, 3), rng.normal(size=(3, 5, 3)), weights / 5], {}),
+        "integrate_path-body": (
+            qk.integrate_path,
+            [unit_quats(rng, 3), rng.normal(size=(3, 5, 3)), weights / 5],
+            {"frame": "body"},
+        ),
+        "mean": (qk.mean, [rng.normal(size=(3, 5, 4)), weights], {}),
+        "align_vectors": (qk.align_vectors, [rng.normal(size=(3, 5, 3)), rng.normal(size=(3, 5, 3)), weights], {}),
+    }
+
+
+def _sharing(value, out_shape, offset):
+    """``value`` copied into a fresh buffer, and an out array of ``out_shape`` over the
+    same buffer starting ``offset`` elements into it."""
+    buffer = np.zeros(max(value.size, offset + int(np.prod(out_shape))))
+    into = buffer[: value.size].reshape(value.shape)
+    into[...] = value
+    return into, buffer[offset : offset + int(np.prod(out_shape))].reshape(out_shape)
+
+
+@pytest.mark.parametrize("offset", [0, 3])
+@pytest.mark.parametrize(
+    "case, position",
+    [("integrate_path", i) for i in range(3)]
+    + [("integrate_path-body", i) for i in range(3)]
+    + [("mean", i) for i in range(2)]
+    + [("align_vectors", i) for i in range(3)],
+)
+def test_an_out_over_an_input_gives_the_result_without_it(case, position, offset, rng):
+    function, args, kwargs = _sequence_cases(rng)[case]
+    expected = function(*[a.copy() for a in args], **kwargs)
+    shared = list(args)
+    shared[position], out = _sharing(args[position], expected.shape, offset)
+    assert function(*shared, out=out, **kwargs) is out
+    np.testing.assert_array_equal(out, expected)
+
+
+def test_mean_into_its_own_rotations_reads_them_all_first(rng):
+    # weights of shape (4, 4) make 4 means of the same 4 rotations, out shape (4, 4):
+    # out=q is then the very array numpy takes as safe for elementwise work
+    q, weights = rng.normal(size=(4, 4)), rng.uniform(0.1, 1.0, (4, 4))
+    expected = qk.mean(q.copy(), weights)
+    assert qk.mean(q, weights, out=q) is q
+    np.testing.assert_array_equal(q, expected)
+
+
+def test_align_vectors_into_its_own_weights(rng):
+    # n = 4 pairs and weights (6, 4): out (6, 4) can be the weights themselves
+    a, b, weights = rng.normal(size=(4, 3)), rng.normal(size=(4, 3)), rng.uniform(0.1, 1.0, (6, 4))
+    expected = qk.align_vectors(a, b, weights.copy())
+    assert qk.align_vectors(a, b, weights, out=weights) is weights
+    np.testing.assert_array_equal(weights, expected)

@@ -342,19 +342,33 @@ def explain(ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any], exc: E
     names = _core.ARGUMENTS.get(name, tuple(f"x{i + 1}" for i in range(len(args))))
 
     if isinstance(exc, TypeError):
-        for arg_name, value in zip(names, args):
-            dtype = _dtype_of(value)
-            if dtype is not None and dtype.kind in _NON_REAL_KINDS:
-                return TypeError(
-                    f"{name}: `{arg_name}` must be a real number array (computed in float32 or float64), got {dtype}"
-                )
-        return _prefixed(name, exc)
+        return dtype_problem(name, names, args) or _prefixed(name, exc)
 
     problem = _shape_problem(ufunc, args, kwargs.get("axes"))
     if problem is None:
         _, out_cores = _core_shapes(ufunc.signature or "->")
         problem = _out_problem(ufunc, args, kwargs, out_cores)
     return problem if problem is not None else _prefixed(name, exc)
+
+
+def dtype_problem(name: str, names: Sequence[str], args: Sequence[Any]) -> TypeError | None:
+    """The error naming the first argument of a dtype no float loop takes: a non-real
+    kind, or a real one that does not cast safely to float64 (``longdouble``); None
+    when every dtype is fine (the refusal was a ``casting=`` or ``dtype=`` choice)."""
+    for arg_name, value in zip(names, args):
+        dtype = _dtype_of(value)
+        if dtype is None:
+            continue
+        if dtype.kind in _NON_REAL_KINDS:
+            return TypeError(
+                f"{name}: `{arg_name}` must be a real number array (computed in float32 or float64), got {dtype}"
+            )
+        if not np.can_cast(dtype, np.float64, "safe"):
+            return TypeError(
+                f"{name}: `{arg_name}` must be float32 or float64 (or a type that casts safely to them), "
+                f"got {dtype.type.__name__}"  # "longdouble", the name on every platform (float96, float128)
+            )
+    return None
 
 
 def _shape_problem(ufunc: np.ufunc, args: Sequence[Any], axes_list: Any, lazy: bool = False) -> ValueError | None:

@@ -13,6 +13,7 @@ both are the bare ufunc call inside a ``try``; only a refused call is examined.
 
 from __future__ import annotations
 
+import functools
 import re
 from typing import TYPE_CHECKING, Any, Mapping, Sequence, overload
 
@@ -20,11 +21,12 @@ import numpy as np
 
 from . import _core
 from ._dispatch import (
-    _NON_REAL_KINDS,
     _call_lazily,
     _core_shapes,
+    _dtype_of,
     _expected,
     _prefixed,
+    dtype_problem,
     explain,
     holds_dask,
     refuse_lazy_out,
@@ -34,7 +36,7 @@ if TYPE_CHECKING:
     from ._core import _TwoOutputs
     from ._typing import FloatArray
 
-__all__ = ["call_as", "call_sequence", "steps_like", "weights_like"]
+__all__ = ["call_as", "call_sequence", "apart_from_out", "steps_like", "weights_like"]
 
 
 
@@ -96,18 +98,7 @@ def explain_sequence(ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any
     in_cores, out_cores = _core_shapes(ufunc.signature or "->")
 
     if isinstance(exc, TypeError):
-        for arg_name, value in zip(names, args):
-            dtype = getattr(value, "dtype", None)
-            if dtype is None:
-                try:
-                    dtype = np.asarray(value).dtype
-                except Exception:
-                    continue
-            if isinstance(dtype, np.dtype) and dtype.kind in _NON_REAL_KINDS:
-                return TypeError(
-                    f"{name}: `{arg_name}` must be a real number array (computed in float32 or float64), got {dtype}"
-                )
-        return _prefixed(name, exc)
+        return dtype_problem(name, names, args) or _prefixed(name, exc)
     if kwargs.get("axes") is not None or kwargs.get("axis") is not None:
         return _prefixed(name, exc)  # core axes moved: numpy's message says it best
 
@@ -162,9 +153,11 @@ def explain_sequence(ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any
 
 def _loop_dtype(*values: Any) -> np.dtype[Any]:
     """The dtype numpy's type resolution gives these arguments' float loop
-    (float32 for float16/bool/small integers, float64 for wider ones)."""
+    (float32 for float16/bool/small integers, float64 for wider ones). Read from
+    ``.dtype`` where there is one, so a dask array is not computed for it."""
+    dtypes = [_dtype_of(v) for v in values]
     try:
-        return np.result_type(*(np.asarray(v).dtype for v in values), np.float32)
+        return np.result_type(*(d for d in dtypes if d is not None), np.float32)
     except TypeError:  # a non-real argument: the ufunc call will say which
         return np.dtype(np.float32)
 
@@ -191,21 +184,55 @@ def steps_like(dt: Any, omega: Any, dtype_of: Sequence[Any], kwargs: Mapping[str
     n = _length(omega, 2, kwargs, 1)
     if n is None:
         return dt  # omega has no step axis: the ufunc's error will name it
-    value = np.asarray(dt, dtype=_loop_dtype(*dtype_of)) if type(dt) in (int, float) else np.asarray(dt)
-    return np.broadcast_to(value, (n,))
+    if type(dt) in (int, float):
+        dt = np.asarray(dt, dtype=_loop_dtype(*dtype_of))
+    return np.broadcast_to(dt if holds_dask(dt) else np.asarray(dt), (n,))  # dask's broadcast_to for a dask dt
 
 
 def weights_like(
     function: str, weights: Any, items: Any, core_ndim: int, kwargs: Mapping[str, Any], position: int = 0
 ) -> Any:
     """Unit weights along ``items``' sequence axis when ``weights`` is None (a stride-0
-    view), else ``weights`` after checking that none is negative."""
+    view), else ``weights`` after checking that none is negative: now for numpy
+    input, chunk by chunk when computed for a dask array (which stays lazy)."""
     if weights is None:
         n = _length(items, core_ndim, kwargs, position)
         if n is None:
             return np.ones((), dtype=np.float32)  # items has no sequence axis: the ufunc's error names it
         return np.broadcast_to(np.ones((), dtype=_loop_dtype(items)), (n,))
-    w = np.asarray(weights)
+    if holds_dask(weights):
+        if weights.dtype.kind not in "fiub":
+            return weights  # the ufunc call names the dtype
+        return weights.map_blocks(functools.partial(_non_negative, function), dtype=weights.dtype)
+    return _non_negative(function, np.asarray(weights))
+
+
+def _non_negative(function: str, w: np.ndarray[Any, Any]) -> np.ndarray[Any, Any]:
+    """``w``, checked: no weight below 0 (NaN passes, as in the kernel's sums)."""
     if w.dtype.kind in "fiub" and w.size and bool(np.any(w < 0)):
         raise ValueError(f"{function}: `weights` must be non-negative")
     return w
+
+
+# ------------------------------------------------------- outputs over inputs
+
+
+def apart_from_out(args: Sequence[Any], kwargs: Mapping[str, Any]) -> tuple[Any, ...]:
+    """``args`` with a copy in place of each numpy array that may share memory with
+    an ``out=`` array: for ufuncs whose output element reads more than its own
+    input element (a whole track, a path's steps, a sequence's ``n`` items).
+
+    numpy copies an input that overlaps an output itself, except when the two are
+    the same array (same address, shape and strides), which it takes as safe for
+    elementwise work: ``interpolate(times, keys, t, out=keys)`` would overwrite the
+    keys it still reads. The test is :func:`numpy.may_share_memory` (the arrays'
+    address ranges; no exact solve), so a false positive costs one copy of an input
+    and nothing else. Without ``out=``, ``args`` comes back as it was.
+    """
+    out = kwargs.get("out")
+    if out is None:
+        return tuple(args)
+    outs = [o for o in (out if isinstance(out, tuple) else (out,)) if isinstance(o, np.ndarray)]
+    return tuple(
+        a.copy() if isinstance(a, np.ndarray) and any(np.may_share_memory(a, o) for o in outs) else a for a in args
+    )

@@ -8,6 +8,7 @@ for any ufunc.
 
 from __future__ import annotations
 
+import operator
 from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
@@ -468,6 +469,14 @@ def identity(shape: int | tuple[int, ...] = (), dtype: DTypeLike = np.float64) -
     -------
     ndarray, shape (*shape, 4)
 
+    Raises
+    ------
+    TypeError
+        If ``shape`` is not an int or a sequence of ints, or ``dtype`` is not
+        float32 or float64.
+    ValueError
+        If ``shape`` has a negative length.
+
     Examples
     --------
     >>> import quatkit as qk
@@ -477,10 +486,33 @@ def identity(shape: int | tuple[int, ...] = (), dtype: DTypeLike = np.float64) -
     array([[0., 0., 0., 1.],
            [0., 0., 0., 1.]], dtype=float32)
     """
-    dtype = np.dtype(dtype)
-    if dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
-        raise TypeError(f"identity: `dtype` must be float32 or float64, got {dtype}")
-    leading = (shape,) if isinstance(shape, (int, np.integer)) else tuple(shape)
-    result = np.zeros(leading + (4,), dtype=dtype)
+    result = np.zeros(_leading_shape("identity", "shape", shape) + (4,), dtype=_float_dtype("identity", dtype))
     result[..., 3] = 1
     return result
+
+
+def _leading_shape(function: str, arg: str, shape: Any) -> tuple[int, ...]:
+    """``shape``, an int or a sequence of ints (numpy's ``operator.index`` rule, so
+    numpy integers but not floats), as a tuple of non-negative lengths."""
+    try:
+        lengths = (operator.index(shape),)
+    except TypeError:
+        try:
+            lengths = tuple(operator.index(n) for n in shape)
+        except TypeError:
+            raise TypeError(f"{function}: `{arg}` must be an int or a tuple of ints, got {shape!r}") from None
+    if any(n < 0 for n in lengths):
+        raise ValueError(f"{function}: `{arg}` must have non-negative lengths, got {shape!r}")
+    return lengths
+
+
+def _float_dtype(function: str, dtype: Any) -> np.dtype[Any]:
+    """``dtype`` as float32 or float64; anything else is a TypeError, as numpy's own
+    refusal of a dtype it does not understand is."""
+    try:
+        kind = np.dtype(dtype)
+    except TypeError:
+        raise TypeError(f"{function}: `dtype` must be float32 or float64, got {dtype!r}") from None
+    if kind not in (np.dtype(np.float32), np.dtype(np.float64)):
+        raise TypeError(f"{function}: `dtype` must be float32 or float64, got {kind}")
+    return kind

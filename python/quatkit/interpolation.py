@@ -7,14 +7,16 @@ canonicalized, so a sequence of results stays continuous.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Literal, overload
+import functools
+import math
+from typing import TYPE_CHECKING, Any, Literal, Mapping, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call, raw_first
-from ._sequence import call_as
+from ._dispatch import _loop_dtypes, _no_lazy_out, _prefixed, apply_gufunc, call, dtype_problem, holds_dask, raw_first
+from ._sequence import _renamed, apart_from_out, call_as
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -257,14 +259,23 @@ def interpolate(
     ``O((K + M) log K)``; a million queries into 10⁵ keys take a fraction of a
     second. Outside ``[times[0], times[-1]]`` the end keys hold.
 
+    ``times`` are checked as the kernel sees them, in the loop's dtype (float32 or
+    float64, from numpy's casting rules and ``dtype=``): int64 nanosecond stamps
+    near 1.7e18 that are 100 ns apart are equal in float64 and refused, as are
+    float64 times that round to equal float32 values under ``dtype=np.float32``.
+
+    With a dask array among ``times``, ``keys`` and ``t`` the result is a dask array
+    and nothing is computed until it is: each chunk of ``t`` is interpolated from
+    the whole track, whose checks (and Squad control points) then run per chunk.
+
     Parameters
     ----------
     times : array_like, shape (K,)
-        Strictly increasing key times.
+        Finite, strictly increasing key times.
     keys : array_like, shape (K, 4)
         The rotations at those times, any non-zero norm and any signs.
     t : array_like, any shape
-        Query times.
+        Query times: ``±inf`` gives the end keys, NaN gives NaN (with no warning).
     method : {"slerp", "nlerp", "squad"}
         Per segment: constant-speed Slerp, normalized lerp, or Shoemake's Squad,
         which passes through every key and is C¹ at the keys for uniformly spaced
@@ -280,8 +291,8 @@ def interpolate(
     Raises
     ------
     ValueError
-        If ``times`` is not strictly increasing, the shapes do not fit, or
-        ``method`` is not one of the three.
+        If ``times`` is not finite and strictly increasing in the loop's dtype, the
+        shapes do not fit, or ``method`` is not one of the three.
 
     Examples
     --------
@@ -300,18 +311,23 @@ def interpolate(
     if track is None:
         raise ValueError(f"interpolate: `method` must be 'slerp', 'nlerp' or 'squad', got {method!r}")
     times_array, keys_array = _track_arrays(times, keys)
+    if holds_dask(times_array, keys_array, t):
+        return _interpolate_lazily(track, method, times_array, keys_array, t, kwargs)
+    times_array = _increasing_times(track, times_array, keys_array, t, kwargs)
     consistent = _consistent_hemispheres(keys_array)
     if track is _core.track_squad:
         controls = consistent.copy()  # the end keys are their own control points
         if len(consistent) >= 3:
             call(_core.squad_control, consistent[:-2], consistent[1:-1], consistent[2:], out=controls[1:-1])
-        return call_as("interpolate", track, times_array, consistent, controls, t, **kwargs)
-    return call_as("interpolate", track, times_array, consistent, t, **kwargs)
+        return call_as("interpolate", track, *apart_from_out((times_array, consistent, controls, t), kwargs), **kwargs)
+    return call_as("interpolate", track, *apart_from_out((times_array, consistent, t), kwargs), **kwargs)
 
 
-def _track_arrays(times: ArrayLike, keys: ArrayLike) -> tuple[np.ndarray[Any, Any], np.ndarray[Any, Any]]:
-    """times (K,) strictly increasing and keys (K, 4), checked, as float arrays."""
-    times_array, keys_array = np.asarray(times), np.asarray(keys)
+def _track_arrays(times: Any, keys: Any) -> tuple[Any, Any]:
+    """times (K,) and keys (K, 4), their kinds and shapes checked: numpy arrays, keys
+    of a float dtype, or the dask arrays as given (checked from their metadata)."""
+    times_array = times if holds_dask(times) else np.asarray(times)
+    keys_array = keys if holds_dask(keys) else np.asarray(keys)
     for arg, value in (("times", times_array), ("keys", keys_array)):
         if value.dtype.kind not in "fiub":
             raise TypeError(
@@ -319,16 +335,69 @@ def _track_arrays(times: ArrayLike, keys: ArrayLike) -> tuple[np.ndarray[Any, An
             )
     if times_array.ndim != 1:
         raise ValueError(f"interpolate: `times` must have shape (K,), got {times_array.shape}")
-    if keys_array.shape != (len(times_array), 4):
+    if keys_array.shape != (times_array.shape[0], 4) and not any(map(math.isnan, keys_array.shape + times_array.shape)):
         raise ValueError(
-            f"interpolate: `keys` must have shape (K, 4) with K = {len(times_array)} as in `times`, "
+            f"interpolate: `keys` must have shape (K, 4) with K = {times_array.shape[0]} as in `times`, "
             f"got {keys_array.shape}"
         )
-    if not bool(np.all(times_array[1:] > times_array[:-1])):
-        raise ValueError("interpolate: `times` must be strictly increasing")
-    if keys_array.dtype.kind != "f":
+    if keys_array.dtype.kind != "f" and not holds_dask(keys_array):
         keys_array = keys_array.astype(np.result_type(keys_array.dtype, np.float32))
     return times_array, keys_array
+
+
+def _track_loop(track: np.ufunc, times: Any, keys: Any, t: Any, kwargs: Mapping[str, Any]) -> np.dtype[Any]:
+    """The dtype of the loop numpy picks for the track's call (``dtype=`` and
+    ``casting=`` included); numpy's TypeError when it picks none."""
+    operands = (times, keys, keys, t) if track.nin == 4 else (times, keys, t)  # squad's controls: keys' dtype
+    return _loop_dtypes(track, operands, dict(kwargs))[-1]
+
+
+def _increasing_times(
+    track: np.ufunc, times: np.ndarray[Any, Any], keys: Any, t: Any, kwargs: Mapping[str, Any]
+) -> np.ndarray[Any, Any]:
+    """``times`` as the kernel sees them, in the loop's dtype, checked there to be
+    strictly increasing and finite."""
+    try:
+        with np.errstate(over="ignore"):  # a time beyond float32's range: reported as infinite below
+            seen = times.astype(_track_loop(track, times, keys, t, kwargs), copy=False)
+    except TypeError:  # no loop for these dtypes: the track's call says which argument
+        seen = times
+    increasing = seen[1:] > seen[:-1]
+    if not increasing.all():
+        i = int(np.argmin(increasing))
+        if times[i] < times[i + 1]:  # distinct as given: the conversion made them equal
+            raise ValueError(
+                f"interpolate: `times` must be strictly increasing in {seen.dtype}, the loop's precision; "
+                f"times[{i}] == times[{i + 1}] after conversion from {times.dtype}"
+            )
+        raise ValueError(
+            f"interpolate: `times` must be strictly increasing, got times[{i}] = {times[i]}, "
+            f"times[{i + 1}] = {times[i + 1]}"
+        )
+    finite = np.isfinite(seen)
+    if not finite.all():
+        i = int(np.argmin(finite))
+        converted = f" after conversion from {times.dtype}" if np.isfinite(times[i]) else ""
+        raise ValueError(f"interpolate: `times` must be finite, got times[{i}] = {seen[i]}{converted}")
+    return seen
+
+
+def _interpolate_lazily(
+    track: np.ufunc, method: str, times: Any, keys: Any, t: Any, kwargs: Mapping[str, Any]
+) -> FloatArray:
+    """:func:`interpolate` as a dask graph over the chunks of ``t``, each chunk given
+    the whole track: shapes and dtypes are checked now, times when a chunk is computed."""
+    if kwargs.get("out") is not None:
+        raise _renamed("interpolate", track, _no_lazy_out(track))
+    try:
+        loop = _track_loop(track, times, keys, t, kwargs)
+    except TypeError as exc:
+        problem = dtype_problem("interpolate", ("times", "keys", "t"), (times, keys, t))
+        raise problem or _prefixed("interpolate", exc) from None
+    query = np.asarray(t, dtype=loop) if type(t) in (int, float) else t  # a weak scalar, as in _dispatch
+    function = functools.partial(interpolate, method=method)
+    lazy = apply_gufunc(function, "(n),(n,4),()->(4)", [times, keys, query], dict(kwargs), [loop], name="interpolate")
+    return lazy  # type: ignore[no-any-return]
 
 
 def _consistent_hemispheres(keys: np.ndarray[Any, Any]) -> np.ndarray[Any, Any]:

@@ -15,7 +15,8 @@ from numpy.typing import ArrayLike, DTypeLike
 
 from . import _core
 from ._dispatch import call, raw_first
-from ._sequence import call_as, call_sequence, steps_like, weights_like
+from .algebra import _float_dtype, _leading_shape
+from ._sequence import apart_from_out, call_as, call_sequence, steps_like, weights_like
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -200,7 +201,8 @@ def integrate_path(
            [ 0.      ,  0.      ,  0.      , -1.      ]])
     """
     ufunc = _by_frame("integrate_path", _INTEGRATE_PATH, frame)
-    return call_as("integrate_path", ufunc, q0, omega, steps_like(dt, omega, (q0, omega), kwargs), **kwargs)
+    args = apart_from_out((q0, omega, steps_like(dt, omega, (q0, omega), kwargs)), kwargs)
+    return call_as("integrate_path", ufunc, *args, **kwargs)
 
 
 @overload
@@ -395,7 +397,8 @@ def mean(q: ArrayLike, weights: ArrayLike | None = None, **kwargs: Unpack[UFuncK
     >>> qk.to_rotvec(qk.mean(q * [[1.0], [-1.0]])).round(12)  # signs do not matter
     array([0. , 0. , 0.2])
     """
-    return call_sequence(_core.mean, q, weights_like("mean", weights, q, 2, kwargs), **kwargs)
+    args = apart_from_out((q, weights_like("mean", weights, q, 2, kwargs)), kwargs)
+    return call_sequence(_core.mean, *args, **kwargs)
 
 
 @overload
@@ -450,7 +453,8 @@ def align_vectors(
     >>> qk.align_vectors(qk.rotate(q, b), b).round(12) == q.round(12)
     array([ True,  True,  True,  True])
     """
-    return call_sequence(_core.align_vectors, a, b, weights_like("align_vectors", weights, a, 2, kwargs), **kwargs)
+    args = apart_from_out((a, b, weights_like("align_vectors", weights, a, 2, kwargs)), kwargs)
+    return call_sequence(_core.align_vectors, *args, **kwargs)
 
 
 @overload
@@ -501,6 +505,14 @@ def random(
     ndarray, shape size + (4,)
         Unit quaternions.
 
+    Raises
+    ------
+    TypeError
+        If ``size`` is not an int or a sequence of ints, or ``dtype`` is not
+        float32 or float64.
+    ValueError
+        If ``size`` has a negative length.
+
     Examples
     --------
     >>> import numpy as np
@@ -511,10 +523,8 @@ def random(
     >>> bool(np.array_equal(q, qk.random(1000, rng=np.random.default_rng(7))))
     True
     """
-    kind: np.dtype[Any] = np.dtype(dtype)
-    if kind not in (np.dtype(np.float32), np.dtype(np.float64)):
-        raise ValueError(f"random: `dtype` must be float32 or float64, got {kind}")
-    shape = () if size is None else (int(size),) if isinstance(size, (int, np.integer)) else tuple(size)
+    kind = _float_dtype("random", dtype)
+    shape = () if size is None else _leading_shape("random", "size", size)
     u = np.random.default_rng(rng).random(shape + (3,), dtype=kind)
     r1, r2 = np.sqrt(1 - u[..., 0]), np.sqrt(u[..., 0])
     theta1, theta2 = kind.type(2 * np.pi) * u[..., 1], kind.type(2 * np.pi) * u[..., 2]
