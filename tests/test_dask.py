@@ -262,6 +262,104 @@ def test_out_and_where_are_refused_with_dask(rng):
         qk.rotate(q.compute(), v.compute(), where=np.ones(10, bool))
 
 
+# ------------------------------------------------------- nothing computed early
+
+
+class Loads:
+    """Dask arrays whose one task counts its runs (``count``): a ``dask.delayed``
+    returning the numpy array, wrapped by ``da.from_delayed``, in chunks of 2 along
+    every axis (core axes included, which the call joins)."""
+
+    def __init__(self):
+        self.count = 0
+
+    def __call__(self, a):
+        import dask
+
+        def load():
+            self.count += 1
+            return a
+
+        lazy = da.from_delayed(dask.delayed(load)(), shape=a.shape, dtype=a.dtype)
+        return lazy.rechunk(2) if a.ndim else lazy
+
+
+def _sequence_cases(rng):
+    """(function, numpy arguments, keywords) of the functions that read a whole
+    sequence axis: every argument is made lazy in turn."""
+    q, weights = quats(rng, (3, 5)), rng.uniform(0.1, 1.0, (3, 5))
+    a, b = vectors(rng, (3, 5)), vectors(rng, (3, 5))
+    times, keys, t = np.cumsum(rng.uniform(0.5, 1.5, 6)), quats(rng, 6), rng.uniform(-1.0, 8.0, 10)
+    q0, omega = quats(rng, 3), vectors(rng, (3, 5))
+    return {
+        "mean": (qk.mean, [q, weights], {}),
+        "mean-unweighted": (qk.mean, [q], {}),
+        "align_vectors": (qk.align_vectors, [a, b, weights], {}),
+        "align_vectors-unweighted": (qk.align_vectors, [a, b], {}),
+        "interpolate": (qk.interpolate, [times, keys, t], {}),
+        "interpolate-squad": (qk.interpolate, [times, keys, t], {"method": "squad"}),
+        "interpolate-float32": (
+            qk.interpolate,
+            [times.astype(np.float32), keys.astype(np.float32), np.float32(2.5)],
+            {"method": "nlerp"},
+        ),
+        "interpolate-dtype": (qk.interpolate, [times, keys, t], {"dtype": np.float32}),
+        "integrate_path": (qk.integrate_path, [q0, omega, np.array(0.05)], {}),
+        "integrate_path-python-step": (lambda q0, omega: qk.integrate_path(q0, omega, 0.05), [q0, omega], {}),
+        "integrate_path-body": (qk.integrate_path, [q0, omega, rng.uniform(0.01, 0.1, (3, 5))], {"frame": "body"}),
+    }
+
+
+SEQUENCE_CASES = [
+    (case, i) for case, (_, args, _) in _sequence_cases(np.random.default_rng(0)).items() for i in range(len(args))
+]
+
+
+@pytest.mark.parametrize("case, lazy", SEQUENCE_CASES)
+def test_a_dask_argument_stays_lazy_and_the_result_is_dask(case, lazy, rng):
+    function, args, kwargs = _sequence_cases(rng)[case]
+    expected = function(*args, **kwargs)
+    loads = Loads()
+    result = function(*[loads(a) if i == lazy else a for i, a in enumerate(args)], **kwargs)
+    assert loads.count == 0  # building the graph computed nothing
+    assert isinstance(result, da.Array)
+    computed = result.compute()
+    assert loads.count >= 1 and computed.dtype == expected.dtype
+    assert_same(computed, expected)
+
+
+def test_interpolate_with_numpy_queries_into_a_dask_track_is_dask(rng):
+    times, keys, t = np.arange(5.0), quats(rng, 5), np.linspace(-1.0, 5.0, 7)
+    result = qk.interpolate(da.from_array(times), da.from_array(keys), t)
+    assert isinstance(result, da.Array) and result.shape == (7, 4)
+    assert_same(result.compute(), qk.interpolate(times, keys, t))
+
+
+def test_checks_that_need_the_values_run_when_computed(rng):
+    loads = Loads()
+    weights = loads(np.array([[1.0, -1.0, 1.0]]))
+    result = qk.mean(quats(rng, (1, 3)), weights)
+    assert loads.count == 0
+    with pytest.raises(ValueError, match=r"^mean: `weights` must be non-negative$"):
+        result.compute()
+    unsorted = qk.interpolate(loads(np.array([0.0, 2.0, 1.0])), quats(rng, 3), 0.5)
+    with pytest.raises(ValueError, match=r"^interpolate: `times` must be strictly increasing"):
+        unsorted.compute()
+
+
+def test_interpolate_checks_shapes_and_dtypes_when_the_graph_is_built(rng):
+    times, keys = da.from_array(np.arange(3.0)), da.from_array(quats(rng, 3))
+    message = r"^interpolate: `keys` must have shape \(K, 4\) with K = 3 as in `times`, got \(2, 4\)$"
+    with pytest.raises(ValueError, match=message):
+        qk.interpolate(times, keys[:2], 0.5)
+    with pytest.raises(TypeError, match=r"^interpolate: `t` must be a real number array .* got complex128$"):
+        qk.interpolate(times, keys, da.ones(3, dtype=complex))
+    with pytest.raises(TypeError, match=r"^interpolate: `keys` must be float32 or float64 .* got longdouble$"):
+        qk.interpolate(times, keys.astype(np.longdouble), 0.5)
+    with pytest.raises(TypeError, match=r"^interpolate: `out` cannot be given with dask arrays"):
+        qk.interpolate(times, keys, np.zeros(3), out=np.empty((3, 4)))
+
+
 # ------------------------------------------------------------------ pickling
 
 

@@ -184,3 +184,91 @@ def test_out_of_range_axes_are_not_blamed_on_the_shape():
         qk.normalize(np.ones((4, 5)), axes=[(7,), (0,)])
     assert "must have shape" not in str(info.value), str(info.value)
     assert str(info.value).startswith("normalize: ")
+
+
+# ---------------------------------------------- real dtypes with no float loop
+
+from conftest import PUBLIC, Public, quats, valid_args  # noqa: E402
+
+#: The public array functions PUBLIC has no row for: their arguments' core shapes,
+#: a sequence length given as a string.
+_MORE_ROWS = {
+    "arcball_point": Public("arcball_point", {"xy": (2,)}, [(3,)], {}),
+    "angular_velocity-body": Public("angular_velocity", {"p": (4,), "q": (4,), "dt": ()}, [(3,)], {"frame": "body"}),
+    "slerp-spins": Public("slerp", {"p": (4,), "q": (4,), "t": (), "spins": ()}, [(4,)], {}),
+    "integrate_path": Public("integrate_path", {"q0": (4,), "omega": ("n", 3), "dt": ("n",)}, [("n", 4)], {}),
+    "integrate_path-body": Public(
+        "integrate_path", {"q0": (4,), "omega": ("n", 3), "dt": ("n",)}, [("n", 4)], {"frame": "body"}
+    ),
+    "mean": Public("mean", {"q": ("n", 4), "weights": ("n",)}, [(4,)], {}),
+    "align_vectors": Public("align_vectors", {"a": ("n", 3), "b": ("n", 3), "weights": ("n",)}, [(4,)], {}),
+    "interpolate": Public("interpolate", {"times": ("n",), "keys": ("n", 4), "t": ()}, [(4,)], {}),
+}
+_ROWS = {**PUBLIC, **_MORE_ROWS}
+
+
+def _arguments(rng, key):
+    """Valid float64 arguments of the row ``key``, by name."""
+    if key == "interpolate":
+        return {"times": np.arange(3.0), "keys": quats(rng, 3), "t": rng.uniform(0.0, 2.0, 2)}
+    given = dict(zip(_ROWS[key].arguments, valid_args(rng, _ROWS[key], (2,))))
+    for name in ("weights", "dt"):  # non-negative
+        if name in given:
+            given[name] = np.abs(given[name])
+    return given
+
+
+@pytest.mark.skipif(np.dtype(np.longdouble) == np.dtype(np.float64), reason="longdouble is float64 here")
+@pytest.mark.parametrize("key, arg", [(key, arg) for key, row in _ROWS.items() for arg in row.arguments])
+def test_longdouble_names_function_argument_and_dtype(key, arg, rng):
+    given = _arguments(rng, key)
+    _ROWS[key](**given)  # the float64 arguments are fine
+    given[arg] = np.asarray(given[arg], np.longdouble)
+    message = (
+        f"{_ROWS[key].name}: `{arg}` must be float32 or float64 (or a type that casts safely to them), got longdouble"
+    )
+    with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
+        _ROWS[key](**given)
+
+
+# ------------------------------------------------------- shapes and dtypes given
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: qk.random(2.0), "random: `size` must be an int or a tuple of ints, got 2.0"),
+        (lambda: qk.random((2, 1.5)), "random: `size` must be an int or a tuple of ints, got (2, 1.5)"),
+        (
+            lambda: qk.identity(np.float32),
+            "identity: `shape` must be an int or a tuple of ints, got <class 'numpy.float32'>",
+        ),
+        (lambda: qk.identity("3"), "identity: `shape` must be an int or a tuple of ints, got '3'"),
+    ],
+)
+def test_a_shape_that_is_not_ints_names_the_argument(call, message):
+    with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
+        call()
+
+
+@pytest.mark.parametrize("function, arg", [(qk.random, "size"), (qk.identity, "shape")])
+def test_a_negative_length_names_the_argument(function, arg):
+    message = f"{function.__name__}: `{arg}` must have non-negative lengths, got (2, -1)"
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        function((2, -1))
+
+
+@pytest.mark.parametrize("function", [qk.random, qk.identity])
+@pytest.mark.parametrize(
+    "dtype, shown", [(np.int64, "int64"), (np.float16, "float16"), ("complex64", "complex64"), ("foo", "'foo'")]
+)
+def test_a_bad_dtype_is_a_type_error_in_random_and_identity_alike(function, dtype, shown):
+    message = f"{function.__name__}: `dtype` must be float32 or float64, got {shown}"
+    with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
+        function(3, dtype=dtype)
+
+
+def test_shapes_and_dtypes_that_are_fine():
+    assert qk.identity(np.int8(2), np.float32).shape == (2, 4)
+    assert qk.random([np.int64(2), 3], rng=1, dtype="float32").shape == (2, 3, 4)
+    assert qk.random(0).shape == (0, 4)

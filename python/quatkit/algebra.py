@@ -494,6 +494,7 @@ def identity(shape: int | tuple[int, ...] = (), dtype: DTypeLike = np.float64) -
 def _leading_shape(function: str, arg: str, shape: Any) -> tuple[int, ...]:
     """``shape``, an int or a sequence of ints (numpy's ``operator.index`` rule, so
     numpy integers but not floats), as a tuple of non-negative lengths."""
+    lengths: tuple[int, ...]
     try:
         lengths = (operator.index(shape),)
     except TypeError:
@@ -510,7 +511,7 @@ def _float_dtype(function: str, dtype: Any) -> np.dtype[Any]:
     """``dtype`` as float32 or float64; anything else is a TypeError, as numpy's own
     refusal of a dtype it does not understand is."""
     try:
-        kind = np.dtype(dtype)
+        kind: np.dtype[Any] = np.dtype(dtype)
     except TypeError:
         raise TypeError(f"{function}: `dtype` must be float32 or float64, got {dtype!r}") from None
     if kind not in (np.dtype(np.float32), np.dtype(np.float64)):

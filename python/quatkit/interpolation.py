@@ -356,12 +356,22 @@ def _increasing_times(
     track: np.ufunc, times: np.ndarray[Any, Any], keys: Any, t: Any, kwargs: Mapping[str, Any]
 ) -> np.ndarray[Any, Any]:
     """``times`` as the kernel sees them, in the loop's dtype, checked there to be
-    strictly increasing and finite."""
-    try:
+    strictly increasing and finite.
+
+    Float times go to a loop at least as wide unless ``dtype=`` or ``signature=``
+    says otherwise, exactly: then they are checked as given (the resolution of the
+    loop costs more than the rest of the check).
+    """
+    loop = times.dtype
+    if times.dtype.kind != "f" or "dtype" in kwargs or "signature" in kwargs:
+        try:
+            loop = _track_loop(track, times, keys, t, kwargs)
+        except TypeError:  # no loop for these dtypes: the track's call says which argument
+            pass
+    seen = times
+    if loop != times.dtype:
         with np.errstate(over="ignore"):  # a time beyond float32's range: reported as infinite below
-            seen = times.astype(_track_loop(track, times, keys, t, kwargs), copy=False)
-    except TypeError:  # no loop for these dtypes: the track's call says which argument
-        seen = times
+            seen = times.astype(loop)
     increasing = seen[1:] > seen[:-1]
     if not increasing.all():
         i = int(np.argmin(increasing))
@@ -374,11 +384,10 @@ def _increasing_times(
             f"interpolate: `times` must be strictly increasing, got times[{i}] = {times[i]}, "
             f"times[{i + 1}] = {times[i + 1]}"
         )
-    finite = np.isfinite(seen)
-    if not finite.all():
-        i = int(np.argmin(finite))
-        converted = f" after conversion from {times.dtype}" if np.isfinite(times[i]) else ""
-        raise ValueError(f"interpolate: `times` must be finite, got times[{i}] = {seen[i]}{converted}")
+    for i in (0, len(seen) - 1) if len(seen) else ():  # increasing: only an end can be infinite
+        if not math.isfinite(seen[i]):
+            converted = f" after conversion from {times.dtype}" if math.isfinite(times[i]) else ""
+            raise ValueError(f"interpolate: `times` must be finite, got times[{i}] = {seen[i]}{converted}")
     return seen
 
 
