@@ -193,8 +193,8 @@ def weights_like(
     function: str, weights: Any, items: Any, core_ndim: int, kwargs: Mapping[str, Any], position: int = 0
 ) -> Any:
     """Unit weights along ``items``' sequence axis when ``weights`` is None (a stride-0
-    view), else ``weights`` after checking that none is negative: now for numpy
-    input, chunk by chunk when computed for a dask array (which stays lazy)."""
+    view), else ``weights`` checked to have none negative: at once for numpy input,
+    chunk by chunk as they are computed for a dask array (which stays lazy)."""
     if weights is None:
         n = _length(items, core_ndim, kwargs, position)
         if n is None:

@@ -15,8 +15,8 @@ from numpy.typing import ArrayLike, DTypeLike
 
 from . import _core
 from ._dispatch import call, raw_first
-from .algebra import _float_dtype, _leading_shape
 from ._sequence import apart_from_out, call_as, call_sequence, steps_like, weights_like
+from .algebra import _float_dtype, _leading_shape
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
