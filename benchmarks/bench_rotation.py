@@ -1,0 +1,65 @@
+"""Benchmark cases of the rotation family: rotate and transform, by one or by N rotations."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from benchmarks import baseline as B
+from benchmarks.suite import Case, Rotation, npq, npq_peer, scipy_peer
+
+try:
+    from scipy.spatial.transform import RigidTransform  # SciPy >= 1.16
+except ImportError:
+    RigidTransform = None
+
+
+def _scipy_rotate_translate(q, t, v):
+    if RigidTransform is not None:
+        return RigidTransform.from_components(t, Rotation.from_quat(q)).apply(v)
+    return Rotation.from_quat(q).apply(v) + t
+
+
+def _npq_rotate_each(q, v):
+    # q v q* with each point as a pure quaternion: numpy-quaternion's way for N rotations
+    # (rotate_vectors would rotate every point by every rotation).
+    return npq.as_vector_part(q * npq.from_vector_part(v) * np.conjugate(q))
+
+
+class RotateOneQ(Case):
+    name, kernel, target = "rotate (one q)", "rotate", "memory"
+    baseline = staticmethod(B.rotate)
+    peers = (scipy_peer(lambda q, v: Rotation.from_quat(q).apply(v))
+             + npq_peer(lambda q, v: npq.rotate_vectors(q, v), quaternion_result=False))
+
+    def inputs(self, s):
+        return s.one_quaternion(), s.points()
+
+
+class RotateNQ(Case):
+    name, kernel, target = "rotate (N q)", "rotate", "memory"
+    baseline = staticmethod(B.rotate)
+    peers = (scipy_peer(lambda q, v: Rotation.from_quat(q).apply(v))
+             + npq_peer(_npq_rotate_each, quaternion_result=False))
+
+    def inputs(self, s):
+        return s.quaternions(), s.points()
+
+
+class TransformOnePose(Case):
+    name, kernel, target = "transform (one pose)", "transform", "memory"
+    baseline = staticmethod(B.transform)
+    peers = (scipy_peer(_scipy_rotate_translate)
+             + npq_peer(lambda q, t, v: npq.rotate_vectors(q, v) + t, quaternion_result=False))
+
+    def inputs(self, s):
+        return s.one_quaternion(), s.one_point(1), s.points()
+
+
+class TransformNPoses(Case):
+    name, kernel, target = "transform (N poses)", "transform", "memory"
+    baseline = staticmethod(B.transform)
+    peers = (scipy_peer(_scipy_rotate_translate)
+             + npq_peer(lambda q, t, v: _npq_rotate_each(q, v) + t, quaternion_result=False))
+
+    def inputs(self, s):
+        return s.quaternions(), s.points(1), s.points()

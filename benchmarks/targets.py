@@ -1,0 +1,48 @@
+"""The project's speed targets, and the verdict of one table row against them.
+
+The report shows the verdicts with ``--targets``; the JSON always records them.
+"""
+
+from __future__ import annotations
+
+#: Memory-bound kernels (Case.target "memory"): at least this fraction of the copy
+#: limit, per N.
+MEMORY_TARGETS = {10**7: 0.9, 10**4: 0.5}
+#: Transcendental kernels (Case.target "transcendental"): at N, at least these times
+#: faster than the NumPy baseline and than the best peer.
+TRANSCENDENTAL_TARGET = (10**6, 15.0, 5.0)
+#: One rotate on one quaternion and one point (float64): the raw ufunc's µs per call,
+#: and what the façade may add to it.
+SMALL_CALL_TARGET_US, FACADE_OVERHEAD_TARGET_US = 1.0, 0.2
+#: Two threads against one on the compute-bound kernels, float64, out= given.
+THREAD_SCALING_N = 10**6
+THREAD_SCALING_TARGET = 1.7
+
+
+def row_verdict(target: str | None, row: dict) -> str | None:
+    """'ok' or 'MISS ...' where a target of kind `target` applies to this row, else None."""
+    n = row["n"]
+    if target == "memory" and n in MEMORY_TARGETS:
+        goal = MEMORY_TARGETS[n]
+        return "ok" if row["copy_fraction"] >= goal else f"MISS copy<{goal}"
+    if target == "transcendental" and n == TRANSCENDENTAL_TARGET[0] and row["compared"]:
+        _, vs_numpy, vs_peer = TRANSCENDENTAL_TARGET
+        misses = []
+        if row["speedup_vs_numpy"] is not None and row["speedup_vs_numpy"] < vs_numpy:
+            misses.append(f"numpy<{vs_numpy:g}x")
+        if row["speedup_vs_best_peer"] is not None and row["speedup_vs_best_peer"] < vs_peer:
+            misses.append(f"peer<{vs_peer:g}x")
+        return "MISS " + ",".join(misses) if misses else "ok"
+    return None
+
+
+def small_call_verdict(micros: float) -> str:
+    return "ok" if micros <= SMALL_CALL_TARGET_US else "MISS"
+
+
+def facade_verdict(overhead_micros: float) -> str:
+    return "ok" if overhead_micros <= FACADE_OVERHEAD_TARGET_US else "MISS"
+
+
+def scaling_verdict(speedup: float) -> str:
+    return "ok" if speedup >= THREAD_SCALING_TARGET else f"MISS <{THREAD_SCALING_TARGET:g}x"
