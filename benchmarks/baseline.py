@@ -5,7 +5,8 @@ Written for clarity, the way a careful NumPy user would write them, not for spee
 Quaternions are the last axis, length 4, stored [x, y, z, w] (vector part first);
 points are the last axis of length 3; matrices the last two axes (3, 3), acting on
 column vectors. Every function broadcasts over leading axes. Formulas follow
-/work/shared/CONVENTIONS.md and the reference text seed/quaternion-faq.txt.
+docs/conventions.md and the reference text it names (the Quaternion article of the
+comp.graphics.algorithms FAQ).
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ def sin_over(x):
 
 
 def with_nonnegative_w(q):
-    """The representative of ±q with w >= 0, what constructors return (CONVENTIONS.md)."""
+    """The representative of ±q with w >= 0, what constructors return (docs/conventions.md)."""
     return np.where(scalar_part(q) < 0, -q, q)
 
 

@@ -71,7 +71,7 @@ def enough(count: int, spent: float, budget: float, timing: Timing, least: int =
 
 class _CollectorOff:
     """The garbage collector off inside the block (a collection inside a sample is
-    noise that can be avoided), as it was before after it."""
+    noise that can be avoided), restored on leaving it."""
 
     def __enter__(self):
         self.was_enabled = gc.isenabled()

@@ -1,7 +1,7 @@
 """quatkit's main benchmark: every kernel against the pure-NumPy baseline, the installed
 peers (SciPy's Rotation, numpy-quaternion) and the memory-bandwidth limit.
 
-    PYTHONPATH=python python3 -m benchmarks.run        # the default set, a minute or two
+    PYTHONPATH=python python3 -m benchmarks.run        # the default set
     PYTHONPATH=python python3 -m benchmarks.run --quick --ops rotate,multiply --dtypes float64
     PYTHONPATH=python python3 -m benchmarks.run --compare-max-n 1e7   # NumPy and peers at 10⁷ too
     PYTHONPATH=python python3 -m benchmarks.run --targets   # with the verdicts of benchmarks/targets.py
@@ -33,7 +33,8 @@ import numpy as np
 
 from benchmarks import plot, report, targets
 from benchmarks.cases import CASES
-from benchmarks.harness import Timing, paired_seconds, seconds_per_call, small_call, thread_scaling, wait_for_idle_threads
+from benchmarks.harness import (Timing, paired_seconds, seconds_per_call, small_call, thread_scaling,
+                                wait_for_idle_threads)
 from benchmarks.roofline import CopyLimit
 from benchmarks.suite import SIZES, Case, Rotation, Samples, as_tuple, npq
 
@@ -175,7 +176,7 @@ def parse_args(argv=None):
     parser.add_argument("--long-call", type=float, default=0.25,
                         help="a call longer than this many seconds is timed once (default 0.25)")
     parser.add_argument("--compare-max-n", type=float, default=1e6,
-                        help="time NumPy and the peers up to this N (default 1e6; 1e7 takes several minutes more)")
+                        help="time NumPy and the peers up to this N (default 1e6; at 1e7 they are most of the run)")
     parser.add_argument("--json", type=Path, default=RESULTS_DIR / "latest.json", help="results file")
     parser.add_argument("--png", type=Path, default=RESULTS_DIR / "latest.png", help="plot file")
     parser.add_argument("--no-peers", action="store_true", help="time quatkit, NumPy and the copy limit only")

@@ -101,7 +101,8 @@ def test_every_case_names_a_ufunc_quatkit_has():
 # --------------------------------------------------------------------------- asv's layout
 
 # asv's benchmark prefixes, in either spelling (its "Writing benchmarks" page).
-ASV_NAME = re.compile(r"^(time_|track_|mem_|peakmem_|timeraw_|Time[A-Z_]|Track[A-Z_]|Mem[A-Z_]|PeakMem[A-Z_]|Timeraw[A-Z_])")
+ASV_NAME = re.compile(r"^(time_|track_|mem_|peakmem_|timeraw_"
+                      r"|Time[A-Z_]|Track[A-Z_]|Mem[A-Z_]|PeakMem[A-Z_]|Timeraw[A-Z_])")
 
 
 def asv_benchmarks():
