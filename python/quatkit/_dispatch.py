@@ -1,6 +1,7 @@
 """Calling a raw ufunc from the façade: errors that name the argument, and dask arrays.
 
-The success path is the bare ufunc call inside a ``try``: free in CPython. Only when
+The success path is the ufunc call inside a ``try`` (in the error state of :func:`run`,
+so that floating-point warnings point at the caller). Only when
 the call raises does :func:`call` look further. Then either an argument is a dask
 array, and the call is rebuilt lazily with :func:`dask.array.apply_gufunc`, or
 numpy refused the arguments, and :func:`explain` works out which one was wrong and
@@ -48,7 +49,8 @@ import importlib
 import math
 import re
 import sys
-from typing import TYPE_CHECKING, Any, Callable, Sequence, TypeVar, Union, overload
+import warnings
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence, TypeVar, Union, overload
 
 import numpy as np
 
@@ -99,13 +101,114 @@ def call(ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> Any:
             # until memory runs out.
             raise _no_lazy_out(ufunc)
     try:
-        return ufunc(*args, **kwargs)
+        return run(ufunc.__name__, ufunc, args, kwargs)
     except Exception as exc:
         if holds_dask(*args, kwargs.get("out")):
             return _call_lazily(ufunc, args, kwargs)
         if isinstance(exc, (ValueError, TypeError)):
             raise explain(ufunc, args, kwargs, exc) from None
         raise
+
+
+# ------------------------------------------------------ floating-point warnings
+#
+# numpy issues a ufunc's "invalid value encountered in <ufunc>" warning with
+# stacklevel 1: at the Python frame that called the ufunc. From a façade function
+# that frame is quatkit's own, and the ufunc may be a variant (slerp_spins,
+# track_slerp). So for the error kinds whose mode is "warn", :func:`run` switches the
+# mode to "call" for the one ufunc call, with an errcall (:class:`_Reporter`) that
+# warns at the first frame outside quatkit and names the public function; and a
+# FloatingPointError ("raise") is given the public function's name. Every other
+# mode ("ignore", "raise", "print", "log", a user's "call") is left as it is, a
+# user's errcall included: the reporter passes its calls on. The bare call of an
+# entry point (cpp/entry.hpp) calls the ufunc from C, so numpy's own warning already
+# points at the caller's line and names the function: it never comes here.
+
+# numpy >= 2 keeps the error state in a context variable of opaque, immutable
+# objects; older numpy (or one that moves these names) gets np.errstate on every call.
+_umath: Any = sys.modules.get("numpy._core.umath") or sys.modules.get("numpy.core.umath")
+_extobj_contextvar: Any = getattr(_umath, "_extobj_contextvar", None)
+_get_extobj_dict: Any = getattr(_umath, "_get_extobj_dict", None)
+_make_extobj: Any = getattr(_umath, "_make_extobj", None)
+if _get_extobj_dict is None or _make_extobj is None:
+    _extobj_contextvar = None
+
+#: numpy's names of the error kinds in an errcall, and its errstate keywords.
+_KINDS = {"divide by zero": "divide", "overflow": "over", "underflow": "under", "invalid value": "invalid"}
+
+#: public function -> (the caller's error state, the state to run its ufuncs in, or
+#: None to run them as they are). One entry per function, replaced when the caller's
+#: state changes (compared by identity: the state objects are immutable).
+_STATES: dict[str, tuple[object, object]] = {}
+
+
+class _Reporter:
+    """numpy's errcall during one public function's ufunc call: a RuntimeWarning at the
+    caller's line for the kinds that were "warn", the user's errcall for the others."""
+
+    __slots__ = ("function", "warned", "user")
+
+    def __init__(self, function: str, warned: frozenset[str], user: Any) -> None:
+        self.function, self.warned, self.user = function, warned, user
+
+    def __call__(self, kind: str, flag: int) -> None:
+        if _KINDS.get(kind) in self.warned:
+            warnings.warn(f"{kind} encountered in {self.function}", RuntimeWarning, stacklevel=_outside_level())
+        else:
+            self.user(kind, flag)
+
+    def write(self, message: str) -> None:  # the "log" mode's call
+        self.user.write(message)
+
+
+def _outside_level() -> int:
+    """The ``stacklevel`` of the first frame outside the quatkit package, counted from
+    the caller of this function (level 1), however deep the façade's calls go."""
+    frame: Any = sys._getframe(1)
+    level = 1
+    while frame is not None and frame.f_globals.get("__name__", "").partition(".")[0] == "quatkit":
+        frame, level = frame.f_back, level + 1
+    return level
+
+
+def _reporting(function: str, modes: Mapping[str, Any]) -> tuple[frozenset[str], _Reporter] | None:
+    """The kinds to report for ``function`` under the error ``modes`` (np.geterr() and
+    "call"), and the reporter; None when no kind is "warn"."""
+    warned = frozenset(kind for kind in _KINDS.values() if modes[kind] == "warn")
+    return (warned, _Reporter(function, warned, modes.get("call"))) if warned else None
+
+
+def run(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any]) -> Any:
+    """``ufunc(*args, **kwargs)`` for the public function ``function``: its floating-point
+    warnings at the caller's line and its FloatingPointError naming ``function``."""
+    try:
+        if _extobj_contextvar is None:
+            reporting = _reporting(function, {**np.geterr(), "call": np.geterrcall()})
+            if reporting is None:
+                return ufunc(*args, **kwargs)
+            modes: dict[str, Any] = dict.fromkeys(reporting[0], "call")
+            with np.errstate(call=reporting[1], **modes):
+                return ufunc(*args, **kwargs)
+        current = _extobj_contextvar.get()
+        cached = _STATES.get(function)
+        if cached is None or cached[0] is not current:
+            reporting = _reporting(function, _get_extobj_dict())
+            state = None
+            if reporting is not None:
+                state = _make_extobj(call=reporting[1], **dict.fromkeys(reporting[0], "call"))
+            cached = _STATES[function] = (current, state)
+        if cached[1] is None:
+            return ufunc(*args, **kwargs)
+        token = _extobj_contextvar.set(cached[1])
+        try:
+            return ufunc(*args, **kwargs)
+        finally:
+            _extobj_contextvar.reset(token)
+    except FloatingPointError as exc:
+        text, own = str(exc), f" in {ufunc.__name__}"
+        if function == ufunc.__name__ or not text.endswith(own):
+            raise
+        raise FloatingPointError(text[: -len(own)] + f" in {function}") from None
 
 
 # ---------------------------------------------------------------- dask arrays

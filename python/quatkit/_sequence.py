@@ -28,6 +28,7 @@ from ._dispatch import (
     explain,
     holds_dask,
     refuse_lazy_out,
+    run,
 )
 
 if TYPE_CHECKING:
@@ -49,7 +50,7 @@ def call_sequence(ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> Any:
     if kwargs:
         refuse_lazy_out(ufunc, kwargs)
     try:
-        return ufunc(*args, **kwargs)
+        return run(ufunc.__name__, ufunc, args, kwargs)
     except Exception as exc:
         if holds_dask(*args, kwargs.get("out")):
             return _call_lazily(ufunc, args, kwargs)
@@ -69,7 +70,7 @@ def call_as(name: str, ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> Any:
     if kwargs:
         refuse_lazy_out(ufunc, kwargs)
     try:
-        return ufunc(*args, **kwargs)
+        return run(name, ufunc, args, kwargs)
     except Exception as exc:
         if holds_dask(*args, kwargs.get("out")):
             try:

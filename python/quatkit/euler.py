@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call
+from ._sequence import call_as
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -141,7 +141,7 @@ def from_euler(angles: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: 
         except (TypeError, ValueError):
             pass  # not real numbers: the ufunc call below names `angles` in its error
     try:
-        return call(ufunc, angles, **kwargs)
+        return call_as("from_euler", ufunc, angles, **kwargs)
     except (ValueError, TypeError) as exc:
         raise _renamed(exc, ufunc, "from_euler") from None
 
@@ -223,7 +223,7 @@ def to_euler(q: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: Unpack[
     if degrees:
         _check_degrees_out(kwargs.get("out"))
     try:
-        angles: Any = call(ufunc, q, **kwargs)
+        angles: Any = call_as("to_euler", ufunc, q, **kwargs)
     except (ValueError, TypeError) as exc:
         raise _renamed(exc, ufunc, "to_euler") from None
     if degrees:
