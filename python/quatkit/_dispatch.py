@@ -1,11 +1,16 @@
-"""Calling a raw ufunc from the façade: errors that name the argument, and dask arrays.
+"""Calling a raw ufunc from the façade: one call path for every public function.
 
-The success path is the ufunc call inside a ``try`` (in the error state of :func:`run`,
-so that floating-point warnings point at the caller). Only when
-the call raises does :func:`call` look further. Then either an argument is a dask
-array, and the call is rebuilt lazily with :func:`dask.array.apply_gufunc`, or
-numpy refused the arguments, and :func:`explain` works out which one was wrong and
-says so by name (numpy's own messages name only an operand index).
+Every façade function ends in ``call(function, ufunc, *args, **kwargs)``: the ufunc
+call on behalf of the public function ``function``, whose name then leads every
+message, whichever compiled variant runs (``slerp_spins`` for ``slerp(spins=)``, a
+track for ``interpolate``, one of 48 Euler ufuncs). The success path is the ufunc
+call inside a ``try``, in an error state that makes floating-point warnings point
+at the caller's line (see "floating-point warnings" below). Only when the call
+raises does :func:`call` look further. Then either an argument is a dask array, and
+the call is rebuilt lazily with :func:`dask.array.apply_gufunc`, or numpy refused
+the arguments, and :func:`explain` works out which one was wrong and says so by
+name (numpy's own messages name only an operand index), for fixed core sizes
+(``(4)``, ``(3,3)``) and for lengths that operands share (``(n,4)``) alike.
 
 Why dask arrays are found in the ``except`` branch
 --------------------------------------------------
@@ -13,14 +18,12 @@ A dask array handed to a numpy gufunc goes to dask's ``__array_ufunc__``, which
 calls ``apply_gufunc`` without output dtypes. dask then infers them by calling the
 ufunc on size-1 stand-ins, which every quatkit gufunc refuses (a core dimension of
 fixed size 4 or 3 cannot be 1: dask issue 5097), and dask raises ``ValueError``.
-So numpy inputs never pay for a dask check: an explicit ``type()`` test of every
-argument before the call costs about 80 ns of a 1 µs call, this costs nothing.
+So numpy inputs never pay for a dask check: no argument is inspected before the
+call succeeds.
 dask's own route can succeed only when every dask argument has a scalar core (as
 ``power(list_q, dask_t)``); it then computes the right numbers by dask's own
 rules, so it is left alone. The one thing checked before the call is a dask
-``out=`` (see :func:`call`): a few ns when no keyword is given, some 50 ns with a
-numpy ``out=``. ``_sequence``'s calls for the named-length ufuncs (``(n,4)``) route
-the same way.
+``out=`` (see :func:`call`), and only when keywords are given.
 
 Why each ufunc call is routed, not each façade function
 -------------------------------------------------------
@@ -60,7 +63,7 @@ if TYPE_CHECKING:
     from ._core import _TwoOutputs
     from ._typing import FloatArray
 
-__all__ = ["call", "raw_first", "explain", "holds_dask", "apply_gufunc", "refuse_lazy_out"]
+__all__ = ["call", "raw_first", "explain", "holds_dask", "apply_gufunc"]
 
 # Kinds numpy would never cast to a float loop: complex, object, bytes, str, void,
 # datetime, timedelta.
@@ -74,8 +77,8 @@ def raw_first(ufunc: np.ufunc) -> Callable[[_Function], _Function]:
     """Decorator: the façade function as an entry point that calls ``ufunc`` itself.
 
     For a function that, given exactly the ufunc's inputs by position and no keyword,
-    only calls the ufunc: such a call then goes to the ufunc from C, 0.01-0.03 µs
-    over the bare ufunc where the Python frame cost 0.07 µs. Every other call, and one
+    only calls the ufunc: such a call then goes to the ufunc from C, with no Python
+    frame (cpp/entry.hpp, the small-call fast path). Every other call, and one
     the ufunc refuses (``ValueError``, ``TypeError``), runs the function, which names
     the bad argument (:func:`call`) or routes dask arrays. The entry point passes for
     the function (inspect, doctest, help, pickling); what differs is in cpp/entry.hpp.
@@ -88,25 +91,47 @@ def raw_first(ufunc: np.ufunc) -> Callable[[_Function], _Function]:
 
 
 @overload
-def call(ufunc: _TwoOutputs[Any, Any], /, *args: Any, **kwargs: Any) -> tuple[FloatArray, FloatArray]: ...
+def call(
+    function: str, ufunc: _TwoOutputs[Any, Any], /, *args: Any, **kwargs: Any
+) -> tuple[FloatArray, FloatArray]: ...
 @overload
-def call(ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> FloatArray: ...
-def call(ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> Any:
-    """``ufunc(*args, **kwargs)``, lazily for dask arrays, with a message naming the argument when it fails."""
+def call(function: str, ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> FloatArray: ...
+def call(function: str, ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> Any:
+    """``ufunc(*args, **kwargs)`` on behalf of the public function ``function``.
+
+    ``kwargs`` are the ufunc's keywords, passed on as given. Floating-point warnings
+    point at the caller's line and, as errors, name ``function`` (the state of
+    :func:`_reporting_state`); dask arrays give a lazy call (:func:`_call_lazily`); a
+    refused call raises the error :func:`explain` gives, led by ``function``.
+    """
     if kwargs:
         out = kwargs.get("out")
         if out is not None and type(out) is not np.ndarray and holds_dask(out):
             # Never let numpy see a dask `out`: dask's dtype inference would call the
             # ufunc with it again, and again, each error message quoting the last,
             # until memory runs out.
-            raise _no_lazy_out(ufunc)
+            raise _no_lazy_out(function)
     try:
-        return run(ufunc.__name__, ufunc, args, kwargs)
+        if _extobj_contextvar is None:
+            return _call_in_errstate(function, ufunc, args, kwargs)
+        current = _extobj_contextvar.get()
+        cached = _STATES.get(function)
+        if cached is None or cached[0] is not current:
+            cached = _STATES[function] = (current, _reporting_state(function, _get_extobj_dict()))
+        if cached[1] is None:
+            return ufunc(*args, **kwargs)
+        token = _extobj_contextvar.set(cached[1])
+        try:
+            return ufunc(*args, **kwargs)
+        finally:
+            _extobj_contextvar.reset(token)
     except Exception as exc:
         if holds_dask(*args, kwargs.get("out")):
-            return _call_lazily(ufunc, args, kwargs)
+            return _call_lazily(function, ufunc, args, kwargs)
+        if isinstance(exc, FloatingPointError) and function != ufunc.__name__:
+            raise _floating_point_error(function, ufunc, exc) from None
         if isinstance(exc, (ValueError, TypeError)):
-            raise explain(ufunc, args, kwargs, exc) from None
+            raise explain(function, ufunc, args, kwargs, exc) from None
         raise
 
 
@@ -115,11 +140,11 @@ def call(ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> Any:
 # numpy issues a ufunc's "invalid value encountered in <ufunc>" warning with
 # stacklevel 1: at the Python frame that called the ufunc. From a façade function
 # that frame is quatkit's own, and the ufunc may be a variant (slerp_spins,
-# track_slerp). So for the error kinds whose mode is "warn", :func:`run` switches the
-# mode to "call" for the one ufunc call, with an errcall (:class:`_Reporter`) that
+# track_slerp). So for the error kinds whose mode is "warn", :func:`call` switches
+# them to "call" for the one ufunc call, with an errcall (:class:`_Reporter`) that
 # warns at the first frame outside quatkit and names the public function; and a
 # FloatingPointError ("raise") is given the public function's name. Every other
-# mode ("ignore", "raise", "print", "log", a user's "call") is left as it is, a
+# mode ("ignore", "raise", "print", "log", a user's "call") keeps its meaning, a
 # user's errcall included: the reporter passes its calls on. The bare call of an
 # entry point (cpp/entry.hpp) calls the ufunc from C, so numpy's own warning already
 # points at the caller's line and names the function: it never comes here.
@@ -171,44 +196,32 @@ def _outside_level() -> int:
     return level
 
 
-def _reporting(function: str, modes: Mapping[str, Any]) -> tuple[frozenset[str], _Reporter] | None:
-    """The kinds to report for ``function`` under the error ``modes`` (np.geterr() and
-    "call"), and the reporter; None when no kind is "warn"."""
+def _reporting(function: str, modes: Mapping[str, Any]) -> tuple[dict[str, Any], _Reporter] | None:
+    """The errstate keywords and the reporter that report ``function``'s warnings under
+    the error ``modes`` (np.geterr() and "call"); None when no kind is "warn"."""
     warned = frozenset(kind for kind in _KINDS.values() if modes[kind] == "warn")
-    return (warned, _Reporter(function, warned, modes.get("call"))) if warned else None
+    return (dict.fromkeys(warned, "call"), _Reporter(function, warned, modes.get("call"))) if warned else None
 
 
-def run(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any]) -> Any:
-    """``ufunc(*args, **kwargs)`` for the public function ``function``: its floating-point
-    warnings at the caller's line and its FloatingPointError naming ``function``."""
-    try:
-        if _extobj_contextvar is None:
-            reporting = _reporting(function, {**np.geterr(), "call": np.geterrcall()})
-            if reporting is None:
-                return ufunc(*args, **kwargs)
-            modes: dict[str, Any] = dict.fromkeys(reporting[0], "call")
-            with np.errstate(call=reporting[1], **modes):
-                return ufunc(*args, **kwargs)
-        current = _extobj_contextvar.get()
-        cached = _STATES.get(function)
-        if cached is None or cached[0] is not current:
-            reporting = _reporting(function, _get_extobj_dict())
-            state = None
-            if reporting is not None:
-                state = _make_extobj(call=reporting[1], **dict.fromkeys(reporting[0], "call"))
-            cached = _STATES[function] = (current, state)
-        if cached[1] is None:
-            return ufunc(*args, **kwargs)
-        token = _extobj_contextvar.set(cached[1])
-        try:
-            return ufunc(*args, **kwargs)
-        finally:
-            _extobj_contextvar.reset(token)
-    except FloatingPointError as exc:
-        text, own = str(exc), f" in {ufunc.__name__}"
-        if function == ufunc.__name__ or not text.endswith(own):
-            raise
-        raise FloatingPointError(text[: -len(own)] + f" in {function}") from None
+def _reporting_state(function: str, modes: Mapping[str, Any]) -> object:
+    """numpy's error state for :func:`_reporting`, or None (numpy >= 2)."""
+    reporting = _reporting(function, modes)
+    return None if reporting is None else _make_extobj(call=reporting[1], **reporting[0])
+
+
+def _call_in_errstate(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any]) -> Any:
+    """:func:`call`'s ufunc call through the public np.errstate (numpy < 2)."""
+    reporting = _reporting(function, {**np.geterr(), "call": np.geterrcall()})
+    if reporting is None:
+        return ufunc(*args, **kwargs)
+    with np.errstate(call=reporting[1], **reporting[0]):
+        return ufunc(*args, **kwargs)
+
+
+def _floating_point_error(function: str, ufunc: np.ufunc, exc: FloatingPointError) -> FloatingPointError:
+    """numpy's "invalid value encountered in <ufunc>" error, naming ``function`` instead."""
+    text, own = str(exc), f" in {ufunc.__name__}"
+    return FloatingPointError(text[: -len(own)] + f" in {function}" if text.endswith(own) else text)
 
 
 # ---------------------------------------------------------------- dask arrays
@@ -231,40 +244,32 @@ def holds_dask(*values: Any) -> bool:
     return False
 
 
-def _call_lazily(ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any]) -> Any:
+def _call_lazily(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any]) -> Any:
     """The ufunc call as a dask graph: checked now, computed chunk by chunk later."""
-    name = ufunc.__name__
     options = dict(kwargs)
     if options.pop("out", None) is not None:
-        raise _no_lazy_out(ufunc)
+        raise _no_lazy_out(function)
     if "where" in options:  # as numpy says it for numpy arrays (gufuncs take no `where`)
-        raise TypeError(f"{name}: {name}() got an unexpected keyword argument 'where'")
+        raise TypeError(f"{function}: {function}() got an unexpected keyword argument 'where'")
 
-    problem = _shape_problem(ufunc, args, _axes_given(ufunc, options), lazy=True)
+    problem = _shape_problem(function, ufunc, args, _axes_given(ufunc, options), lazy=True)
     if problem is not None:
         raise problem
     try:
         loop = _loop_dtypes(ufunc, args, options)
     except TypeError as exc:
-        raise explain(ufunc, args, kwargs, exc) from None
+        raise explain(function, ufunc, args, kwargs, exc) from None
 
     # Python scalars are "weak" for numpy (a float32 array times 0.5 stays float32),
     # but would reach the chunks as float64 0-d arrays: give them the loop's dtype.
     operands = [np.asarray(a, dtype=loop[i]) if type(a) in (int, float) else a for i, a in enumerate(args)]
     outputs = loop[ufunc.nin :]
-    return apply_gufunc(ufunc, ufunc.signature or "->", operands, options, outputs, name=name)
+    return apply_gufunc(ufunc, ufunc.signature or "->", operands, options, outputs, name=function)
 
 
-def refuse_lazy_out(ufunc: np.ufunc, kwargs: dict[str, Any]) -> None:
-    """Raise if ``out=`` holds a dask array (see :func:`call`): before any ufunc call."""
-    out = kwargs.get("out")
-    if out is not None and type(out) is not np.ndarray and holds_dask(out):
-        raise _no_lazy_out(ufunc)
-
-
-def _no_lazy_out(ufunc: np.ufunc) -> TypeError:
+def _no_lazy_out(function: str) -> TypeError:
     return TypeError(
-        f"{ufunc.__name__}: `out` cannot be given with dask arrays (they are immutable); assign the result instead"
+        f"{function}: `out` cannot be given with dask arrays (they are immutable); assign the result instead"
     )
 
 
@@ -307,7 +312,7 @@ def apply_gufunc(
             **placement,
         )
     except (ValueError, TypeError) as exc:
-        raise _prefixed(name, exc) from None
+        raise _named(name, exc) from None
 
 
 def _axes_given(ufunc: np.ufunc, options: dict[str, Any]) -> Any:
@@ -439,34 +444,45 @@ def _moved_core(shape: tuple[int, ...], core_ndim: int, axes: Any) -> tuple[int,
     return tuple(rest) + tuple(shape[i] for i in picked)
 
 
-def explain(ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any], exc: Exception) -> Exception:
-    """An exception of the same kind as ``exc`` that names the offending argument."""
-    name = ufunc.__name__
-    names = _core.ARGUMENTS.get(name, tuple(f"x{i + 1}" for i in range(len(args))))
-
+def explain(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any], exc: Exception) -> Exception:
+    """An exception of the same kind as ``exc``, led by ``function``, that names the
+    offending argument when one can be told: a non-real dtype, a core shape that
+    does not fit (fixed sizes, or a named length ``n`` that operands disagree on),
+    loop shapes that do not broadcast, an ``out`` of the wrong shape."""
+    names = _argument_names(ufunc, len(args))
     if isinstance(exc, TypeError):
         for arg_name, value in zip(names, args):
             dtype = _dtype_of(value)
             if dtype is not None and dtype.kind in _NON_REAL_KINDS:
                 return TypeError(
-                    f"{name}: `{arg_name}` must be a real number array (computed in float32 or float64), got {dtype}"
+                    f"{function}: `{arg_name}` must be a real number array (computed in float32 or float64), got {dtype}"
                 )
-        return _prefixed(name, exc)
+        return _named(function, exc, ufunc)
+    axes = _axes_given(ufunc, kwargs)
+    if axes is not None and _has_named_lengths(ufunc):
+        return _named(function, exc, ufunc)  # core axes moved over a length n: numpy's message says it best
+    problem = _shape_problem(function, ufunc, args, axes, out=kwargs.get("out"))
+    return problem if problem is not None else _named(function, exc, ufunc)
 
-    problem = _shape_problem(ufunc, args, kwargs.get("axes"))
-    if problem is None:
-        _, out_cores = _core_shapes(ufunc.signature or "->")
-        problem = _out_problem(ufunc, args, kwargs, out_cores)
-    return problem if problem is not None else _prefixed(name, exc)
+
+def _argument_names(ufunc: np.ufunc, count: int) -> tuple[str, ...]:
+    return _core.ARGUMENTS.get(ufunc.__name__, tuple(f"x{i + 1}" for i in range(count)))
 
 
-def _shape_problem(ufunc: np.ufunc, args: Sequence[Any], axes_list: Any, lazy: bool = False) -> ValueError | None:
-    """The error naming an argument of the wrong core shape or that does not
-    broadcast, or None when the shapes are fine (or cannot be told: a ragged list,
-    bad ``axes``, a dask array of unknown shape)."""
-    name = ufunc.__name__
-    names = _core.ARGUMENTS.get(name, tuple(f"x{i + 1}" for i in range(len(args))))
-    in_cores, _ = _core_shapes(ufunc.signature or "->")
+def _has_named_lengths(ufunc: np.ufunc) -> bool:
+    return re.search(r"[A-Za-z]", ufunc.signature or "") is not None
+
+
+def _shape_problem(
+    function: str, ufunc: np.ufunc, args: Sequence[Any], axes_list: Any, lazy: bool = False, out: Any = None
+) -> ValueError | None:
+    """The error naming an argument of the wrong core shape, two that disagree on a
+    named length, two that do not broadcast, or an ``out`` of the wrong shape (checked
+    when the core axes are where the signature puts them); None when the shapes are
+    fine or cannot be told (a ragged list, bad ``axes``, a dask array of unknown shape)."""
+    names = _argument_names(ufunc, len(args))
+    in_cores, out_cores = _core_shapes(ufunc.signature or "->")
+    lengths: dict[str, tuple[int, str]] = {}  # named length -> (its value, the argument that set it)
     loops: list[tuple[str, tuple[int, ...]]] = []
     for i, (arg_name, value, core) in enumerate(zip(names, args, in_cores)):
         shape = _shape_of(value)
@@ -476,8 +492,17 @@ def _shape_problem(ufunc: np.ufunc, args: Sequence[Any], axes_list: Any, lazy: b
         moved = _moved_core(shape, len(core), axes)
         if moved is None:
             return None
-        if len(moved) < len(core) or not _fits(moved[len(moved) - len(core) :], core):
-            return ValueError(f"{name}: `{arg_name}` must have shape {_expected(core)}, got {shape}")
+        tail = moved[len(moved) - len(core) :]
+        if len(moved) < len(core) or not _fits(tail, core):
+            return ValueError(f"{function}: `{arg_name}` must have shape {_expected(core)}, got {shape}")
+        for want, got in zip(core, tail):
+            if isinstance(want, str):
+                length, source = lengths.setdefault(want, (got, arg_name))
+                if length != got:
+                    return ValueError(
+                        f"{function}: `{arg_name}` must have shape {_expected(core)} with {want} = {length} "
+                        f"as in `{source}`, got {shape}"
+                    )
         loops.append((arg_name, moved[: len(moved) - len(core)]))
 
     for j in range(1, len(loops)):
@@ -485,42 +510,37 @@ def _shape_problem(ufunc: np.ufunc, args: Sequence[Any], axes_list: Any, lazy: b
             np.broadcast_shapes(*(s for _, s in loops[: j + 1]))
         except ValueError:
             first = next(k for k in range(j) if not _broadcastable(loops[k][1], loops[j][1]))
-            (a, sa), (b, sb) = loops[first], loops[j]
+            (a, _), (b, _) = loops[first], loops[j]
             shape_a, shape_b = _shape_of(args[first]), _shape_of(args[j])
-            return ValueError(f"{name}: cannot broadcast `{a}` with shape {shape_a} against `{b}` with shape {shape_b}")
-    return None
+            return ValueError(
+                f"{function}: cannot broadcast `{a}` with shape {shape_a} against `{b}` with shape {shape_b}"
+            )
 
-
-def _out_problem(ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any], out_cores: list[Core]) -> ValueError | None:
-    """The error naming an ``out`` array of the wrong shape, or None."""
-    out = kwargs.get("out")
-    if out is None or kwargs.get("axes") is not None or any(isinstance(d, str) for c in out_cores for d in c):
+    if out is None or axes_list is not None:
         return None
-    in_cores, _ = _core_shapes(ufunc.signature or "->")
-    loops = []
-    for value, core in zip(args, in_cores):
-        shape = _shape_of(value)
-        if shape is None:
-            return None
-        loops.append(shape[: len(shape) - len(core)])
-    loop_shape = np.broadcast_shapes(*loops) if loops else ()
+    loop_shape = tuple(np.broadcast_shapes(*(s for _, s in loops))) if loops else ()
     outs = out if isinstance(out, tuple) else (out,)
     for k, (array, core) in enumerate(zip(outs, out_cores)):
-        if array is None:
+        if array is None or any(isinstance(d, str) and d not in lengths for d in core):
             continue
-        wanted = tuple(loop_shape) + core
-        got = _shape_of(array)
-        if got != wanted:
+        wanted = loop_shape + tuple(lengths[d][0] if isinstance(d, str) else d for d in core)
+        given = _shape_of(array)
+        if given != wanted:
             label = "out" if len(outs) == 1 else f"out[{k}]"
-            return ValueError(f"{ufunc.__name__}: `{label}` must have shape {wanted}, got {got}")
+            return ValueError(f"{function}: `{label}` must have shape {wanted}, got {given}")
     return None
 
 
-def _prefixed(name: str, exc: Exception) -> Exception:
-    """numpy's own message, led by the function's name once."""
+def _named(function: str, exc: Exception, ufunc: np.ufunc | None = None) -> Exception:
+    """``exc``'s message (numpy's or dask's) led once by ``function``, in place of the
+    ufunc's own name where numpy put that first."""
     text = str(exc)
+    for lead in (f"{function}: ", f"{ufunc.__name__}: " if ufunc is not None else None):
+        if lead is not None and text.startswith(lead):
+            text = text[len(lead) :]
+            break
     kind = TypeError if isinstance(exc, TypeError) else ValueError  # numpy's subclasses take other arguments
-    return kind(text if text.startswith(f"{name}: ") else f"{name}: {text}")
+    return kind(f"{function}: {text}")
 
 
 def _broadcastable(a: tuple[int, ...], b: tuple[int, ...]) -> bool:

@@ -70,7 +70,7 @@ def multiply(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Flo
     >>> qk.multiply(j, i)  # j i = -k
     array([ 0.,  0., -1.,  0.])
     """
-    return call(_core.multiply, p, q, **kwargs)
+    return call("multiply", _core.multiply, p, q, **kwargs)
 
 
 @overload
@@ -98,7 +98,7 @@ def conjugate(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.conjugate([1.0, 2.0, 3.0, 4.0])
     array([-1., -2., -3.,  4.])
     """
-    return call(_core.conjugate, q, **kwargs)
+    return call("conjugate", _core.conjugate, q, **kwargs)
 
 
 @overload
@@ -132,7 +132,7 @@ def inverse(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.multiply([1.0, 2, 3, 4], qk.inverse([1.0, 2, 3, 4])).round(12)
     array([0., 0., 0., 1.])
     """
-    return call(_core.inverse, q, **kwargs)
+    return call("inverse", _core.inverse, q, **kwargs)
 
 
 @overload
@@ -162,7 +162,7 @@ def norm(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.norm([[1.0, 2, 3, 4], [0, 0, 0, 2]])
     array([30.,  4.])
     """
-    return call(_core.norm, q, **kwargs)
+    return call("norm", _core.norm, q, **kwargs)
 
 
 @overload
@@ -190,7 +190,7 @@ def magnitude(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.magnitude([[0.0, 0, 3, 4], [3e300, 4e300, 0, 0]])
     array([5.e+000, 5.e+300])
     """
-    return call(_core.magnitude, q, **kwargs)
+    return call("magnitude", _core.magnitude, q, **kwargs)
 
 
 @overload
@@ -221,7 +221,7 @@ def normalize(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.normalize([0.0, 0.0, 3.0, 4.0])
     array([0. , 0. , 0.6, 0.8])
     """
-    return call(_core.normalize, q, **kwargs)
+    return call("normalize", _core.normalize, q, **kwargs)
 
 
 @overload
@@ -249,7 +249,7 @@ def dot(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArr
     >>> qk.dot([1.0, 2, 3, 4], [0.0, 0, 1, 1])
     np.float64(7.0)
     """
-    return call(_core.dot, p, q, **kwargs)
+    return call("dot", _core.dot, p, q, **kwargs)
 
 
 @overload
@@ -280,7 +280,7 @@ def similarity(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> F
     >>> qk.similarity([0.0, 0, 0, 2], [0.0, 0, 0, -1])
     np.float64(1.0)
     """
-    return call(_core.similarity, p, q, **kwargs)
+    return call("similarity", _core.similarity, p, q, **kwargs)
 
 
 @overload
@@ -315,7 +315,7 @@ def angular_distance(p: ArrayLike, q: ArrayLike, **kwargs: Unpack[UFuncKeywords]
     >>> float(qk.angular_distance([0.0, 0, 0, 1], quarter_turn_z)) == np.pi / 2
     True
     """
-    return call(_core.angular_distance, p, q, **kwargs)
+    return call("angular_distance", _core.angular_distance, p, q, **kwargs)
 
 
 @overload
@@ -346,7 +346,7 @@ def canonical(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     array([[-1., -0., -0.,  1.],
            [-0.,  1., -2., -0.]])
     """
-    return call(_core.canonical, q, **kwargs)
+    return call("canonical", _core.canonical, q, **kwargs)
 
 
 @overload
@@ -377,7 +377,7 @@ def exp(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.exp([0.0, 0.0, np.pi / 4, 0.0]).round(12)  # a quarter turn about z
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
-    return call(_core.exp, q, **kwargs)
+    return call("exp", _core.exp, q, **kwargs)
 
 
 @overload
@@ -409,7 +409,7 @@ def log(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.log([0.0, 0.0, 0.0, -1.0])
     array([3.14159265, 0.        , 0.        , 0.        ])
     """
-    return call(_core.log, q, **kwargs)
+    return call("log", _core.log, q, **kwargs)
 
 
 @overload
@@ -443,7 +443,7 @@ def power(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatA
     >>> qk.power(half_turn_z, 0.5).round(12)  # a quarter turn
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
-    return call(_core.power, q, t, **kwargs)
+    return call("power", _core.power, q, t, **kwargs)
 
 
 @overload

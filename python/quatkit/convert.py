@@ -53,7 +53,7 @@ def to_matrix(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
            [ 1.,  0.,  0.],
            [ 0.,  0.,  1.]])
     """
-    return call(_core.to_matrix, q, **kwargs)
+    return call("to_matrix", _core.to_matrix, q, **kwargs)
 
 
 @overload
@@ -85,7 +85,7 @@ def from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.from_matrix([[-1.0, 0, 0], [0, -1.0, 0], [0, 0, 1.0]])  # half turn about z
     array([0., 0., 1., 0.])
     """
-    return call(_core.from_matrix, m, **kwargs)
+    return call("from_matrix", _core.from_matrix, m, **kwargs)
 
 
 @overload
@@ -121,7 +121,7 @@ def from_axis_angle(axis: ArrayLike, angle: ArrayLike, **kwargs: Unpack[UFuncKey
     >>> qk.from_axis_angle([0.0, 0.0, 2.0], np.pi).round(12)
     array([0., 0., 1., 0.])
     """
-    return call(_core.from_axis_angle, axis, angle, **kwargs)
+    return call("from_axis_angle", _core.from_axis_angle, axis, angle, **kwargs)
 
 
 @overload
@@ -154,7 +154,7 @@ def to_axis_angle(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatA
     >>> axis, round(float(angle), 12)
     (array([ 0.,  0., -1.]), 1.570796326795)
     """
-    return call(_core.to_axis_angle, q, **kwargs)
+    return call("to_axis_angle", _core.to_axis_angle, q, **kwargs)
 
 
 @overload
@@ -186,7 +186,7 @@ def from_rotvec(r: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.from_rotvec([0.0, np.pi / 2, 0.0]).round(12)
     array([0.        , 0.70710678, 0.        , 0.70710678])
     """
-    return call(_core.from_rotvec, r, **kwargs)
+    return call("from_rotvec", _core.from_rotvec, r, **kwargs)
 
 
 @overload
@@ -216,4 +216,4 @@ def to_rotvec(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     >>> qk.to_rotvec([0.0, 0.0, 1.0, 0.0]).round(12)  # half turn about z
     array([0.        , 0.        , 3.14159265])
     """
-    return call(_core.to_rotvec, q, **kwargs)
+    return call("to_rotvec", _core.to_rotvec, q, **kwargs)

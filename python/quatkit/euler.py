@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._sequence import call_as
+from ._dispatch import call
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -52,15 +52,6 @@ def _bad_sequence(function: str, seq: object) -> ValueError:
         f"{function}: `seq` must be 3 letters from x, y, z (all lowercase: extrinsic, or all uppercase: "
         f"intrinsic) with no letter twice in a row, got {seq!r}"
     )
-
-
-def _renamed(exc: Exception, ufunc: np.ufunc, function: str) -> Exception:
-    """``exc`` with the raw ufunc's name (``to_euler_zyx_intrinsic: ...``) replaced by
-    the function the user called, so messages read as for every other function."""
-    message = str(exc)
-    if message.startswith(ufunc.__name__ + ":"):
-        message = function + message[len(ufunc.__name__) :]
-    return (TypeError if isinstance(exc, TypeError) else ValueError)(message)
 
 
 @overload
@@ -140,10 +131,7 @@ def from_euler(angles: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: 
                 angles = np.deg2rad(angles.astype(dtype))  # type: ignore[union-attr]
         except (TypeError, ValueError):
             pass  # not real numbers: the ufunc call below names `angles` in its error
-    try:
-        return call_as("from_euler", ufunc, angles, **kwargs)
-    except (ValueError, TypeError) as exc:
-        raise _renamed(exc, ufunc, "from_euler") from None
+    return call("from_euler", ufunc, angles, **kwargs)
 
 
 @overload
@@ -222,10 +210,7 @@ def to_euler(q: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: Unpack[
         raise _bad_sequence("to_euler", seq)
     if degrees:
         _check_degrees_out(kwargs.get("out"))
-    try:
-        angles: Any = call_as("to_euler", ufunc, q, **kwargs)
-    except (ValueError, TypeError) as exc:
-        raise _renamed(exc, ufunc, "to_euler") from None
+    angles: Any = call("to_euler", ufunc, q, **kwargs)
     if degrees:
         if isinstance(angles, np.ndarray) and angles.dtype.kind == "f":
             np.rad2deg(angles, out=angles)  # in place: `angles` is `out` when given, else ours

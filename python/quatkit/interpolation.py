@@ -14,7 +14,6 @@ from numpy.typing import ArrayLike
 
 from . import _core
 from ._dispatch import call, raw_first
-from ._sequence import call_as
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -88,8 +87,8 @@ def slerp(
     3.14159265359
     """
     if spins is None:
-        return call(_core.slerp, p, q, t, **kwargs)
-    return call_as("slerp", _core.slerp_spins, p, q, t, spins, **kwargs)
+        return call("slerp", _core.slerp, p, q, t, **kwargs)
+    return call("slerp", _core.slerp_spins, p, q, t, spins, **kwargs)
 
 
 @overload
@@ -125,7 +124,7 @@ def nlerp(p: ArrayLike, q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywor
     >>> qk.nlerp([0.0, 0, 0, 1], [0.0, 0, 1, 0], 0.5).round(12)
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
-    return call(_core.nlerp, p, q, t, **kwargs)
+    return call("nlerp", _core.nlerp, p, q, t, **kwargs)
 
 
 @overload
@@ -177,7 +176,7 @@ def squad(
     >>> bool(np.allclose(qk.squad(q1, q1, q2, q2, 0.3), qk.slerp(q1, q2, 0.3)))
     True
     """
-    return call(_core.squad, q1, a1, b2, q2, t, **kwargs)
+    return call("squad", _core.squad, q1, a1, b2, q2, t, **kwargs)
 
 
 @overload
@@ -213,7 +212,7 @@ def squad_control(prev: ArrayLike, cur: ArrayLike, next: ArrayLike, **kwargs: Un
     >>> qk.squad_control(keys[0], keys[1], keys[2]).round(12)  # evenly spaced: the key itself
     array([0.        , 0.        , 0.24740396, 0.96891242])
     """
-    return call(_core.squad_control, prev, cur, next, **kwargs)
+    return call("squad_control", _core.squad_control, prev, cur, next, **kwargs)
 
 
 _TRACKS = {"slerp": _core.track_slerp, "nlerp": _core.track_nlerp, "squad": _core.track_squad}
@@ -304,9 +303,9 @@ def interpolate(
     if track is _core.track_squad:
         controls = consistent.copy()  # the end keys are their own control points
         if len(consistent) >= 3:
-            call_as("interpolate", _core.squad_control, consistent[:-2], consistent[1:-1], consistent[2:], out=controls[1:-1])
-        return call_as("interpolate", track, times_array, consistent, controls, t, **kwargs)
-    return call_as("interpolate", track, times_array, consistent, t, **kwargs)
+            call("interpolate", _core.squad_control, consistent[:-2], consistent[1:-1], consistent[2:], out=controls[1:-1])
+        return call("interpolate", track, times_array, consistent, controls, t, **kwargs)
+    return call("interpolate", track, times_array, consistent, t, **kwargs)
 
 
 def _track_arrays(times: ArrayLike, keys: ArrayLike) -> tuple[np.ndarray[Any, Any], np.ndarray[Any, Any]]:

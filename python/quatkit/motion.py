@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, DTypeLike
 
 from . import _core
 from ._dispatch import call, raw_first
-from ._sequence import call_as, call_sequence, steps_like, weights_like
+from ._sequence import steps_like, weights_like
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -97,7 +97,7 @@ def integrate(
     >>> qk.integrate(qk.identity(), [0.0, 0.0, np.pi], 0.5).round(12)  # a quarter turn about z
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
-    return call_as("integrate", _by_frame("integrate", _INTEGRATE, frame), q, omega, dt, **kwargs)
+    return call("integrate", _by_frame("integrate", _INTEGRATE, frame), q, omega, dt, **kwargs)
 
 
 @overload
@@ -145,7 +145,7 @@ def angular_velocity(
     >>> qk.angular_velocity(qk.identity(), q, 0.5).round(12)
     array([0.        , 0.        , 3.14159265])
     """
-    return call_as("angular_velocity", _by_frame("angular_velocity", _ANGULAR_VELOCITY, frame), p, q, dt, **kwargs)
+    return call("angular_velocity", _by_frame("angular_velocity", _ANGULAR_VELOCITY, frame), p, q, dt, **kwargs)
 
 
 @overload
@@ -200,7 +200,7 @@ def integrate_path(
            [ 0.      ,  0.      ,  0.      , -1.      ]])
     """
     ufunc = _by_frame("integrate_path", _INTEGRATE_PATH, frame)
-    return call_as("integrate_path", ufunc, q0, omega, steps_like(dt, omega, (q0, omega), kwargs), **kwargs)
+    return call("integrate_path", ufunc, q0, omega, steps_like(dt, omega, (q0, omega), kwargs), **kwargs)
 
 
 @overload
@@ -236,7 +236,7 @@ def from_two_vectors(u: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]
     >>> qk.rotate(qk.from_two_vectors([1.0, 0, 0], [-1.0, 0, 0]), [1.0, 0, 0]).round(12)
     array([-1.,  0.,  0.])
     """
-    return call(_core.from_two_vectors, u, v, **kwargs)
+    return call("from_two_vectors", _core.from_two_vectors, u, v, **kwargs)
 
 
 @overload
@@ -270,7 +270,7 @@ def arcball(u1: ArrayLike, u2: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Fl
     >>> qk.arcball([0.0, 0, 1], [1.0, 0, 0])  # a quarter arc: a half turn about y
     array([0., 1., 0., 0.])
     """
-    return call(_core.arcball, u1, u2, **kwargs)
+    return call("arcball", _core.arcball, u1, u2, **kwargs)
 
 
 @overload
@@ -304,7 +304,7 @@ def arcball_point(xy: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
            [0.6, 0. , 0.8],
            [0. , 1. , 0. ]])
     """
-    return call(_core.arcball_point, xy, **kwargs)
+    return call("arcball_point", _core.arcball_point, xy, **kwargs)
 
 
 @overload
@@ -353,7 +353,7 @@ def swing_twist(
     >>> qk.to_rotvec(twist).round(12)
     array([0.  , 0.  , 0.25])
     """
-    return call(_core.swing_twist, q, axis, **kwargs)
+    return call("swing_twist", _core.swing_twist, q, axis, **kwargs)
 
 
 @overload
@@ -395,7 +395,7 @@ def mean(q: ArrayLike, weights: ArrayLike | None = None, **kwargs: Unpack[UFuncK
     >>> qk.to_rotvec(qk.mean(q * [[1.0], [-1.0]])).round(12)  # signs do not matter
     array([0. , 0. , 0.2])
     """
-    return call_sequence(_core.mean, q, weights_like("mean", weights, q, 2, kwargs), **kwargs)
+    return call("mean", _core.mean, q, weights_like("mean", weights, q, 2, kwargs), **kwargs)
 
 
 @overload
@@ -450,7 +450,7 @@ def align_vectors(
     >>> qk.align_vectors(qk.rotate(q, b), b).round(12) == q.round(12)
     array([ True,  True,  True,  True])
     """
-    return call_sequence(_core.align_vectors, a, b, weights_like("align_vectors", weights, a, 2, kwargs), **kwargs)
+    return call("align_vectors", _core.align_vectors, a, b, weights_like("align_vectors", weights, a, 2, kwargs), **kwargs)
 
 
 @overload

@@ -52,7 +52,7 @@ def rotate(q: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Float
     array([[0., 1., 0.],
            [0., 0., 1.]])
     """
-    return call(_core.rotate, q, v, **kwargs)
+    return call("rotate", _core.rotate, q, v, **kwargs)
 
 
 @overload
@@ -92,4 +92,4 @@ def transform(q: ArrayLike, translation: ArrayLike, v: ArrayLike, **kwargs: Unpa
     >>> qk.transform(quarter_turn_z, [10.0, 0, 0], [1.0, 0, 0]).round(12)
     array([10.,  1.,  0.])
     """
-    return call(_core.transform, q, translation, v, **kwargs)
+    return call("transform", _core.transform, q, translation, v, **kwargs)
