@@ -14,6 +14,10 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
 
+import quatkit
+from quatkit import _core
+from quatkit._dispatch import _core_shapes
+
 # Modest, deterministic-enough hypothesis runs: the whole suite stays well under a
 # minute, and no example database is written outside tests/.
 settings.register_profile(
@@ -38,58 +42,30 @@ TOLERANCES = {
 
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
 
-#: Every public function: its façade argument names and their core shapes
-#: (the issue's table). The fixtures and sweeps below are driven by it.
-SIGNATURES = {
-    "multiply": {"p": (4,), "q": (4,)},
-    "conjugate": {"q": (4,)},
-    "inverse": {"q": (4,)},
-    "norm": {"q": (4,)},
-    "magnitude": {"q": (4,)},
-    "normalize": {"q": (4,)},
-    "dot": {"p": (4,), "q": (4,)},
-    "similarity": {"p": (4,), "q": (4,)},
-    "angular_distance": {"p": (4,), "q": (4,)},
-    "canonical": {"q": (4,)},
-    "exp": {"q": (4,)},
-    "log": {"q": (4,)},
-    "power": {"q": (4,), "t": ()},
-    "rotate": {"q": (4,), "v": (3,)},
-    "transform": {"q": (4,), "translation": (3,), "v": (3,)},
-    "to_matrix": {"q": (4,)},
-    "from_matrix": {"m": (3, 3)},
-    "from_axis_angle": {"axis": (3,), "angle": ()},
-    "to_axis_angle": {"q": (4,)},
-    "from_rotvec": {"r": (3,)},
-    "to_rotvec": {"q": (4,)},
-}
+def ufunc_spec(name: str) -> tuple[dict, list]:
+    """The ufunc ``quatkit._core.<name>``'s argument names with their core shapes, and
+    its outputs' core shapes, as the extension registers them (a length shared by
+    operands is a string: ``("n", 4)``)."""
+    ufunc = getattr(_core, name)
+    inputs, outputs = _core_shapes(ufunc.signature)
+    return dict(zip(_core.ARGUMENTS[name], inputs)), list(outputs)
+
+
+#: The functions of the algebra, rotation and conversion modules that are one ufunc
+#: of their own name, in the modules' order. The fixtures and sweeps below are
+#: driven by them.
+FUNCTIONS = tuple(
+    name
+    for module in (quatkit.algebra, quatkit.rotation, quatkit.convert)
+    for name in module.__all__
+    if isinstance(getattr(_core, name, None), np.ufunc)
+)
+
+#: Each function's façade argument names and their core shapes.
+SIGNATURES = {name: ufunc_spec(name)[0] for name in FUNCTIONS}
 
 #: Core shapes of the outputs.
-OUTPUTS = {
-    "multiply": [(4,)],
-    "conjugate": [(4,)],
-    "inverse": [(4,)],
-    "norm": [()],
-    "magnitude": [()],
-    "normalize": [(4,)],
-    "dot": [()],
-    "similarity": [()],
-    "angular_distance": [()],
-    "canonical": [(4,)],
-    "exp": [(4,)],
-    "log": [(4,)],
-    "power": [(4,)],
-    "rotate": [(3,)],
-    "transform": [(3,)],
-    "to_matrix": [(3, 3)],
-    "from_matrix": [(4,)],
-    "from_axis_angle": [(4,)],
-    "to_axis_angle": [(3,), ()],
-    "from_rotvec": [(4,)],
-    "to_rotvec": [(3,)],
-}
-
-FUNCTIONS = tuple(SIGNATURES)
+OUTPUTS = {name: ufunc_spec(name)[1] for name in FUNCTIONS}
 
 
 # ------------------------------------------------------------------- samplers
@@ -269,31 +245,31 @@ class Public(NamedTuple):
 
 
 #: Functions whose non-array options select among compiled variants: one row per
-#: variant the sweeps exercise, ``id -> (function, options, arguments, outputs)``.
+#: variant the sweeps exercise, ``id -> (function, options, the ufunc it runs)``.
 VARIANTS = {
-    "from_euler-xyz": ("from_euler", {"seq": "xyz"}, {"angles": (3,)}, [(4,)]),
-    "from_euler-ZXZ": ("from_euler", {"seq": "ZXZ"}, {"angles": (3,)}, [(4,)]),
-    "from_euler-YXZ-degrees": ("from_euler", {"seq": "YXZ", "degrees": True}, {"angles": (3,)}, [(4,)]),
-    "to_euler-xyz": ("to_euler", {"seq": "xyz"}, {"q": (4,)}, [(3,)]),
-    "to_euler-ZXZ": ("to_euler", {"seq": "ZXZ"}, {"q": (4,)}, [(3,)]),
-    "to_euler-zyx-degrees": ("to_euler", {"seq": "zyx", "degrees": True}, {"q": (4,)}, [(3,)]),
-    # interpolation and motion (issue 4): their own test modules check the math; the
-    # sweeps here check hostile input, memory and concurrency over them too.
-    "slerp": ("slerp", {}, {"p": (4,), "q": (4,), "t": ()}, [(4,)]),
-    "nlerp": ("nlerp", {}, {"p": (4,), "q": (4,), "t": ()}, [(4,)]),
-    "squad": ("squad", {}, {"q1": (4,), "a1": (4,), "b2": (4,), "q2": (4,), "t": ()}, [(4,)]),
-    "squad_control": ("squad_control", {}, {"prev": (4,), "cur": (4,), "next": (4,)}, [(4,)]),
-    "integrate": ("integrate", {}, {"q": (4,), "omega": (3,), "dt": ()}, [(4,)]),
-    "integrate-body": ("integrate", {"frame": "body"}, {"q": (4,), "omega": (3,), "dt": ()}, [(4,)]),
-    "angular_velocity": ("angular_velocity", {}, {"p": (4,), "q": (4,), "dt": ()}, [(3,)]),
-    "from_two_vectors": ("from_two_vectors", {}, {"u": (3,), "v": (3,)}, [(4,)]),
-    "arcball": ("arcball", {}, {"u1": (3,), "u2": (3,)}, [(4,)]),
-    "swing_twist": ("swing_twist", {}, {"q": (4,), "axis": (3,)}, [(4,), (4,)]),
+    "from_euler-xyz": ("from_euler", {"seq": "xyz"}, "from_euler_xyz_extrinsic"),
+    "from_euler-ZXZ": ("from_euler", {"seq": "ZXZ"}, "from_euler_zxz_intrinsic"),
+    "from_euler-YXZ-degrees": ("from_euler", {"seq": "YXZ", "degrees": True}, "from_euler_yxz_intrinsic"),
+    "to_euler-xyz": ("to_euler", {"seq": "xyz"}, "to_euler_xyz_extrinsic"),
+    "to_euler-ZXZ": ("to_euler", {"seq": "ZXZ"}, "to_euler_zxz_intrinsic"),
+    "to_euler-zyx-degrees": ("to_euler", {"seq": "zyx", "degrees": True}, "to_euler_zyx_extrinsic"),
+    # interpolation and motion: their own test modules check the math; the sweeps
+    # here check hostile input, memory and concurrency over them too.
+    "slerp": ("slerp", {}, "slerp"),
+    "nlerp": ("nlerp", {}, "nlerp"),
+    "squad": ("squad", {}, "squad"),
+    "squad_control": ("squad_control", {}, "squad_control"),
+    "integrate": ("integrate", {}, "integrate"),
+    "integrate-body": ("integrate", {"frame": "body"}, "integrate_body"),
+    "angular_velocity": ("angular_velocity", {}, "angular_velocity"),
+    "from_two_vectors": ("from_two_vectors", {}, "from_two_vectors"),
+    "arcball": ("arcball", {}, "arcball"),
+    "swing_twist": ("swing_twist", {}, "swing_twist"),
 }
 
 #: Every public array function: SIGNATURES' rows (no options) and VARIANTS' rows.
 PUBLIC = {name: Public(name, SIGNATURES[name], OUTPUTS[name], {}) for name in SIGNATURES}
-PUBLIC.update({key: Public(fn, args, outs, opts) for key, (fn, opts, args, outs) in VARIANTS.items()})
+PUBLIC.update({key: Public(fn, *ufunc_spec(ufunc), opts) for key, (fn, opts, ufunc) in VARIANTS.items()})
 
 #: Length given to a sequence core dimension (a string in a core shape) by default.
 SEQUENCE_LENGTH = 5

@@ -1,10 +1,10 @@
 """Type stubs for the compiled extension: every public name is a numpy gufunc.
 
+Written by scripts/generate.py from the extension's registrations: do not edit.
 Each ufunc is typed by its arity (``_GUFunc2to1``: two inputs, one output), with its
 name and signature as literals, and calls typed as the façade's are: arrays of one
 float dtype in, that dtype out (see quatkit._typing). The classes exist only for
-type checking: at run time every ufunc is a plain numpy.ufunc. tests/test_typing.py
-checks this file against the extension's registrations.
+type checking: at run time every ufunc is a plain numpy.ufunc.
 """
 
 from typing import Any, Callable, Final, Generic, Literal, TypeVar, overload, type_check_only
@@ -71,9 +71,7 @@ class _GUFunc2to1(_GUFunc[_Name, _Signature]):  # type: ignore[misc]
     @property
     def nargs(self) -> Literal[3]: ...
     @overload
-    def __call__(
-        self, x1: NDArray[FloatT], x2: NDArray[FloatT], /, **kwargs: Unpack[KeepDtype]
-    ) -> NDArray[FloatT]: ...
+    def __call__(self, x1: NDArray[FloatT], x2: NDArray[FloatT], /, **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
     @overload
     def __call__(self, x1: ArrayLike, x2: ArrayLike, /, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
 
@@ -104,7 +102,13 @@ class _GUFunc4to1(_GUFunc[_Name, _Signature]):  # type: ignore[misc]
     def nargs(self) -> Literal[5]: ...
     @overload
     def __call__(
-        self, x1: NDArray[FloatT], x2: NDArray[FloatT], x3: NDArray[FloatT], x4: NDArray[FloatT], /, **kwargs: Unpack[KeepDtype]
+        self,
+        x1: NDArray[FloatT],
+        x2: NDArray[FloatT],
+        x3: NDArray[FloatT],
+        x4: NDArray[FloatT],
+        /,
+        **kwargs: Unpack[KeepDtype],
     ) -> NDArray[FloatT]: ...
     @overload
     def __call__(
@@ -121,11 +125,25 @@ class _GUFunc5to1(_GUFunc[_Name, _Signature]):  # type: ignore[misc]
     def nargs(self) -> Literal[6]: ...
     @overload
     def __call__(
-        self, x1: NDArray[FloatT], x2: NDArray[FloatT], x3: NDArray[FloatT], x4: NDArray[FloatT], x5: NDArray[FloatT], /, **kwargs: Unpack[KeepDtype]
+        self,
+        x1: NDArray[FloatT],
+        x2: NDArray[FloatT],
+        x3: NDArray[FloatT],
+        x4: NDArray[FloatT],
+        x5: NDArray[FloatT],
+        /,
+        **kwargs: Unpack[KeepDtype],
     ) -> NDArray[FloatT]: ...
     @overload
     def __call__(
-        self, x1: ArrayLike, x2: ArrayLike, x3: ArrayLike, x4: ArrayLike, x5: ArrayLike, /, **kwargs: Unpack[UFuncKeywords]
+        self,
+        x1: ArrayLike,
+        x2: ArrayLike,
+        x3: ArrayLike,
+        x4: ArrayLike,
+        x5: ArrayLike,
+        /,
+        **kwargs: Unpack[UFuncKeywords],
     ) -> FloatArray: ...
 
 @type_check_only
@@ -171,39 +189,6 @@ conjugate: _GUFunc1to1[Literal["conjugate"], Literal["(4)->(4)"]]
 dot: _GUFunc2to1[Literal["dot"], Literal["(4),(4)->()"]]
 exp: _GUFunc1to1[Literal["exp"], Literal["(4)->(4)"]]
 from_axis_angle: _GUFunc2to1[Literal["from_axis_angle"], Literal["(3),()->(4)"]]
-from_matrix: _GUFunc1to1[Literal["from_matrix"], Literal["(3,3)->(4)"]]
-from_rotvec: _GUFunc1to1[Literal["from_rotvec"], Literal["(3)->(4)"]]
-from_two_vectors: _GUFunc2to1[Literal["from_two_vectors"], Literal["(3),(3)->(4)"]]
-integrate: _GUFunc3to1[Literal["integrate"], Literal["(4),(3),()->(4)"]]
-integrate_body: _GUFunc3to1[Literal["integrate_body"], Literal["(4),(3),()->(4)"]]
-integrate_path: _GUFunc3to1[Literal["integrate_path"], Literal["(4),(n,3),(n)->(n,4)"]]
-integrate_path_body: _GUFunc3to1[Literal["integrate_path_body"], Literal["(4),(n,3),(n)->(n,4)"]]
-inverse: _GUFunc1to1[Literal["inverse"], Literal["(4)->(4)"]]
-log: _GUFunc1to1[Literal["log"], Literal["(4)->(4)"]]
-magnitude: _GUFunc1to1[Literal["magnitude"], Literal["(4)->()"]]
-mean: _GUFunc2to1[Literal["mean"], Literal["(n,4),(n)->(4)"]]
-multiply: _GUFunc2to1[Literal["multiply"], Literal["(4),(4)->(4)"]]
-nlerp: _GUFunc3to1[Literal["nlerp"], Literal["(4),(4),()->(4)"]]
-norm: _GUFunc1to1[Literal["norm"], Literal["(4)->()"]]
-normalize: _GUFunc1to1[Literal["normalize"], Literal["(4)->(4)"]]
-power: _GUFunc2to1[Literal["power"], Literal["(4),()->(4)"]]
-rotate: _GUFunc2to1[Literal["rotate"], Literal["(4),(3)->(3)"]]
-similarity: _GUFunc2to1[Literal["similarity"], Literal["(4),(4)->()"]]
-slerp: _GUFunc3to1[Literal["slerp"], Literal["(4),(4),()->(4)"]]
-slerp_spins: _GUFunc4to1[Literal["slerp_spins"], Literal["(4),(4),(),()->(4)"]]
-squad: _GUFunc5to1[Literal["squad"], Literal["(4),(4),(4),(4),()->(4)"]]
-squad_control: _GUFunc3to1[Literal["squad_control"], Literal["(4),(4),(4)->(4)"]]
-swing_twist: _GUFunc2to2[Literal["swing_twist"], Literal["(4),(3)->(4),(4)"]]
-to_axis_angle: _GUFunc1to2[Literal["to_axis_angle"], Literal["(4)->(3),()"]]
-to_matrix: _GUFunc1to1[Literal["to_matrix"], Literal["(4)->(3,3)"]]
-to_rotvec: _GUFunc1to1[Literal["to_rotvec"], Literal["(4)->(3)"]]
-track_nlerp: _GUFunc3to1[Literal["track_nlerp"], Literal["(n),(n,4),()->(4)"]]
-track_slerp: _GUFunc3to1[Literal["track_slerp"], Literal["(n),(n,4),()->(4)"]]
-track_squad: _GUFunc4to1[Literal["track_squad"], Literal["(n),(n,4),(n,4),()->(4)"]]
-transform: _GUFunc3to1[Literal["transform"], Literal["(4),(3),(3)->(3)"]]
-
-# Euler angles: one gufunc per convention and direction (from_euler_zyx_intrinsic is
-# SciPy's "ZYX"), registered by module.cpp's QK_EULER rows.
 from_euler_xyx_extrinsic: _GUFunc1to1[Literal["from_euler_xyx_extrinsic"], Literal["(3)->(4)"]]
 from_euler_xyx_intrinsic: _GUFunc1to1[Literal["from_euler_xyx_intrinsic"], Literal["(3)->(4)"]]
 from_euler_xyz_extrinsic: _GUFunc1to1[Literal["from_euler_xyz_extrinsic"], Literal["(3)->(4)"]]
@@ -228,6 +213,30 @@ from_euler_zyx_extrinsic: _GUFunc1to1[Literal["from_euler_zyx_extrinsic"], Liter
 from_euler_zyx_intrinsic: _GUFunc1to1[Literal["from_euler_zyx_intrinsic"], Literal["(3)->(4)"]]
 from_euler_zyz_extrinsic: _GUFunc1to1[Literal["from_euler_zyz_extrinsic"], Literal["(3)->(4)"]]
 from_euler_zyz_intrinsic: _GUFunc1to1[Literal["from_euler_zyz_intrinsic"], Literal["(3)->(4)"]]
+from_matrix: _GUFunc1to1[Literal["from_matrix"], Literal["(3,3)->(4)"]]
+from_rotvec: _GUFunc1to1[Literal["from_rotvec"], Literal["(3)->(4)"]]
+from_two_vectors: _GUFunc2to1[Literal["from_two_vectors"], Literal["(3),(3)->(4)"]]
+integrate: _GUFunc3to1[Literal["integrate"], Literal["(4),(3),()->(4)"]]
+integrate_body: _GUFunc3to1[Literal["integrate_body"], Literal["(4),(3),()->(4)"]]
+integrate_path: _GUFunc3to1[Literal["integrate_path"], Literal["(4),(n,3),(n)->(n,4)"]]
+integrate_path_body: _GUFunc3to1[Literal["integrate_path_body"], Literal["(4),(n,3),(n)->(n,4)"]]
+inverse: _GUFunc1to1[Literal["inverse"], Literal["(4)->(4)"]]
+log: _GUFunc1to1[Literal["log"], Literal["(4)->(4)"]]
+magnitude: _GUFunc1to1[Literal["magnitude"], Literal["(4)->()"]]
+mean: _GUFunc2to1[Literal["mean"], Literal["(n,4),(n)->(4)"]]
+multiply: _GUFunc2to1[Literal["multiply"], Literal["(4),(4)->(4)"]]
+nlerp: _GUFunc3to1[Literal["nlerp"], Literal["(4),(4),()->(4)"]]
+norm: _GUFunc1to1[Literal["norm"], Literal["(4)->()"]]
+normalize: _GUFunc1to1[Literal["normalize"], Literal["(4)->(4)"]]
+power: _GUFunc2to1[Literal["power"], Literal["(4),()->(4)"]]
+rotate: _GUFunc2to1[Literal["rotate"], Literal["(4),(3)->(3)"]]
+similarity: _GUFunc2to1[Literal["similarity"], Literal["(4),(4)->()"]]
+slerp: _GUFunc3to1[Literal["slerp"], Literal["(4),(4),()->(4)"]]
+slerp_spins: _GUFunc4to1[Literal["slerp_spins"], Literal["(4),(4),(),()->(4)"]]
+squad: _GUFunc5to1[Literal["squad"], Literal["(4),(4),(4),(4),()->(4)"]]
+squad_control: _GUFunc3to1[Literal["squad_control"], Literal["(4),(4),(4)->(4)"]]
+swing_twist: _GUFunc2to2[Literal["swing_twist"], Literal["(4),(3)->(4),(4)"]]
+to_axis_angle: _GUFunc1to2[Literal["to_axis_angle"], Literal["(4)->(3),()"]]
 to_euler_xyx_extrinsic: _GUFunc1to1[Literal["to_euler_xyx_extrinsic"], Literal["(4)->(3)"]]
 to_euler_xyx_intrinsic: _GUFunc1to1[Literal["to_euler_xyx_intrinsic"], Literal["(4)->(3)"]]
 to_euler_xyz_extrinsic: _GUFunc1to1[Literal["to_euler_xyz_extrinsic"], Literal["(4)->(3)"]]
@@ -252,3 +261,9 @@ to_euler_zyx_extrinsic: _GUFunc1to1[Literal["to_euler_zyx_extrinsic"], Literal["
 to_euler_zyx_intrinsic: _GUFunc1to1[Literal["to_euler_zyx_intrinsic"], Literal["(4)->(3)"]]
 to_euler_zyz_extrinsic: _GUFunc1to1[Literal["to_euler_zyz_extrinsic"], Literal["(4)->(3)"]]
 to_euler_zyz_intrinsic: _GUFunc1to1[Literal["to_euler_zyz_intrinsic"], Literal["(4)->(3)"]]
+to_matrix: _GUFunc1to1[Literal["to_matrix"], Literal["(4)->(3,3)"]]
+to_rotvec: _GUFunc1to1[Literal["to_rotvec"], Literal["(4)->(3)"]]
+track_nlerp: _GUFunc3to1[Literal["track_nlerp"], Literal["(n),(n,4),()->(4)"]]
+track_slerp: _GUFunc3to1[Literal["track_slerp"], Literal["(n),(n,4),()->(4)"]]
+track_squad: _GUFunc4to1[Literal["track_squad"], Literal["(n),(n,4),(n,4),()->(4)"]]
+transform: _GUFunc3to1[Literal["transform"], Literal["(4),(3),(3)->(3)"]]

@@ -224,7 +224,7 @@ def interpolate(
     keys: NDArray[FloatT],
     t: NDArray[FloatT] | float,
     *,
-    method: Literal['slerp', 'nlerp', 'squad'] = ...,
+    method: Literal["slerp", "nlerp", "squad"] = ...,
     **kwargs: Unpack[KeepDtype],
 ) -> NDArray[FloatT]: ...
 @overload
@@ -233,7 +233,7 @@ def interpolate(
     keys: ArrayLike,
     t: ArrayLike,
     *,
-    method: Literal['slerp', 'nlerp', 'squad'] = ...,
+    method: Literal["slerp", "nlerp", "squad"] = ...,
     **kwargs: Unpack[UFuncKeywords],
 ) -> FloatArray: ...
 def interpolate(
