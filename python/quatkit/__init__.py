@@ -5,84 +5,22 @@ rotations are active and right-handed; ``q`` and ``-q`` are the same rotation.
 Every function broadcasts like a numpy ufunc and takes the ufunc keywords.
 """
 
+# Each family module's __all__ is its public functions; quatkit re-exports them all.
+from . import algebra, convert, euler, interpolation, motion, rotation, threads, ufuncs
 from ._version import __version__
-from . import ufuncs
-from .interpolation import interpolate, nlerp, slerp, squad, squad_control
-from .motion import (
-    align_vectors,
-    angular_velocity,
-    arcball,
-    arcball_point,
-    from_two_vectors,
-    integrate,
-    integrate_path,
-    mean,
-    random,
-    swing_twist,
-)
-from .algebra import (
-    angular_distance,
-    canonical,
-    conjugate,
-    dot,
-    exp,
-    identity,
-    inverse,
-    log,
-    magnitude,
-    multiply,
-    norm,
-    normalize,
-    power,
-    similarity,
-)
-from .convert import from_axis_angle, from_matrix, from_rotvec, to_axis_angle, to_matrix, to_rotvec
-from .rotation import rotate, transform
-from .threads import get_num_threads, set_num_threads
-from .euler import from_euler, to_euler
+from .algebra import *  # noqa: F403
+from .convert import *  # noqa: F403
+from .euler import *  # noqa: F403
+from .interpolation import *  # noqa: F403
+from .motion import *  # noqa: F403
+from .rotation import *  # noqa: F403
+from .threads import *  # noqa: F403
 
-__all__ = [
-    "__version__",
-    "ufuncs",
-    "angular_distance",
-    "canonical",
-    "conjugate",
-    "dot",
-    "exp",
-    "identity",
-    "inverse",
-    "log",
-    "magnitude",
-    "multiply",
-    "norm",
-    "normalize",
-    "power",
-    "similarity",
-    "from_axis_angle",
-    "from_matrix",
-    "from_rotvec",
-    "to_axis_angle",
-    "to_matrix",
-    "to_rotvec",
-    "interpolate",
-    "nlerp",
-    "slerp",
-    "squad",
-    "squad_control",
-    "align_vectors",
-    "angular_velocity",
-    "arcball",
-    "arcball_point",
-    "from_two_vectors",
-    "integrate",
-    "integrate_path",
-    "mean",
-    "random",
-    "swing_twist",
-    "rotate",
-    "transform",
-    "get_num_threads",
-    "set_num_threads",
-    "from_euler",
-    "to_euler",
-]
+__all__ = ["__version__", "ufuncs"]
+__all__ += algebra.__all__
+__all__ += convert.__all__
+__all__ += interpolation.__all__
+__all__ += motion.__all__
+__all__ += rotation.__all__
+__all__ += threads.__all__
+__all__ += euler.__all__
