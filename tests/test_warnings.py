@@ -7,6 +7,7 @@ name the public function, not the compiled variant it runs (``slerp_spins``,
 ``track_slerp``). The error modes other than "warn" keep numpy's meaning.
 """
 
+import threading
 import warnings
 
 import numpy as np
@@ -165,3 +166,34 @@ def test_warning_state_is_restored_after_the_call():
     with np.errstate(all="raise"), pytest.raises(FloatingPointError):
         CASES["keyword"][1]()
     assert (np.geterr(), np.geterrcall()) == before
+
+
+def test_each_thread_keeps_its_own_error_mode():
+    # numpy's error state is per thread (and per context): one thread's "raise" must
+    # not leak into another's "ignore" through the state the façade runs its ufuncs in.
+    _, call = CASES["slerp-spins"]
+    failures = []
+
+    def raising():
+        with np.errstate(all="raise"):
+            for _ in range(300):
+                try:
+                    call()
+                    failures.append("no FloatingPointError under 'raise'")
+                except FloatingPointError:
+                    pass
+
+    def ignoring():
+        with np.errstate(all="ignore"):
+            for _ in range(300):
+                try:
+                    assert np.isnan(call()).all()
+                except FloatingPointError:
+                    failures.append("FloatingPointError under 'ignore'")
+
+    threads = [threading.Thread(target=raising), threading.Thread(target=ignoring)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert failures == []

@@ -5,6 +5,7 @@ that dtype out (``NDArray[np.float64]`` for float64, ``NDArray[np.float32]`` for
 float32), keyed on :data:`FloatT`; anything else array-like in, :data:`FloatArray`
 out. Only the keywords that cannot change the result's dtype (:class:`KeepDtype`)
 keep the first overload; ``out=``, ``dtype=`` and ``signature=`` select the second.
+scripts/generate.py writes both from the implementation's signature.
 Python floats beside a float32 array keep it float32, as numpy's casting does, so
 scalar-core arguments (``t`` of :func:`~quatkit.power`, ``angle`` of
 :func:`~quatkit.from_axis_angle`) accept ``float`` in the first overload.
