@@ -455,7 +455,8 @@ def explain(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[st
             dtype = _dtype_of(value)
             if dtype is not None and dtype.kind in _NON_REAL_KINDS:
                 return TypeError(
-                    f"{function}: `{arg_name}` must be a real number array (computed in float32 or float64), got {dtype}"
+                    f"{function}: `{arg_name}` must be a real number array (computed in float32 or float64), "
+                    f"got {dtype}"
                 )
         return _named(function, exc, ufunc)
     axes = _axes_given(ufunc, kwargs)

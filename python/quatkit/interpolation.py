@@ -303,7 +303,8 @@ def interpolate(
     if track is _core.track_squad:
         controls = consistent.copy()  # the end keys are their own control points
         if len(consistent) >= 3:
-            call("interpolate", _core.squad_control, consistent[:-2], consistent[1:-1], consistent[2:], out=controls[1:-1])
+            inner = consistent[:-2], consistent[1:-1], consistent[2:]
+            call("interpolate", _core.squad_control, *inner, out=controls[1:-1])
         return call("interpolate", track, times_array, consistent, controls, t, **kwargs)
     return call("interpolate", track, times_array, consistent, t, **kwargs)
 

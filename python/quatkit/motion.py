@@ -450,7 +450,9 @@ def align_vectors(
     >>> qk.align_vectors(qk.rotate(q, b), b).round(12) == q.round(12)
     array([ True,  True,  True,  True])
     """
-    return call("align_vectors", _core.align_vectors, a, b, weights_like("align_vectors", weights, a, 2, kwargs), **kwargs)
+    return call(
+        "align_vectors", _core.align_vectors, a, b, weights_like("align_vectors", weights, a, 2, kwargs), **kwargs
+    )
 
 
 @overload

@@ -48,7 +48,8 @@ def test_a_hand_edit_is_reported_stale(tmp_path):
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("*.so", "__pycache__"))
     assert generate.stale(tmp_path) == []
     rotation = copy / "rotation.py"
-    rotation.write_text(rotation.read_text().replace("**kwargs: Unpack[KeepDtype]", "**kwargs: Unpack[UFuncKeywords]", 1))
+    text = rotation.read_text().replace("**kwargs: Unpack[KeepDtype]", "**kwargs: Unpack[UFuncKeywords]", 1)
+    rotation.write_text(text)
     (copy / "ufuncs.py").write_text((copy / "ufuncs.py").read_text().replace("    rotate,\n", ""))
     assert generate.stale(tmp_path) == [copy / "ufuncs.py", rotation]
 
@@ -69,4 +70,5 @@ def test_overloads_keep_the_dtype_for_one_float_dtype_and_take_floats_for_scalar
     for function, scalars in (("rotate", set()), ("power", {"t"}), ("integrate_path", {"dt"})):
         assert generate.scalar_parameters(function) == scalars
     text = generate.facade_module((PACKAGE / "algebra.py").read_text())
-    assert "def power(q: NDArray[FloatT], t: NDArray[FloatT] | float, **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ..." in text
+    kept = "def power(q: NDArray[FloatT], t: NDArray[FloatT] | float, **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]"
+    assert kept + ": ..." in text
