@@ -8,6 +8,7 @@ committed copy that differs from what the script writes now fails here: rerun
 """
 
 import importlib.util
+import inspect
 import shutil
 from pathlib import Path
 
@@ -72,3 +73,25 @@ def test_overloads_keep_the_dtype_for_one_float_dtype_and_take_floats_for_scalar
     text = generate.facade_module((PACKAGE / "algebra.py").read_text())
     kept = "def power(q: NDArray[FloatT], t: NDArray[FloatT] | float, **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]"
     assert kept + ": ..." in text
+
+
+def facade_functions():
+    """Every public function that takes the ufunc keywords, with the ufunc whose
+    argument names and core shapes type it (generate.ufunc_of)."""
+    for name in quatkit.__all__:
+        function = getattr(quatkit, name)
+        if callable(function) and "kwargs" in inspect.signature(function).parameters:
+            yield name, generate.ufunc_of(name)
+
+
+@pytest.mark.parametrize("name, ufunc", list(facade_functions()), ids=lambda v: getattr(v, "__name__", v))
+def test_facade_parameters_begin_with_the_registered_argument_names(name, ufunc):
+    # The façade's signature is written by hand (it carries the docs); the names the
+    # error messages use come from the registration row. They must be the same.
+    assert ufunc is not None, f"{name}: no ufunc of its name or a variant's (generate.UFUNC_OF)"
+    arguments = core.ARGUMENTS[ufunc.__name__]
+    parameters = [
+        p.name for p in inspect.signature(getattr(quatkit, name)).parameters.values()
+        if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)
+    ]
+    assert tuple(parameters[: len(arguments)]) == arguments
