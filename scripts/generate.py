@@ -46,9 +46,13 @@ UFUNC_OF = {"interpolate": "track_slerp"}
 SCALAR_TOO = {"integrate_path": {"dt"}}
 
 
-def _core():  # the built extension of the tree given by PYTHONPATH
-    import quatkit._core as core
-
+def _core():
+    """The built extension: quatkit's as PYTHONPATH finds it, else this tree's."""
+    try:
+        import quatkit._core as core
+    except ImportError:
+        sys.path.insert(0, str(ROOT / "python"))
+        import quatkit._core as core
     return core
 
 
