@@ -31,6 +31,10 @@ import pytest
 
 import quatkit as qk
 from conftest import near_half_turns, quats, unit_quats, unit_vectors, vectors
+from reference import conjugate as np_conjugate
+from reference import from_rotvec as np_from_rotvec
+from reference import multiply as np_multiply
+from reference import rotate as np_rotate
 
 mp = mpmath.mp
 DIGITS = 50
@@ -128,14 +132,7 @@ def mp_slerp(p, q, t):
     """Slerp of p / |p| and q / |q| on the shorter arc (q negated when p·q < 0)."""
     p = [c / mpmath.sqrt(mp_norm(p)) for c in p]
     q = [c / mpmath.sqrt(mp_norm(q)) for c in q]
-    if sum(a * b for a, b in zip(p, q)) < 0:
-        q = [-c for c in q]
-    d = mpmath.sqrt(sum((a - b) ** 2 for a, b in zip(p, q)))
-    s = mpmath.sqrt(sum((a + b) ** 2 for a, b in zip(p, q)))
-    omega = 2 * mpmath.atan2(d, s)
-    if omega == 0:
-        return p
-    return [(a * mpmath.sin((1 - t) * omega) + b * mpmath.sin(t * omega)) / mpmath.sin(omega) for a, b in zip(p, q)]
+    return mp_slerp_unflipped(p, mp_beside(p, q), t)
 
 
 def slerp_edges(rng, dtype):
@@ -272,6 +269,238 @@ def mp_to_euler(q, seq):
     return [first, middle, third]
 
 
+# Interpolation (CONVENTIONS.md "Interpolation"): inputs normalized first.
+
+
+def mp_slerp_unflipped(p, q, t):
+    """Shoemake's slerp* of unit p and q as given (no hemisphere flip)."""
+    d = mpmath.sqrt(sum((a - b) ** 2 for a, b in zip(p, q)))
+    s = mpmath.sqrt(sum((a + b) ** 2 for a, b in zip(p, q)))
+    omega = 2 * mpmath.atan2(d, s)
+    if omega == 0:
+        return list(p)
+    return [(a * mpmath.sin((1 - t) * omega) + b * mpmath.sin(t * omega)) / mpmath.sin(omega) for a, b in zip(p, q)]
+
+
+def mp_beside(p, q):
+    """q on p's side of the sphere (negated when p·q < 0)."""
+    return [-c for c in q] if mp_dot(p, q) < 0 else list(q)
+
+
+def mp_nlerp(p, q, t):
+    p, q = mp_normalize(p), mp_normalize(q)
+    return mp_normalize([(1 - t) * a + t * b for a, b in zip(p, mp_beside(p, q))])
+
+
+def mp_squad(q1, a1, b2, q2, t):
+    outer = mp_slerp_unflipped(mp_normalize(q1), mp_normalize(q2), t)
+    inner = mp_slerp_unflipped(mp_normalize(a1), mp_normalize(b2), t)
+    return mp_slerp_unflipped(outer, inner, 2 * t * (1 - t))
+
+
+def mp_squad_control(prev, cur, nxt):
+    """cur ⊗ exp(−(log(cur⁻¹ ⊗ next) + log(cur⁻¹ ⊗ prev)) / 4) on the normalized keys."""
+    cur = mp_normalize(cur)
+    inv = mp_conjugate(cur)
+    a = mp_log(mp_multiply(inv, mp_normalize(nxt)))
+    b = mp_log(mp_multiply(inv, mp_normalize(prev)))
+    return mp_normalize(mp_multiply(cur, mp_exp([-(x + y) / 4 for x, y in zip(a[:3], b[:3])] + [ZERO])))
+
+
+def mp_track(method):
+    """The keyframe track through K keys (flattened): hemispheres made consistent from
+    the first key, the end keys held outside the times, segment i where
+    times[i] <= t < times[i + 1] at local time (t − times[i]) / (times[i + 1] − times[i])."""
+
+    def truth(times, flat_keys, t):
+        (t,) = t
+        keys = [flat_keys[k : k + 4] for k in range(0, len(flat_keys), 4)]
+        for k in range(1, len(keys)):
+            keys[k] = mp_beside(keys[k - 1], keys[k])
+        if t <= times[0] or t >= times[-1]:
+            return [mp_normalize(keys[0 if t <= times[0] else -1])]
+        i = max(j for j in range(len(times) - 1) if times[j] <= t)
+        u = (t - times[i]) / (times[i + 1] - times[i])
+        if method == "slerp":
+            return [mp_slerp(keys[i], keys[i + 1], u)]
+        if method == "nlerp":
+            return [mp_nlerp(keys[i], keys[i + 1], u)]
+
+        def control(j):  # the end keys are their own control points
+            return keys[j] if j in (0, len(keys) - 1) else mp_squad_control(keys[j - 1], keys[j], keys[j + 1])
+
+        return [mp_squad(keys[i], control(i), control(i + 1), keys[i + 1], u)]
+
+    return truth
+
+
+# Motion (CONVENTIONS.md "Motion"): 2 dq = ω q dt, one exact step exp(ω dt / 2) ⊗ q.
+
+FRAMES = ["world", "body"]
+
+
+def mp_half_step(omega, dt):
+    """(exp([ω dt / 2, 0]), |ω dt / 2|)."""
+    h = [c * dt / 2 for c in omega]
+    return mp_exp(h + [ZERO]), mpmath.sqrt(sum(c * c for c in h))
+
+
+def mp_integrate(q, omega, dt, frame):
+    """One step, in units of |q| max(1, |ω dt| / 2): the rounding of ω dt / 2 itself is
+    |ω dt| / 2 eps of the angle."""
+    e, half = mp_half_step(omega, dt[0])
+    step = mp_multiply(e, q) if FRAMES[int(frame[0])] == "world" else mp_multiply(q, e)
+    return [step + [mp_magnitude(q) * max(ONE, half)]]
+
+
+def mp_angular_velocity(p, q, dt, frame):
+    """rotvec(q ⊗ p*) / dt (world) or rotvec(p* ⊗ q) / dt (body) on the shorter arc, in
+    units of 1 / |dt|: the error of the angle |ω dt| is absolute."""
+    r = mp_multiply(q, mp_conjugate(p)) if FRAMES[int(frame[0])] == "world" else mp_multiply(mp_conjugate(p), q)
+    return [[c / dt[0] for c in mp_to_rotvec(r)] + [1 / abs(dt[0])]]
+
+
+def mp_integrate_path(q0, omega, dt, frame):
+    """The states after each step, state k (from 1) in units of k |q0| max(1, max |ω dt| / 2):
+    the error after k steps over k is the error per step."""
+    states, q, half = [], list(q0), ZERO
+    for k in range(len(dt)):
+        e, h = mp_half_step(omega[3 * k : 3 * k + 3], dt[k])
+        half = max(half, h)
+        q = mp_multiply(e, q) if FRAMES[int(frame[0])] == "world" else mp_multiply(q, e)
+        states.append(q)
+    return [s + [(k + 1) * mp_magnitude(q0) * max(ONE, half)] for k, s in enumerate(states)]
+
+
+def mp_unit3(v):
+    length = mpmath.sqrt(sum(c * c for c in v))
+    return [c / length for c in v]
+
+
+def mp_cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def mp_from_two_vectors(u, v):
+    """[â × b̂, 1 + â·b̂] normalized (the half-angle form of the shortest arc), in units of
+    1 / cos(θ/2) = sqrt(2 / (1 + â·b̂)): the rounding of â + b̂, of length 2 cos(θ/2),
+    turns the axis of nearly opposite vectors by eps / cos(θ/2)."""
+    a, b = mp_unit3(u), mp_unit3(v)
+    c = sum(x * y for x, y in zip(a, b))
+    return [nonnegative_w(mp_normalize(mp_cross(a, b) + [1 + c])) + [mpmath.sqrt(2 / (1 + c))]]
+
+
+def mp_arcball(u1, u2):
+    if not any(u1) or not any(u2):
+        return [[ZERO, ZERO, ZERO, ONE]]
+    a, b = mp_unit3(u1), mp_unit3(u2)
+    return [mp_cross(a, b) + [sum(x * y for x, y in zip(a, b))]]
+
+
+def mp_arcball_point(xy):
+    """(x, y, sqrt(1 − x² − y²)) inside the disk, (x, y, 0) / r outside, in units of
+    max(1, 1 / z): the rounding of x² + y² moves z by eps / (2z) near the rim."""
+    x, y = xy
+    r2 = x * x + y * y
+    if r2 > 1:
+        r = mpmath.sqrt(r2)
+        return [[x / r, y / r, ZERO, ONE]]
+    z = mpmath.sqrt(1 - r2)
+    return [[x, y, z, max(ONE, 1 / z) if z else ONE]]  # z = 0: r² = 1 exactly, no rounding
+
+
+def mp_swing_twist(q, axis):
+    """twist = [(v·n) n, w] normalized, swing = q̂ ⊗ twist*, each in units of
+    max(1, 1 / |(v·n, w)|): near a half turn perpendicular to the axis the twist is
+    the direction of a short vector."""
+    q, n = mp_normalize(q), mp_unit3(axis)
+    vn = sum(a * b for a, b in zip(q[:3], n))
+    raw = [vn * c for c in n] + [q[3]]
+    length = mpmath.sqrt(vn * vn + q[3] * q[3])
+    twist = [c / length for c in raw]
+    scale = max(ONE, 1 / length)
+    return [mp_multiply(q, mp_conjugate(twist)) + [scale], twist + [scale]]
+
+
+def mp_top_eigenvector(m):
+    """(unit eigenvector of the largest eigenvalue, w >= 0, and its condition
+    κ = λ₁ / (λ₁ − λ₂)) of a symmetric 4×4 matrix (rows of mpf).
+
+    Rayleigh quotient iteration at 50 digits from numpy's float64 eigh (cubic: two
+    steps take 1e-13 past 50 digits), checked by its residual, so the vector is an
+    eigenvector to 50 digits; it is the top one as its eigenvalue is float64's top one
+    (the gaps measured here are far above float64's rounding). κ from float64's
+    eigenvalues: it only scales the measured error."""
+    values, vectors = np.linalg.eigh(np.array([[float(c) for c in row] for row in m]))
+    kappa = values[-1] / (values[-1] - values[-2]) if values[-1] > values[-2] else np.inf
+    a = mpmath.matrix(m)
+    x = mpmath.matrix([mpf(float(c)) for c in vectors[:, -1]])
+    for _ in range(3):
+        x = x / mpmath.norm(x)
+        mu = (x.T * a * x)[0]
+        residual = mpmath.norm(a * x - mu * x)
+        if residual <= mpf(10) ** (5 - DIGITS) * mpmath.mnorm(a, 1):
+            break
+        x = mpmath.lu_solve(a - mu * mpmath.eye(4), x)
+    else:
+        raise AssertionError(f"no eigenvector to {DIGITS} digits: residual {residual}")
+    return nonnegative_w(mp_normalize([x[r] for r in range(4)])), mpf(kappa)
+
+
+def mp_mean(flat_q, weights):
+    """The top eigenvector of Σ wᵢ q̂ᵢ q̂ᵢᵀ, in units of its condition κ."""
+    m = [[ZERO] * 4 for _ in range(4)]
+    for i, w in enumerate(weights):
+        u = mp_normalize(flat_q[4 * i : 4 * i + 4])
+        for r in range(4):
+            for c in range(4):
+                m[r][c] += w * u[r] * u[c]
+    q, kappa = mp_top_eigenvector(m)
+    return [q + [kappa]]
+
+
+def rotation_forms():
+    """The 4×4 symmetric matrices Mᵣ꜀ of the quadratic forms N(q) R(q / |q|)ᵣ꜀ = qᵀ Mᵣ꜀ q,
+    read off mp_to_matrix by polarization (exact small integers), as, per entry (j, l)
+    of the 4×4, the list of ((r, c), Mᵣ꜀[j, l]) that are not zero."""
+    basis = [[ONE if r == k else ZERO for r in range(4)] for k in range(4)]
+
+    def homogeneous(q):
+        return [mp_norm(q) * c for c in mp_to_matrix(q)]
+
+    diagonal = [homogeneous(e) for e in basis]
+    forms = [[[] for _ in range(4)] for _ in range(4)]
+    for j in range(4):
+        for l in range(4):
+            both = homogeneous([x + y for x, y in zip(basis[j], basis[l])]) if j != l else None
+            for k in range(9):
+                value = diagonal[j][k] if j == l else (both[k] - diagonal[j][k] - diagonal[l][k]) / 2
+                if value:
+                    forms[j][l].append(((k // 3, k % 3), int(value)))
+    return forms
+
+
+with mpmath.workdps(DIGITS):
+    ROTATION_FORMS = rotation_forms()
+
+
+def mp_align_vectors(flat_a, flat_b, weights):
+    """argmax over unit q of Σ wᵢ aᵢ·R(q) bᵢ = qᵀ K q, in units of K's condition κ.
+
+    K = Σ Bᵣ꜀ Mᵣ꜀ (rotation_forms) with B = Σ wᵢ aᵢ bᵢᵀ: no formula for Davenport's
+    matrix is shared with the kernel. In terms of B's singular values
+    (det B > 0) κ = (s₁ + s₂ + s₃) / (2 (s₂ + s₃)): large for nearly collinear pairs,
+    whose turn about their common direction rests on the small spread."""
+    b_matrix = [[ZERO] * 3 for _ in range(3)]
+    for i, w in enumerate(weights):
+        for r in range(3):
+            for c in range(3):
+                b_matrix[r][c] += w * flat_a[3 * i + r] * flat_b[3 * i + c]
+    k_matrix = [[sum(b_matrix[r][c] * form for (r, c), form in ROTATION_FORMS[j][l]) for l in range(4)] for j in range(4)]
+    q, kappa = mp_top_eigenvector(k_matrix)
+    return [q + [kappa]]
+
+
 # -------------------------------------------------------------- samplers
 
 
@@ -363,6 +592,245 @@ def euler_quats(rng, n, locked=False, margin=0.0, wrap_edges=False):
     return q * rng.uniform(0.5, 2.0, (n, 1)), seq
 
 
+def turned(rng, q, angle):
+    """q ⊗ [u sin(θ/2), cos(θ/2)] for random axes u: q turned by θ (float64 products;
+    the rounded result is the input, taken as exact)."""
+    d = np.concatenate([unit_vectors(rng, len(angle)) * np.sin(angle / 2)[:, None], np.cos(angle / 2)[:, None]], axis=-1)
+    return np_multiply(q, d)
+
+
+def tiny_angles(rng, n):
+    return 10.0 ** rng.uniform(-12, -3, n)
+
+
+def norms(rng, shape):
+    """Random scales for quaternions that act as rotations (any norm)."""
+    return rng.uniform(0.5, 2.0, tuple(shape) + (1,))
+
+
+def squad_args(rng, n, step=lambda rng, n: rng.uniform(0, 2.5, n), t=None):
+    """Keys q1, q2 up to 2.5 rad apart and control points within 0.5 rad of them, on
+    consistent hemispheres (the arcs of slerp* are the short ones), any norms."""
+    q1 = unit_quats(rng, n)
+    q2 = turned(rng, q1, step(rng, n))
+    a1, b2 = turned(rng, q1, rng.uniform(0, 0.5, n)), turned(rng, q2, rng.uniform(0, 0.5, n))
+    t = rng.uniform(0, 1, n) if t is None else t
+    return [q1 * norms(rng, [n]), a1 * norms(rng, [n]), b2 * norms(rng, [n]), q2 * norms(rng, [n]), t]
+
+
+def squad_edges(rng, dtype):
+    near = squad_args(rng, 64, step=lambda rng, n: tiny_angles(rng, n))
+    ends = squad_args(rng, 96, t=np.repeat([0.0, 0.5, 1.0], 32))
+    slerp_like = squad_args(rng, 64)
+    slerp_like[1], slerp_like[2] = slerp_like[0], slerp_like[3]  # squad(q1, q1, q2, q2) is slerp
+    return [np.concatenate(a) for a in zip(near, ends, slerp_like)]
+
+
+def control_args(rng, n, step=lambda rng, n: rng.uniform(0, 1.5, n)):
+    cur = unit_quats(rng, n)
+    return [turned(rng, cur, step(rng, n)) * norms(rng, [n]), cur * norms(rng, [n]), turned(rng, cur, step(rng, n)) * norms(rng, [n])]
+
+
+def control_edges(rng, dtype):
+    cur = unit_quats(rng, 64)
+    even = turned(rng, cur, rng.uniform(0, 1.5, 64))
+    evenly = [np_multiply(cur, np_multiply(np_conjugate(cur), even) * [-1, -1, -1, 1]), cur, even]  # prev = cur ⊗ d*
+    same = [cur, cur * 2, cur]
+    groups = [control_args(rng, 64, lambda rng, n: tiny_angles(rng, n)), control_args(rng, 64, lambda rng, n: rng.uniform(2.4, 2.9, n)), evenly, same]
+    return [np.concatenate(a) for a in zip(*groups)]
+
+
+TRACK_KEYS = 5
+
+
+def track_args(rng, n, step=lambda rng, n: rng.uniform(0, 2.0, n), start=10.0, spacing=(0.05, 2.0), at_keys=False):
+    """n tracks of TRACK_KEYS keys, a random walk of ``step`` rad per key with any signs
+    and norms, times starting within ±``start`` with increments in ``spacing``, and one
+    query per track from before the first time to after the last (or at a key time)."""
+    keys = [unit_quats(rng, n)]
+    for _ in range(TRACK_KEYS - 1):
+        keys.append(turned(rng, keys[-1], step(rng, n)))
+    keys = np.stack(keys, axis=1) * rng.choice([-1.0, 1.0], (n, TRACK_KEYS, 1)) * norms(rng, [n, TRACK_KEYS])
+    times = rng.uniform(-start, start, (n, 1)) + np.cumsum(rng.uniform(*spacing, (n, TRACK_KEYS)), axis=1)
+    t = times[np.arange(n), rng.integers(0, TRACK_KEYS, n)] if at_keys else rng.uniform(times[:, 0] - 0.3, times[:, -1] + 0.3)
+    return [times, keys, t]
+
+
+def track_edges(rng, dtype):
+    groups = [
+        track_args(rng, 64, lambda rng, n: tiny_angles(rng, n)),
+        track_args(rng, 64, lambda rng, n: rng.uniform(2.4, 2.9, n)),
+        track_args(rng, 64, at_keys=True),
+        track_args(rng, 64, start=1e4, spacing=(0.01, 0.1)),  # late times: t − times[i] cancels
+    ]
+    return [np.concatenate(a) for a in zip(*groups)]
+
+
+def by_track(method):
+    def call(args):
+        times, keys, t = args
+        return (np.array([qk.interpolate(a, k, s, method=method) for a, k, s in zip(times, keys, t)]),)
+
+    return call
+
+
+def by_frame(function):
+    """Call a motion function once per frame in a batch of mixed frames (the last argument)."""
+
+    def call(args):
+        *data, frame = args
+        outs = {f: function(*(a[frame == f] for a in data), frame=FRAMES[f]) for f in np.unique(frame)}
+        out = np.empty((len(frame),) + next(iter(outs.values())).shape[1:], data[0].dtype)
+        for f, o in outs.items():
+            out[frame == f] = o
+        return (out,)
+
+    return call
+
+
+def frames(rng, n):
+    return rng.integers(0, len(FRAMES), n)
+
+
+def step_lengths(rng, n, lengths):
+    """Vectors ω and steps dt with |ω dt| / 2 = each of ``lengths`` (dt of either sign)."""
+    m = len(lengths)
+    dt = rng.uniform(0.1, 2, m) * rng.choice([-1.0, 1.0], m)
+    return unit_vectors(rng, m) * (2 * np.asarray(lengths) / np.abs(dt))[:, None], dt
+
+
+def integrate_edges(rng, dtype):
+    tiny = [1e-30, 1e-12, 1e-6, 1e-3] * 16  # float32-safe
+    large = [np.pi / 2, np.pi, 3.2, 10.0, 100.0, 1e4] * 8
+    omega, dt = step_lengths(rng, len(tiny) + len(large), tiny + large)
+    omega, dt = np.concatenate([omega, vectors(rng, 16)]), np.concatenate([dt, np.zeros(16)])  # and dt = 0
+    return [scaled_quats(rng, dtype, len(dt) // 4, 0.5), omega, dt, frames(rng, len(dt))]
+
+
+def velocity_args(rng, n):
+    p = quats(rng, n, 0.5, 2.0)
+    q = turned(rng, p, rng.uniform(0, 2 * np.pi, n)) * rng.choice([-1.0, 1.0], (n, 1))
+    return [p, q * norms(rng, [n]), rng.uniform(0.1, 2, n) * rng.choice([-1.0, 1.0], n), frames(rng, n)]
+
+
+def velocity_edges(rng, dtype):
+    p, q = [np.concatenate(a) for a in zip(close_pairs(rng, 64), close_pairs(rng, 64, opposite=True))]
+    around = rng.choice([np.pi - 1e-3, np.pi + 1e-3], 64)  # past a half turn the shorter arc turns back
+    p = np.concatenate([p, unit_quats(rng, 64)])
+    q = np.concatenate([q, turned(rng, p[-64:], around)])
+    dt = np.concatenate([10.0 ** rng.uniform(-6, 6, 192)])
+    return [p * norms(rng, [192]), q * norms(rng, [192]), dt, frames(rng, 192)]
+
+
+PATH_STEPS = 50
+
+
+def path_args(rng, n, spin=2.0):
+    return [quats(rng, n, 0.5, 2.0), vectors(rng, (n, PATH_STEPS)) * spin, rng.uniform(0.01, 0.2, (n, PATH_STEPS)), frames(rng, n)]
+
+
+def path_call(args):
+    (states,) = by_frame(qk.integrate_path)(args)
+    return tuple(np.moveaxis(states, -2, 0))
+
+
+def antiparallel_pairs(rng, n, low=1e-12):
+    """(u, v) with v within ``low`` .. 1e-3 rad of −u's direction, any lengths."""
+    u = vectors(rng, n)
+    angle = 10.0 ** rng.uniform(np.log10(low), -3, n)
+    v = -np_rotate(np_from_rotvec(unit_vectors(rng, n) * angle[:, None]), u)
+    return u, v * rng.uniform(0.3, 3, (n, 1))
+
+
+def two_vector_edges(rng, dtype):
+    u = np.concatenate([vectors(rng, 32) * s for s in scales(dtype)])
+    v = np.concatenate([vectors(rng, 32) * s for s in scales(dtype)[::-1]])
+    parallel = vectors(rng, 64)
+    near = np_rotate(np_from_rotvec(unit_vectors(rng, 64) * tiny_angles(rng, 64)[:, None]), parallel)
+    anti_u, anti_v = antiparallel_pairs(rng, 64)
+    perpendicular = np.cross(parallel, vectors(rng, 64))
+    u = np.concatenate([u, parallel, parallel, anti_u, parallel])
+    v = np.concatenate([v, near, parallel * 3, anti_v, perpendicular])
+    return [u, v]
+
+
+def arcball_edges(rng, dtype):
+    u, v = two_vector_edges(rng, dtype)
+    w = vectors(rng, 16)
+    return [np.concatenate([u, w, -w * 2, np.zeros((8, 3)), w[:8]]), np.concatenate([v, w, w, w[:8], np.zeros((8, 3))])]
+
+
+def disk_points(rng, radius):
+    angle = rng.uniform(0, 2 * np.pi, len(radius))
+    return np.stack([np.cos(angle), np.sin(angle)], axis=-1) * np.asarray(radius)[:, None]
+
+
+def disk_edges(rng, dtype):
+    rim = 1 - 10.0 ** rng.uniform(-16, -1, 128)
+    out = 1 + 10.0 ** rng.uniform(-16, 0, 32)
+    far = np.repeat(scales(dtype), 8)
+    exact = np.array([[1.0, 0], [0, -1.0], [-1.0, 0], [0, 0], [0.6, 0.8], [0.0, 1.0 - 2.0**-52]])
+    return [np.concatenate([disk_points(rng, np.concatenate([rim, out, far])), exact])]
+
+
+def twist_edges(rng, dtype):
+    """Near a half turn perpendicular to the axis (the twist is then the direction of a
+    short vector), pure twists and pure swings, any scales."""
+    axis = vectors(rng, 64)
+    n = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    across = np.cross(n, vectors(rng, 64))
+    across /= np.linalg.norm(across, axis=-1, keepdims=True)
+    small = tiny_angles(rng, 64)[:, None]
+    near_half = np.concatenate([across + n * small * rng.uniform(-1, 1, (64, 1)), small * rng.uniform(-1, 1, (64, 1))], axis=-1)
+    twists = np.concatenate([n * np.sin(rng.uniform(-3, 3, (64, 1))), rng.uniform(-1, 1, (64, 1))], axis=-1)
+    swings = np.concatenate([across * rng.uniform(0.1, 1, (64, 1)), rng.uniform(-1, 1, (64, 1))], axis=-1)
+    scaled = scaled_quats(rng, dtype, 16, 0.5)
+    q = np.concatenate([near_half, twists, swings, scaled])
+    axes = np.concatenate([axis, axis, axis, np.concatenate([vectors(rng, 16) * s for s in scales(dtype, 0.5)])])
+    return [q, axes]
+
+
+MEAN_ITEMS = 6
+
+
+def cluster(rng, n, spread):
+    """n sets of MEAN_ITEMS rotations spread by ~``spread`` rad about a centre, any signs and norms."""
+    centre = unit_quats(rng, n)
+    q = np.stack([turned(rng, centre, spread * np.abs(rng.standard_normal(n))) for _ in range(MEAN_ITEMS)], axis=1)
+    return q * rng.choice([-1.0, 1.0], (n, MEAN_ITEMS, 1)) * norms(rng, [n, MEAN_ITEMS])
+
+
+def mean_edges(rng, dtype):
+    tight = cluster(rng, 64, 10.0 ** rng.uniform(-12, -6, 64))
+    same = cluster(rng, 16, np.zeros(16))
+    spanning = cluster(rng, 64, rng.uniform(0.1, 1, 64))
+    weights = rng.uniform(0.1, 1, (144, MEAN_ITEMS))
+    weights[80:] = 10.0 ** rng.uniform(-6, 6, (64, MEAN_ITEMS))
+    weights[::5, 0] = 0.0
+    return [np.concatenate([tight, same, spanning]), weights]
+
+
+def wahba(rng, n, noise, spread=None):
+    """Pairs (a, b) with a = R b + noise: b Gaussian of lengths spread over 0.1 .. 10, or
+    within ``spread`` of one direction (nearly collinear: ill-conditioned)."""
+    q = unit_quats(rng, n)
+    b = vectors(rng, (n, MEAN_ITEMS))
+    if spread is not None:
+        b = unit_vectors(rng, n)[:, None, :] + spread[:, None, None] * b
+    b = b * 10.0 ** rng.uniform(-1, 1, (n, MEAN_ITEMS, 1))
+    a = np_rotate(q[:, None, :], b) + noise * np.linalg.norm(b, axis=-1, keepdims=True) * vectors(rng, (n, MEAN_ITEMS))
+    return a, b
+
+
+def wahba_edges(rng, dtype):
+    exact = wahba(rng, 64, 0.0)
+    collinear = wahba(rng, 64, 1e-3, 10.0 ** rng.uniform(-4, -1, 64))
+    spanning = wahba(rng, 64, 0.1)
+    weights = rng.uniform(0.1, 1, (192, MEAN_ITEMS))
+    weights[128:] = 10.0 ** rng.uniform(-5, 5, (64, MEAN_ITEMS))
+    return [np.concatenate([p[0] for p in (exact, collinear, spanning)]), np.concatenate([p[1] for p in (exact, collinear, spanning)]), weights]
+
+
 # ------------------------------------------------------------- the table
 
 
@@ -389,6 +857,7 @@ class Row(NamedTuple):
     floor: float = 0.0
     sign_free: bool = False
     periodic: bool = False  # angles compared modulo 2π
+    n_random: int = N_RANDOM  # fewer for references that cost milliseconds (an eigen-solve, a path)
 
 
 def by_sequence(function):
@@ -593,12 +1062,119 @@ ACCURACY = {
         1.0,
         periodic=True,
     ),
+    # ---- interpolation
+    "nlerp": Row(
+        lambda a: (qk.nlerp(*a),),
+        lambda rng, n, d: [quats(rng, n, 0.5, 2.0), quats(rng, n, 0.5, 2.0), rng.uniform(-0.5, 1.5, n)],
+        slerp_edges,
+        one(lambda p, q, t: mp_nlerp(p, q, t[0])),
+        (8, 8),
+        1.0,
+        n_random=1200,
+    ),
+    "squad": Row(
+        lambda a: (qk.squad(*a),),
+        lambda rng, n, d: squad_args(rng, n),
+        squad_edges,
+        one(lambda q1, a1, b2, q2, t: mp_squad(q1, a1, b2, q2, t[0])),
+        (8, 8),
+        1.0,
+        n_random=600,
+    ),
+    "squad_control": Row(
+        lambda a: (qk.squad_control(*a),),
+        lambda rng, n, d: control_args(rng, n),
+        control_edges,
+        one(mp_squad_control),
+        (8, 8),
+        1.0,
+        n_random=600,
+    ),
+    **{
+        f"interpolate ({method})": Row(
+            by_track(method), lambda rng, n, d: track_args(rng, n), track_edges, mp_track(method), (8, 8), 1.0, n_random=400 if method == "squad" else 600
+        )
+        for method in ("slerp", "nlerp", "squad")
+    },
+    # ---- motion
+    "integrate": Row(
+        by_frame(qk.integrate),
+        lambda rng, n, d: [quats(rng, n, 0.5, 2.0), vectors(rng, n) * 2, rng.uniform(-1, 1, n), frames(rng, n)],
+        integrate_edges,
+        mp_integrate,
+        (8, 8),
+        n_random=1200,
+    ),
+    "angular_velocity": Row(
+        by_frame(qk.angular_velocity), lambda rng, n, d: velocity_args(rng, n), velocity_edges, mp_angular_velocity, (8, 8), n_random=1200
+    ),
+    # The error after k steps over k (each state in units of k): linear growth, the
+    # law of a recurrence whose every step rounds; a long path: test_integrate_path_over_long_paths.
+    "integrate_path (per step)": Row(
+        path_call,
+        lambda rng, n, d: path_args(rng, n),
+        lambda rng, d: path_args(rng, 24, spin=20.0),
+        mp_integrate_path,
+        (8, 8),
+        n_random=60,
+    ),
+    # Forward error in units of 1 / cos(θ/2) (nearly opposite vectors: the axis is
+    # ill-conditioned); exactly and nearly opposite ones backwards: test_from_two_vectors_backward.
+    "from_two_vectors": Row(
+        lambda a: (qk.from_two_vectors(*a),),
+        lambda rng, n, d: [vectors(rng, n) * 10.0 ** rng.uniform(-1, 1, (n, 1)), vectors(rng, n)],
+        two_vector_edges,
+        mp_from_two_vectors,
+        (8, 8),
+        1.0,
+        True,
+        n_random=1200,
+    ),
+    "arcball": Row(lambda a: (qk.arcball(*a),), lambda rng, n, d: [vectors(rng, n), vectors(rng, n)], arcball_edges, mp_arcball, (8, 8), 1.0, n_random=1200),
+    # In units of max(1, 1 / z): next to the rim z = sqrt(1 − r²) inherits r²'s rounding over 2z.
+    "arcball_point": Row(
+        lambda a: (qk.arcball_point(*a),), lambda rng, n, d: [rng.uniform(-1.2, 1.2, (n, 2))], disk_edges, one(lambda xy: mp_arcball_point(xy)[0]), (8, 8), 1.0
+    ),
+    # Both outputs in units of max(1, 1 / |(v·n, w)|) (the twist of a near half turn across the axis).
+    "swing_twist": Row(
+        lambda a: qk.swing_twist(*a),
+        lambda rng, n, d: [quats(rng, n), vectors(rng, n) * rng.uniform(0.5, 2, (n, 1))],
+        twist_edges,
+        mp_swing_twist,
+        (8, 8),
+        1.0,
+        n_random=1200,
+    ),
+    # ---- statistics of rotations, in units of the condition κ = λ₁ / (λ₁ − λ₂) of the
+    # eigenproblem (ordinary scales; the extreme ones: test_motion).
+    "mean": Row(
+        lambda a: (qk.mean(*a),),
+        lambda rng, n, d: [cluster(rng, n, 10.0 ** rng.uniform(-3, 0.5, n)), rng.uniform(0.1, 1, (n, MEAN_ITEMS))],
+        mean_edges,
+        mp_mean,
+        (8, 8),
+        1.0,
+        True,
+        n_random=200,
+    ),
+    "align_vectors": Row(
+        lambda a: (qk.align_vectors(*a),),
+        lambda rng, n, d: [*wahba(rng, n, 0.05), rng.uniform(0.1, 1, (n, MEAN_ITEMS))],
+        wahba_edges,
+        mp_align_vectors,
+        (8, 8),
+        1.0,
+        True,
+        n_random=200,
+    ),
 }
 
 #: Rows whose reference output carries its own scale as an extra, last component
 #: (dot: |p||q|, the condition of a sum of products; rotate: |v|; transform: |t| + |v|;
 #: from_rotvec: max(1, |r|/2)).
-SCALED_BY_LAST = {"dot", "rotate", "transform", "from_rotvec"}
+SCALED_BY_LAST = {"dot", "rotate", "transform", "from_rotvec"} | {
+    "integrate", "angular_velocity", "integrate_path (per step)", "from_two_vectors", "arcball_point", "swing_twist", "mean", "align_vectors"
+}
 
 
 # ------------------------------------------------------------- measuring
@@ -626,7 +1202,7 @@ def measure(name, dtype, rng):
 
 def _measure(name, dtype, rng):
     row = ACCURACY[name]
-    args = [np.concatenate([a, e]) for a, e in zip(row.sample(rng, N_RANDOM, dtype), row.edges(rng, dtype))]
+    args = [np.concatenate([a, e]) for a, e in zip(row.sample(rng, row.n_random, dtype), row.edges(rng, dtype))]
     args = [a if a.dtype.kind in "iu" else a.astype(dtype) for a in args]
     outputs = [np.asarray(o) for o in row.call(args)]
     n = len(args[0])
@@ -723,6 +1299,141 @@ def test_to_euler_near_gimbal_lock(dtype):
     worst_back, worst_middle = gimbal_lock_errors(dtype)
     assert worst_back <= GIMBAL_LOCK_BOUND, worst_back
     assert worst_middle <= GIMBAL_LOCK_BOUND, worst_middle
+
+
+def two_vectors_backward_error(dtype, u=None, v=None):
+    """from_two_vectors on exactly and nearly opposite pairs (100 eps .. 1e-3 rad) and
+    random ones (or on the pairs ``u``, ``v`` given): the largest of
+    |R(q / |q|) û − v̂| and ||q| − 1| at 50 digits, in units of the dtype's eps."""
+    if u is None:
+        rng = np.random.default_rng(214)
+        near_u, near_v = antiparallel_pairs(rng, 300, low=100 * float(np.finfo(dtype).eps))
+        exact = vectors(rng, 100)
+        u = np.concatenate([near_u, exact, vectors(rng, 100)])
+        v = np.concatenate([near_v, -exact * rng.choice([0.5, 1.0, 8.0], (100, 1)), vectors(rng, 100)])
+    u, v = u.astype(dtype), v.astype(dtype)
+    worst = mpf(0)
+    with mpmath.workdps(DIGITS):
+        for q, a, b in zip(qk.from_two_vectors(u, v), u, v):
+            q = mp_args(q)
+            landed, target = mp_rotate(q, mp_unit3(mp_args(a))), mp_unit3(mp_args(b))
+            worst = max(worst, abs(mp_magnitude(q) - 1), *(abs(x - y) for x, y in zip(landed, target)))
+    return float(worst) / float(np.finfo(dtype).eps)
+
+
+LONG_PATH = 100_000
+
+
+def long_path_error(dtype):
+    """integrate_path over LONG_PATH steps of constant ω (both frames): the largest
+    (error after k steps) / k over checkpoints k = 1, 3, 10, ..., LONG_PATH, against the
+    closed form exp(k ω dt / 2) ⊗ q0 (world) or q0 ⊗ exp(k ω dt / 2) (body) at 50
+    digits, in units of the dtype's eps. A constant ω is the worst case: every step
+    rounds the same way, so the errors add up instead of partly cancelling."""
+    rng = np.random.default_rng(215)
+    q0, omega = unit_quats(rng, 4).astype(dtype), (vectors(rng, 4) * 3).astype(dtype)
+    dt = dtype(0.01)
+    checkpoints = sorted({int(round(10 ** (e / 2))) for e in range(0, 11)})
+    worst = 0.0
+    with mpmath.workdps(DIGITS):
+        for f, frame in enumerate(FRAMES):
+            states = qk.integrate_path(q0, np.broadcast_to(omega[:, None, :], (4, LONG_PATH, 3)), dt, frame=frame)
+            for p in range(4):
+                start, w = mp_args(q0[p]), mp_args(omega[p])
+                for k in checkpoints:
+                    e, _ = mp_half_step([c * k for c in w], mpf(float(dt)))
+                    true = mp_multiply(e, start) if frame == "world" else mp_multiply(start, e)
+                    err = max(abs(mpf(float(g)) - t) for g, t in zip(states[p, k - 1], true))
+                    worst = max(worst, float(err) / k)
+    return worst / float(np.finfo(dtype).eps)
+
+
+def random_unit_error(dtype):
+    """||q| − 1| of random rotations at 50 digits, in units of the dtype's eps."""
+    q = qk.random(4000, rng=216, dtype=dtype)
+    with mpmath.workdps(DIGITS):
+        worst = max(abs(mp_magnitude(mp_args(r)) - 1) for r in q)
+    return float(worst) / float(np.finfo(dtype).eps)
+
+
+#: Bounds measured outside ACCURACY's per-element scheme, each by a function above and
+#: a test below: float64 and float32, in units of the dtype's eps.
+BEYOND = {
+    "to_euler (at gimbal lock, backward)": (GIMBAL_LOCK_BOUND, GIMBAL_LOCK_BOUND),
+    "from_two_vectors (opposite, backward)": (4, 4),
+    "integrate_path (10⁵ steps at constant ω, per step)": (4, 4),
+    "random (distance from unit length)": (4, 4),
+}
+MEASURE_BEYOND = {
+    "to_euler (at gimbal lock, backward)": lambda dtype: gimbal_lock_errors(dtype)[0],
+    "from_two_vectors (opposite, backward)": two_vectors_backward_error,
+    "integrate_path (10⁵ steps at constant ω, per step)": long_path_error,
+    "random (distance from unit length)": random_unit_error,
+}
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
+def test_from_two_vectors_lands_on_v_however_close_to_opposite(dtype):
+    # The axis of nearly opposite vectors is ill-conditioned (the forward error grows as
+    # 1 / cos(θ/2), ACCURACY), but the rotation must still turn û onto v̂ to rounding.
+    worst = two_vectors_backward_error(dtype)
+    assert worst <= BEYOND["from_two_vectors (opposite, backward)"][DTYPES.index(dtype)], worst
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="within ~30 eps of opposite, â + b̂ is rounding and so is the bisector kept from it: "
+    "R û misses v̂ by up to ~150 eps at δ = eps/3, ~4e4 eps for v = −s u (float32: 5e-3 rad)",
+)
+@pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
+def test_from_two_vectors_lands_on_v_when_opposite_to_rounding(dtype):
+    rng = np.random.default_rng(218)
+    u = vectors(rng, 400).astype(dtype)
+    v = (-u * rng.uniform(0.3, 3, (400, 1)).astype(dtype)).astype(dtype)  # opposite up to the product's rounding
+    worst = two_vectors_backward_error(dtype, u, v)
+    assert worst <= BEYOND["from_two_vectors (opposite, backward)"][DTYPES.index(dtype)], worst
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
+def test_integrate_path_error_grows_at_most_linearly_over_long_paths(dtype):
+    worst = long_path_error(dtype)
+    assert worst <= BEYOND["integrate_path (10⁵ steps at constant ω, per step)"][DTYPES.index(dtype)], worst
+
+
+RANDOM_DRAWS = 200_000
+
+
+def random_statistics(dtype):
+    """Kolmogorov–Smirnov p-values of RANDOM_DRAWS random rotations (seeded) against
+    uniformity on SO(3): the rotation angle θ = 2 atan2(|v|, |w|), whose distribution
+    function is (θ − sin θ) / π on [0, π], and the axis' z component, uniform on
+    [−1, 1] (Archimedes); and the largest |mean| of the components of R eⱼ (the
+    rotated coordinate axes, q ⊗ eⱼ ⊗ q* through the NumPy reference), which is 0 with
+    a standard deviation of 1 / sqrt(3 RANDOM_DRAWS) per component, in those units."""
+    from scipy import stats
+
+    q = qk.random(RANDOM_DRAWS, rng=217, dtype=dtype).astype(np.float64)
+    s = np.linalg.norm(q[:, :3], axis=-1)
+    angle = 2 * np.arctan2(s, np.abs(q[:, 3]))
+    angle_p = stats.kstest(angle, lambda x: (x - np.sin(x)) / np.pi).pvalue
+    axis_p = stats.kstest(q[:, 2] / s, stats.uniform(-1, 2).cdf).pvalue
+    axes = np_rotate(q[:, None, :], np.eye(3))
+    mean_sigmas = float(np.max(np.abs(axes.mean(axis=0)))) * np.sqrt(3 * RANDOM_DRAWS)
+    return angle_p, axis_p, mean_sigmas
+
+
+#: At a fixed seed the statistics are fixed numbers, so the test cannot flake; a
+#: sampler off uniform by a percent fails them all (p < 1e-10 at this size).
+RANDOM_P_VALUE, RANDOM_MEAN_SIGMAS = 1e-3, 5.0
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
+def test_random_is_uniform_on_so3_and_unit(dtype):
+    angle_p, axis_p, mean_sigmas = random_statistics(dtype)
+    assert angle_p > RANDOM_P_VALUE and axis_p > RANDOM_P_VALUE, (angle_p, axis_p)
+    assert mean_sigmas < RANDOM_MEAN_SIGMAS, mean_sigmas
+    worst = random_unit_error(dtype)
+    assert worst <= BEYOND["random (distance from unit length)"][DTYPES.index(dtype)], worst
 
 
 @pytest.mark.parametrize("theta", [1e-9, 1e-6, 1e-3])
