@@ -23,6 +23,7 @@ edge cases, its exact formula in mpmath, and its bounds.
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 from typing import Callable, NamedTuple
 
 import mpmath
@@ -1068,7 +1069,7 @@ ACCURACY = {
         lambda rng, n, d: [quats(rng, n, 0.5, 2.0), quats(rng, n, 0.5, 2.0), rng.uniform(-0.5, 1.5, n)],
         slerp_edges,
         one(lambda p, q, t: mp_nlerp(p, q, t[0])),
-        (8, 8),
+        (4, 4),
         1.0,
         n_random=1200,
     ),
@@ -1077,7 +1078,7 @@ ACCURACY = {
         lambda rng, n, d: squad_args(rng, n),
         squad_edges,
         one(lambda q1, a1, b2, q2, t: mp_squad(q1, a1, b2, q2, t[0])),
-        (8, 8),
+        (4, 4),
         1.0,
         n_random=600,
     ),
@@ -1086,13 +1087,13 @@ ACCURACY = {
         lambda rng, n, d: control_args(rng, n),
         control_edges,
         one(mp_squad_control),
-        (8, 8),
+        (4, 4),
         1.0,
         n_random=600,
     ),
     **{
         f"interpolate ({method})": Row(
-            by_track(method), lambda rng, n, d: track_args(rng, n), track_edges, mp_track(method), (8, 8), 1.0, n_random=400 if method == "squad" else 600
+            by_track(method), lambda rng, n, d: track_args(rng, n), track_edges, mp_track(method), (4, 4), 1.0, n_random=400 if method == "squad" else 600
         )
         for method in ("slerp", "nlerp", "squad")
     },
@@ -1102,7 +1103,7 @@ ACCURACY = {
         lambda rng, n, d: [quats(rng, n, 0.5, 2.0), vectors(rng, n) * 2, rng.uniform(-1, 1, n), frames(rng, n)],
         integrate_edges,
         mp_integrate,
-        (8, 8),
+        (4, 4),
         n_random=1200,
     ),
     "angular_velocity": Row(
@@ -1115,7 +1116,7 @@ ACCURACY = {
         lambda rng, n, d: path_args(rng, n),
         lambda rng, d: path_args(rng, 24, spin=20.0),
         mp_integrate_path,
-        (8, 8),
+        (2, 2),
         n_random=60,
     ),
     # Forward error in units of 1 / cos(θ/2) (nearly opposite vectors: the axis is
@@ -1125,15 +1126,15 @@ ACCURACY = {
         lambda rng, n, d: [vectors(rng, n) * 10.0 ** rng.uniform(-1, 1, (n, 1)), vectors(rng, n)],
         two_vector_edges,
         mp_from_two_vectors,
-        (8, 8),
+        (4, 4),
         1.0,
         True,
         n_random=1200,
     ),
-    "arcball": Row(lambda a: (qk.arcball(*a),), lambda rng, n, d: [vectors(rng, n), vectors(rng, n)], arcball_edges, mp_arcball, (8, 8), 1.0, n_random=1200),
+    "arcball": Row(lambda a: (qk.arcball(*a),), lambda rng, n, d: [vectors(rng, n), vectors(rng, n)], arcball_edges, mp_arcball, (4, 4), 1.0, n_random=1200),
     # In units of max(1, 1 / z): next to the rim z = sqrt(1 − r²) inherits r²'s rounding over 2z.
     "arcball_point": Row(
-        lambda a: (qk.arcball_point(*a),), lambda rng, n, d: [rng.uniform(-1.2, 1.2, (n, 2))], disk_edges, one(lambda xy: mp_arcball_point(xy)[0]), (8, 8), 1.0
+        lambda a: (qk.arcball_point(*a),), lambda rng, n, d: [rng.uniform(-1.2, 1.2, (n, 2))], disk_edges, one(lambda xy: mp_arcball_point(xy)[0]), (4, 4), 1.0
     ),
     # Both outputs in units of max(1, 1 / |(v·n, w)|) (the twist of a near half turn across the axis).
     "swing_twist": Row(
@@ -1141,7 +1142,7 @@ ACCURACY = {
         lambda rng, n, d: [quats(rng, n), vectors(rng, n) * rng.uniform(0.5, 2, (n, 1))],
         twist_edges,
         mp_swing_twist,
-        (8, 8),
+        (4, 4),
         1.0,
         n_random=1200,
     ),
@@ -1152,7 +1153,7 @@ ACCURACY = {
         lambda rng, n, d: [cluster(rng, n, 10.0 ** rng.uniform(-3, 0.5, n)), rng.uniform(0.1, 1, (n, MEAN_ITEMS))],
         mean_edges,
         mp_mean,
-        (8, 8),
+        (4, 4),
         1.0,
         True,
         n_random=200,
@@ -1162,7 +1163,7 @@ ACCURACY = {
         lambda rng, n, d: [*wahba(rng, n, 0.05), rng.uniform(0.1, 1, (n, MEAN_ITEMS))],
         wahba_edges,
         mp_align_vectors,
-        (8, 8),
+        (4, 4),
         1.0,
         True,
         n_random=200,
@@ -1361,7 +1362,7 @@ def random_unit_error(dtype):
 BEYOND = {
     "to_euler (at gimbal lock, backward)": (GIMBAL_LOCK_BOUND, GIMBAL_LOCK_BOUND),
     "from_two_vectors (opposite, backward)": (4, 4),
-    "integrate_path (10⁵ steps at constant ω, per step)": (4, 4),
+    "integrate_path (10⁵ steps at constant ω, per step)": (2, 2),
     "random (distance from unit length)": (4, 4),
 }
 MEASURE_BEYOND = {
@@ -1422,8 +1423,9 @@ def random_statistics(dtype):
     return angle_p, axis_p, mean_sigmas
 
 
-#: At a fixed seed the statistics are fixed numbers, so the test cannot flake; a
-#: sampler off uniform by a percent fails them all (p < 1e-10 at this size).
+#: At a fixed seed the statistics are fixed numbers, so the test cannot flake. (A
+#: sampler that favours w, scaling it by 1.01 before normalizing, gives p = 5e-5 for
+#: the angle.)
 RANDOM_P_VALUE, RANDOM_MEAN_SIGMAS = 1e-3, 5.0
 
 
@@ -1478,32 +1480,74 @@ def test_rotvec_relative_accuracy(angle):
             assert abs(mpf(float(g)) - e) <= 8 * 2.0**-52 * abs(e) + 1e-300
 
 
-# ------------------------------------------------------------ the README
+# ------------------------------------------------------------ the page
+
+#: The tables of docs/accuracy.md, in its order.
+SECTIONS = {
+    "Algebra": ["multiply", "conjugate", "inverse", "norm", "magnitude", "normalize", "dot", "similarity",
+                "angular_distance", "canonical", "exp", "log", "power"],
+    "Rotation": ["rotate", "transform"],
+    "Conversions": ["to_matrix", "from_matrix", "from_axis_angle", "to_axis_angle", "from_rotvec", "to_rotvec"],
+    "Euler angles": ["from_euler", "to_euler", "to_euler (at gimbal lock, backward)"],
+    "Interpolation": ["slerp", "nlerp", "squad", "squad_control", "interpolate (slerp)", "interpolate (nlerp)",
+                      "interpolate (squad)"],
+    "Motion": ["integrate", "angular_velocity", "integrate_path (per step)",
+               "integrate_path (10⁵ steps at constant ω, per step)", "from_two_vectors",
+               "from_two_vectors (opposite, backward)", "arcball", "arcball_point", "swing_twist"],
+    "Statistics of rotations": ["mean", "align_vectors", "random (distance from unit length)"],
+}  # fmt: skip
+
+PAGE = Path(__file__).resolve().parents[1] / "docs" / "accuracy.md"
+HEADER = "| function | float64: max error (eps) | bound | float32: max error (eps) | bound |"
+
+
+def label(name: str) -> str:
+    """A row's first cell: the function in backticks, then what the row measures."""
+    function, _, detail = name.partition(" ")
+    return f"`{function}` {detail}".rstrip()
+
+
+def bounds_of(name: str) -> tuple[float, float]:
+    return ACCURACY[name].bounds if name in ACCURACY else BEYOND[name]
+
+
+def worsts_of(name: str) -> list[float]:
+    if name in ACCURACY:
+        return [measure(name, d, np.random.default_rng(sum(map(ord, name))))[0] for d in DTYPES]
+    return [MEASURE_BEYOND[name](d) for d in DTYPES]
 
 
 def table() -> str:
-    """The README's accuracy table, measured now."""
-    lines = [
-        "| function | float64: max error (ulp) | bound | float32: max relative error | bound |",
-        "|---|---|---|---|---|",
-    ]
-
-    def cells(worsts, bounds):
-        out = []
-        for dtype, worst, bound in zip(DTYPES, worsts, bounds):
-            if dtype == np.float64:
-                out += [f"{worst:.2f}", f"{bound:g}"]
-            else:
-                eps = float(np.finfo(dtype).eps)
-                out += [f"{worst * eps:.1e}" if worst else "0", f"{bound * eps:.1e}" if bound else "0"]
-        return " | ".join(out)
-
-    for name, row in ACCURACY.items():
-        worsts = [measure(name, d, np.random.default_rng(sum(map(ord, name))))[0] for d in DTYPES]
-        lines.append(f"| `{name}` | {cells(worsts, row.bounds)} |")
-    lock = [gimbal_lock_errors(d)[0] for d in DTYPES]
-    lines.append(f"| `to_euler` at gimbal lock (backward) | {cells(lock, (GIMBAL_LOCK_BOUND,) * 2)} |")
+    """The page's tables, measured now, and the statistics of random."""
+    lines = []
+    for section, names in SECTIONS.items():
+        lines += ["", f"### {section}", "", HEADER, "|---|---|---|---|---|"]
+        for name in names:
+            cells = [f"{w:.2f} | {b:g}" for w, b in zip(worsts_of(name), bounds_of(name))]
+            lines.append(f"| {label(name)} | {cells[0]} | {cells[1]} |")
+    lines += ["", "random: KS p-values of the angle and the axis, the largest |mean| of R eⱼ in σ"]
+    for d in DTYPES:
+        angle_p, axis_p, sigmas = random_statistics(d)
+        lines.append(f"{np.dtype(d).name}: {angle_p:.2f}, {axis_p:.2f}, {sigmas:.2f}")
     return "\n".join(lines)
+
+
+def page_bounds() -> dict[str, tuple[float, float]]:
+    """{first cell: (float64 bound, float32 bound)} of every row of the page's tables."""
+    rows = {}
+    for line in PAGE.read_text(encoding="utf-8").splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("| `") and len(cells) == 5:
+            rows[cells[0]] = (float(cells[2]), float(cells[4]))
+    return rows
+
+
+def test_accuracy_page_states_the_bounds_the_tests_assert():
+    rows = page_bounds()
+    names = [name for names in SECTIONS.values() for name in names]
+    assert sorted(names) == sorted([*ACCURACY, *BEYOND])  # every bound has its place on the page
+    for name in names:
+        assert rows.get(label(name)) == tuple(map(float, bounds_of(name))), name
 
 
 if __name__ == "__main__":
