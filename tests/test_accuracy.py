@@ -6,10 +6,14 @@ normwise: ``max_i |got_i − true_i| / max(‖true‖∞, floor)`` over the comp
 output, the maximum over outputs and samples. ``floor`` is 1 for results whose error
 is naturally absolute (unit quaternions, matrices, angles: their small components
 carry the error of the large ones) and 0 for the scale-free ones (a product, a
-magnitude, a rotation vector near zero keep relative accuracy). float64 errors are
-reported in ulps (units of 2^-52), float32 ones as relative errors; both bounds are
-stated per function in ACCURACY and the README's accuracy table shows the measured
-figures (``python tests/test_accuracy.py`` prints it).
+magnitude, a rotation vector near zero keep relative accuracy). A result whose
+conditioning depends on its input (nearly opposite vectors, an eigenvector's gap, a
+path's length) is measured in units of that condition, so its bound is a growth law.
+Errors are in units of the dtype's eps (2^-52, 2^-23); the bounds are stated per
+function in ACCURACY and, for what is measured otherwise, in BEYOND.
+docs/accuracy.md publishes them with the measured figures (``python
+tests/test_accuracy.py`` prints its tables) and a test checks that it states the
+bounds asserted here.
 
 Each function is measured on a few thousand random inputs plus the edge cases of the
 literature: tiny and huge scales, rotations near the identity and near half turns,
@@ -629,7 +633,8 @@ def squad_edges(rng, dtype):
 
 def control_args(rng, n, step=lambda rng, n: rng.uniform(0, 1.5, n)):
     cur = unit_quats(rng, n)
-    return [turned(rng, cur, step(rng, n)) * norms(rng, [n]), cur * norms(rng, [n]), turned(rng, cur, step(rng, n)) * norms(rng, [n])]
+    prev, nxt = turned(rng, cur, step(rng, n)), turned(rng, cur, step(rng, n))
+    return [prev * norms(rng, [n]), cur * norms(rng, [n]), nxt * norms(rng, [n])]
 
 
 def control_edges(rng, dtype):
@@ -637,7 +642,9 @@ def control_edges(rng, dtype):
     even = turned(rng, cur, rng.uniform(0, 1.5, 64))
     evenly = [np_multiply(cur, np_multiply(np_conjugate(cur), even) * [-1, -1, -1, 1]), cur, even]  # prev = cur ⊗ d*
     same = [cur, cur * 2, cur]
-    groups = [control_args(rng, 64, lambda rng, n: tiny_angles(rng, n)), control_args(rng, 64, lambda rng, n: rng.uniform(2.4, 2.9, n)), evenly, same]
+    tiny = control_args(rng, 64, lambda rng, n: tiny_angles(rng, n))
+    large = control_args(rng, 64, lambda rng, n: rng.uniform(2.4, 2.9, n))
+    groups = [tiny, large, evenly, same]
     return [np.concatenate(a) for a in zip(*groups)]
 
 
@@ -653,7 +660,10 @@ def track_args(rng, n, step=lambda rng, n: rng.uniform(0, 2.0, n), start=10.0, s
         keys.append(turned(rng, keys[-1], step(rng, n)))
     keys = np.stack(keys, axis=1) * rng.choice([-1.0, 1.0], (n, TRACK_KEYS, 1)) * norms(rng, [n, TRACK_KEYS])
     times = rng.uniform(-start, start, (n, 1)) + np.cumsum(rng.uniform(*spacing, (n, TRACK_KEYS)), axis=1)
-    t = times[np.arange(n), rng.integers(0, TRACK_KEYS, n)] if at_keys else rng.uniform(times[:, 0] - 0.3, times[:, -1] + 0.3)
+    if at_keys:
+        t = times[np.arange(n), rng.integers(0, TRACK_KEYS, n)]
+    else:
+        t = rng.uniform(times[:, 0] - 0.3, times[:, -1] + 0.3)
     return [times, keys, t]
 
 
@@ -719,7 +729,7 @@ def velocity_edges(rng, dtype):
     around = rng.choice([np.pi - 1e-3, np.pi + 1e-3], 64)  # past a half turn the shorter arc turns back
     p = np.concatenate([p, unit_quats(rng, 64)])
     q = np.concatenate([q, turned(rng, p[-64:], around)])
-    dt = np.concatenate([10.0 ** rng.uniform(-6, 6, 192)])
+    dt = 10.0 ** rng.uniform(-6, 6, 192)
     return [p * norms(rng, [192]), q * norms(rng, [192]), dt, frames(rng, 192)]
 
 
@@ -727,7 +737,8 @@ PATH_STEPS = 50
 
 
 def path_args(rng, n, spin=2.0):
-    return [quats(rng, n, 0.5, 2.0), vectors(rng, (n, PATH_STEPS)) * spin, rng.uniform(0.01, 0.2, (n, PATH_STEPS)), frames(rng, n)]
+    omega, dt = vectors(rng, (n, PATH_STEPS)) * spin, rng.uniform(0.01, 0.2, (n, PATH_STEPS))
+    return [quats(rng, n, 0.5, 2.0), omega, dt, frames(rng, n)]
 
 
 def path_call(args):
@@ -782,7 +793,8 @@ def twist_edges(rng, dtype):
     across = np.cross(n, vectors(rng, 64))
     across /= np.linalg.norm(across, axis=-1, keepdims=True)
     small = tiny_angles(rng, 64)[:, None]
-    near_half = np.concatenate([across + n * small * rng.uniform(-1, 1, (64, 1)), small * rng.uniform(-1, 1, (64, 1))], axis=-1)
+    along, w = small * rng.uniform(-1, 1, (64, 1)), small * rng.uniform(-1, 1, (64, 1))
+    near_half = np.concatenate([across + n * along, w], axis=-1)
     twists = np.concatenate([n * np.sin(rng.uniform(-3, 3, (64, 1))), rng.uniform(-1, 1, (64, 1))], axis=-1)
     swings = np.concatenate([across * rng.uniform(0.1, 1, (64, 1)), rng.uniform(-1, 1, (64, 1))], axis=-1)
     scaled = scaled_quats(rng, dtype, 16, 0.5)
@@ -829,7 +841,8 @@ def wahba_edges(rng, dtype):
     spanning = wahba(rng, 64, 0.1)
     weights = rng.uniform(0.1, 1, (192, MEAN_ITEMS))
     weights[128:] = 10.0 ** rng.uniform(-5, 5, (64, MEAN_ITEMS))
-    return [np.concatenate([p[0] for p in (exact, collinear, spanning)]), np.concatenate([p[1] for p in (exact, collinear, spanning)]), weights]
+    groups = (exact, collinear, spanning)
+    return [np.concatenate([a for a, _ in groups]), np.concatenate([b for _, b in groups]), weights]
 
 
 # ------------------------------------------------------------- the table
@@ -1093,7 +1106,13 @@ ACCURACY = {
     ),
     **{
         f"interpolate ({method})": Row(
-            by_track(method), lambda rng, n, d: track_args(rng, n), track_edges, mp_track(method), (4, 4), 1.0, n_random=400 if method == "squad" else 600
+            by_track(method),
+            lambda rng, n, d: track_args(rng, n),
+            track_edges,
+            mp_track(method),
+            (4, 4),
+            1.0,
+            n_random=400 if method == "squad" else 600,
         )
         for method in ("slerp", "nlerp", "squad")
     },
@@ -1107,7 +1126,12 @@ ACCURACY = {
         n_random=1200,
     ),
     "angular_velocity": Row(
-        by_frame(qk.angular_velocity), lambda rng, n, d: velocity_args(rng, n), velocity_edges, mp_angular_velocity, (8, 8), n_random=1200
+        by_frame(qk.angular_velocity),
+        lambda rng, n, d: velocity_args(rng, n),
+        velocity_edges,
+        mp_angular_velocity,
+        (8, 8),  # to_rotvec's 4 of the angle, after the product q ⊗ p*
+        n_random=1200,
     ),
     # The error after k steps over k (each state in units of k): linear growth, the
     # law of a recurrence whose every step rounds; a long path: test_integrate_path_over_long_paths.
@@ -1131,10 +1155,23 @@ ACCURACY = {
         True,
         n_random=1200,
     ),
-    "arcball": Row(lambda a: (qk.arcball(*a),), lambda rng, n, d: [vectors(rng, n), vectors(rng, n)], arcball_edges, mp_arcball, (4, 4), 1.0, n_random=1200),
+    "arcball": Row(
+        lambda a: (qk.arcball(*a),),
+        lambda rng, n, d: [vectors(rng, n), vectors(rng, n)],
+        arcball_edges,
+        mp_arcball,
+        (4, 4),
+        1.0,
+        n_random=1200,
+    ),
     # In units of max(1, 1 / z): next to the rim z = sqrt(1 − r²) inherits r²'s rounding over 2z.
     "arcball_point": Row(
-        lambda a: (qk.arcball_point(*a),), lambda rng, n, d: [rng.uniform(-1.2, 1.2, (n, 2))], disk_edges, one(lambda xy: mp_arcball_point(xy)[0]), (4, 4), 1.0
+        lambda a: (qk.arcball_point(*a),),
+        lambda rng, n, d: [rng.uniform(-1.2, 1.2, (n, 2))],
+        disk_edges,
+        mp_arcball_point,
+        (4, 4),
+        1.0,
     ),
     # Both outputs in units of max(1, 1 / |(v·n, w)|) (the twist of a near half turn across the axis).
     "swing_twist": Row(
@@ -1172,10 +1209,11 @@ ACCURACY = {
 
 #: Rows whose reference output carries its own scale as an extra, last component
 #: (dot: |p||q|, the condition of a sum of products; rotate: |v|; transform: |t| + |v|;
-#: from_rotvec: max(1, |r|/2)).
+#: from_rotvec: max(1, |r|/2); the motion and statistics rows: see their references).
 SCALED_BY_LAST = {"dot", "rotate", "transform", "from_rotvec"} | {
-    "integrate", "angular_velocity", "integrate_path (per step)", "from_two_vectors", "arcball_point", "swing_twist", "mean", "align_vectors"
-}
+    "integrate", "angular_velocity", "integrate_path (per step)", "from_two_vectors", "arcball_point", "swing_twist",
+    "mean", "align_vectors",
+}  # fmt: skip
 
 
 # ------------------------------------------------------------- measuring
