@@ -813,6 +813,19 @@ def cluster(rng, n, spread):
     return q * rng.choice([-1.0, 1.0], (n, MEAN_ITEMS, 1)) * norms(rng, [n, MEAN_ITEMS])
 
 
+def two_modes(rng, n):
+    """Half of the rotations within 1e-3 rad of a centre, half of the centre turned by a
+    half turn (q·q' = 0), weighted 1 and 1 + 10⁻ᵏ (k from 1 to 6): the top eigenvalue is
+    nearly double, κ ≈ 10ᵏ."""
+    centre = unit_quats(rng, n)
+    other = turned(rng, centre, np.full(n, np.pi))
+    half = MEAN_ITEMS // 2
+    q = np.stack([turned(rng, c, rng.uniform(0, 1e-3, n)) for c in [centre] * half + [other] * half], axis=1)
+    weights = np.ones((n, MEAN_ITEMS))
+    weights[:, half:] += 10.0 ** -rng.uniform(1, 6, (n, 1))
+    return q * norms(rng, [n, MEAN_ITEMS]), weights
+
+
 def mean_edges(rng, dtype):
     tight = cluster(rng, 64, 10.0 ** rng.uniform(-12, -6, 64))
     same = cluster(rng, 16, np.zeros(16))
@@ -820,7 +833,8 @@ def mean_edges(rng, dtype):
     weights = rng.uniform(0.1, 1, (144, MEAN_ITEMS))
     weights[80:] = 10.0 ** rng.uniform(-6, 6, (64, MEAN_ITEMS))
     weights[::5, 0] = 0.0
-    return [np.concatenate([tight, same, spanning]), weights]
+    modes, mode_weights = two_modes(rng, 64)
+    return [np.concatenate([tight, same, spanning, modes]), np.concatenate([weights, mode_weights])]
 
 
 def wahba(rng, n, noise, spread=None):
@@ -1422,7 +1436,7 @@ def test_from_two_vectors_lands_on_v_however_close_to_opposite(dtype):
 @pytest.mark.xfail(
     strict=True,
     reason="within ~30 eps of opposite, â + b̂ is rounding and so is the bisector kept from it: "
-    "R û misses v̂ by up to ~150 eps at δ = eps/3, ~4e4 eps for v = −s u (float32: 5e-3 rad)",
+    "R û misses v̂ by ~150 eps at δ = eps/3, and for v = −s u by up to 7e3 eps (float64), 4e4 (float32: 5e-3 rad)",
 )
 @pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
 def test_from_two_vectors_lands_on_v_when_opposite_to_rounding(dtype):
