@@ -1154,7 +1154,7 @@ ACCURACY = {
         lambda rng, n, d: path_args(rng, n),
         lambda rng, d: path_args(rng, 24, spin=20.0),
         mp_integrate_path,
-        (2, 2),
+        (4, 4),  # the bound of one step (integrate)
         n_random=60,
     ),
     # Forward error in units of 1 / cos(θ/2) (nearly opposite vectors: the axis is
@@ -1584,22 +1584,26 @@ def table() -> str:
     return "\n".join(lines)
 
 
-def page_bounds() -> dict[str, tuple[float, float]]:
-    """{first cell: (float64 bound, float32 bound)} of every row of the page's tables."""
+def page_rows() -> dict[str, tuple[float, float, float, float]]:
+    """{first cell: (float64 measured, bound, float32 measured, bound)} of every row of
+    the page's tables."""
     rows = {}
     for line in PAGE.read_text(encoding="utf-8").splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if line.startswith("| `") and len(cells) == 5:
-            rows[cells[0]] = (float(cells[2]), float(cells[4]))
+            rows[cells[0]] = tuple(float(c) for c in cells[1:])
     return rows
 
 
 def test_accuracy_page_states_the_bounds_the_tests_assert():
-    rows = page_bounds()
+    rows = page_rows()
     names = [name for names in SECTIONS.values() for name in names]
     assert sorted(names) == sorted([*ACCURACY, *BEYOND])  # every bound has its place on the page
     for name in names:
-        assert rows.get(label(name)) == tuple(map(float, bounds_of(name))), name
+        assert label(name) in rows, name
+        measured64, bound64, measured32, bound32 = rows[label(name)]
+        assert (bound64, bound32) == tuple(map(float, bounds_of(name))), name
+        assert measured64 <= bound64 and measured32 <= bound32, name
 
 
 if __name__ == "__main__":
