@@ -15,8 +15,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import _loop_dtypes, _no_lazy_out, _prefixed, apply_gufunc, call, dtype_problem, holds_dask, raw_first
-from ._sequence import _renamed, apart_from_out, call_as
+from ._dispatch import _loop_dtypes, _named, _no_lazy_out, apply_gufunc, call, dtype_problem, holds_dask, raw_first
+from ._sequence import apart_from_out
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -90,8 +90,8 @@ def slerp(
     3.14159265359
     """
     if spins is None:
-        return call(_core.slerp, p, q, t, **kwargs)
-    return call_as("slerp", _core.slerp_spins, p, q, t, spins, **kwargs)
+        return call("slerp", _core.slerp, p, q, t, **kwargs)
+    return call("slerp", _core.slerp_spins, p, q, t, spins, **kwargs)
 
 
 @overload
@@ -127,7 +127,7 @@ def nlerp(p: ArrayLike, q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywor
     >>> qk.nlerp([0.0, 0, 0, 1], [0.0, 0, 1, 0], 0.5).round(12)
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
-    return call(_core.nlerp, p, q, t, **kwargs)
+    return call("nlerp", _core.nlerp, p, q, t, **kwargs)
 
 
 @overload
@@ -179,7 +179,7 @@ def squad(
     >>> bool(np.allclose(qk.squad(q1, q1, q2, q2, 0.3), qk.slerp(q1, q2, 0.3)))
     True
     """
-    return call(_core.squad, q1, a1, b2, q2, t, **kwargs)
+    return call("squad", _core.squad, q1, a1, b2, q2, t, **kwargs)
 
 
 @overload
@@ -215,7 +215,7 @@ def squad_control(prev: ArrayLike, cur: ArrayLike, next: ArrayLike, **kwargs: Un
     >>> qk.squad_control(keys[0], keys[1], keys[2]).round(12)  # evenly spaced: the key itself
     array([0.        , 0.        , 0.24740396, 0.96891242])
     """
-    return call(_core.squad_control, prev, cur, next, **kwargs)
+    return call("squad_control", _core.squad_control, prev, cur, next, **kwargs)
 
 
 _TRACKS = {"slerp": _core.track_slerp, "nlerp": _core.track_nlerp, "squad": _core.track_squad}
@@ -227,7 +227,7 @@ def interpolate(
     keys: NDArray[FloatT],
     t: NDArray[FloatT] | float,
     *,
-    method: Literal['slerp', 'nlerp', 'squad'] = ...,
+    method: Literal["slerp", "nlerp", "squad"] = ...,
     **kwargs: Unpack[KeepDtype],
 ) -> NDArray[FloatT]: ...
 @overload
@@ -236,7 +236,7 @@ def interpolate(
     keys: ArrayLike,
     t: ArrayLike,
     *,
-    method: Literal['slerp', 'nlerp', 'squad'] = ...,
+    method: Literal["slerp", "nlerp", "squad"] = ...,
     **kwargs: Unpack[UFuncKeywords],
 ) -> FloatArray: ...
 def interpolate(
@@ -318,9 +318,10 @@ def interpolate(
     if track is _core.track_squad:
         controls = consistent.copy()  # the end keys are their own control points
         if len(consistent) >= 3:
-            call(_core.squad_control, consistent[:-2], consistent[1:-1], consistent[2:], out=controls[1:-1])
-        return call_as("interpolate", track, *apart_from_out((times_array, consistent, controls, t), kwargs), **kwargs)
-    return call_as("interpolate", track, *apart_from_out((times_array, consistent, t), kwargs), **kwargs)
+            inner = consistent[:-2], consistent[1:-1], consistent[2:]
+            call("interpolate", _core.squad_control, *inner, out=controls[1:-1])
+        return call("interpolate", track, *apart_from_out((times_array, consistent, controls, t), kwargs), **kwargs)
+    return call("interpolate", track, *apart_from_out((times_array, consistent, t), kwargs), **kwargs)
 
 
 def _track_arrays(times: Any, keys: Any) -> tuple[Any, Any]:
@@ -397,12 +398,12 @@ def _interpolate_lazily(
     """:func:`interpolate` as a dask graph over the chunks of ``t``, each chunk given
     the whole track: shapes and dtypes are checked now, times when a chunk is computed."""
     if kwargs.get("out") is not None:
-        raise _renamed("interpolate", track, _no_lazy_out(track))
+        raise _no_lazy_out("interpolate")
     try:
         loop = _track_loop(track, times, keys, t, kwargs)
     except TypeError as exc:
         problem = dtype_problem("interpolate", ("times", "keys", "t"), (times, keys, t))
-        raise problem or _prefixed("interpolate", exc) from None
+        raise problem or _named("interpolate", exc, track) from None
     query = np.asarray(t, dtype=loop) if type(t) in (int, float) else t  # a weak scalar, as in _dispatch
     function = functools.partial(interpolate, method=method)
     lazy = apply_gufunc(function, "(n),(n,4),()->(4)", [times, keys, query], dict(kwargs), [loop], name="interpolate")

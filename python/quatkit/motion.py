@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, DTypeLike
 
 from . import _core
 from ._dispatch import call, raw_first
-from ._sequence import apart_from_out, call_as, call_sequence, steps_like, weights_like
+from ._sequence import apart_from_out, steps_like, weights_like
 from .algebra import _float_dtype, _leading_shape
 
 if TYPE_CHECKING:
@@ -98,7 +98,7 @@ def integrate(
     >>> qk.integrate(qk.identity(), [0.0, 0.0, np.pi], 0.5).round(12)  # a quarter turn about z
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
-    return call_as("integrate", _by_frame("integrate", _INTEGRATE, frame), q, omega, dt, **kwargs)
+    return call("integrate", _by_frame("integrate", _INTEGRATE, frame), q, omega, dt, **kwargs)
 
 
 @overload
@@ -146,7 +146,7 @@ def angular_velocity(
     >>> qk.angular_velocity(qk.identity(), q, 0.5).round(12)
     array([0.        , 0.        , 3.14159265])
     """
-    return call_as("angular_velocity", _by_frame("angular_velocity", _ANGULAR_VELOCITY, frame), p, q, dt, **kwargs)
+    return call("angular_velocity", _by_frame("angular_velocity", _ANGULAR_VELOCITY, frame), p, q, dt, **kwargs)
 
 
 @overload
@@ -202,7 +202,7 @@ def integrate_path(
     """
     ufunc = _by_frame("integrate_path", _INTEGRATE_PATH, frame)
     args = apart_from_out((q0, omega, steps_like(dt, omega, (q0, omega), kwargs)), kwargs)
-    return call_as("integrate_path", ufunc, *args, **kwargs)
+    return call("integrate_path", ufunc, *args, **kwargs)
 
 
 @overload
@@ -238,7 +238,7 @@ def from_two_vectors(u: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]
     >>> qk.rotate(qk.from_two_vectors([1.0, 0, 0], [-1.0, 0, 0]), [1.0, 0, 0]).round(12)
     array([-1.,  0.,  0.])
     """
-    return call(_core.from_two_vectors, u, v, **kwargs)
+    return call("from_two_vectors", _core.from_two_vectors, u, v, **kwargs)
 
 
 @overload
@@ -272,7 +272,7 @@ def arcball(u1: ArrayLike, u2: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> Fl
     >>> qk.arcball([0.0, 0, 1], [1.0, 0, 0])  # a quarter arc: a half turn about y
     array([0., 1., 0., 0.])
     """
-    return call(_core.arcball, u1, u2, **kwargs)
+    return call("arcball", _core.arcball, u1, u2, **kwargs)
 
 
 @overload
@@ -306,7 +306,7 @@ def arcball_point(xy: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
            [0.6, 0. , 0.8],
            [0. , 1. , 0. ]])
     """
-    return call(_core.arcball_point, xy, **kwargs)
+    return call("arcball_point", _core.arcball_point, xy, **kwargs)
 
 
 @overload
@@ -355,7 +355,7 @@ def swing_twist(
     >>> qk.to_rotvec(twist).round(12)
     array([0.  , 0.  , 0.25])
     """
-    return call(_core.swing_twist, q, axis, **kwargs)
+    return call("swing_twist", _core.swing_twist, q, axis, **kwargs)
 
 
 @overload
@@ -398,7 +398,7 @@ def mean(q: ArrayLike, weights: ArrayLike | None = None, **kwargs: Unpack[UFuncK
     array([0. , 0. , 0.2])
     """
     args = apart_from_out((q, weights_like("mean", weights, q, 2, kwargs)), kwargs)
-    return call_sequence(_core.mean, *args, **kwargs)
+    return call("mean", _core.mean, *args, **kwargs)
 
 
 @overload
@@ -454,7 +454,7 @@ def align_vectors(
     array([ True,  True,  True,  True])
     """
     args = apart_from_out((a, b, weights_like("align_vectors", weights, a, 2, kwargs)), kwargs)
-    return call_sequence(_core.align_vectors, *args, **kwargs)
+    return call("align_vectors", _core.align_vectors, *args, **kwargs)
 
 
 @overload
