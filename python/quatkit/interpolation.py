@@ -265,8 +265,8 @@ def interpolate(
     float64 times that round to equal float32 values under ``dtype=np.float32``.
 
     With a dask array among ``times``, ``keys`` and ``t`` the result is a dask array
-    and nothing is computed until it is: each chunk of ``t`` is interpolated from
-    the whole track, whose checks (and Squad control points) then run per chunk.
+    and nothing is computed until it is. A dask track is checked (and its Squad
+    control points computed) in each chunk of ``t``, which sees the whole track.
 
     Parameters
     ----------
@@ -311,7 +311,7 @@ def interpolate(
     if track is None:
         raise ValueError(f"interpolate: `method` must be 'slerp', 'nlerp' or 'squad', got {method!r}")
     times_array, keys_array = _track_arrays(times, keys)
-    if holds_dask(times_array, keys_array, t):
+    if holds_dask(times_array, keys_array):  # (a dask `t` alone goes lazy in the track's call)
         return _interpolate_lazily(track, method, times_array, keys_array, t, kwargs)
     times_array = _increasing_times(track, times_array, keys_array, t, kwargs)
     consistent = _consistent_hemispheres(keys_array)
