@@ -359,9 +359,9 @@ def _increasing_times(
     """``times`` as the kernel sees them, in the loop's dtype, checked there to be
     strictly increasing and finite.
 
-    Float times go to a loop at least as wide unless ``dtype=`` or ``signature=``
-    says otherwise, exactly: then they are checked as given (the resolution of the
-    loop costs more than the rest of the check).
+    Without ``dtype=`` or ``signature=``, float times go to a loop at least as wide
+    as theirs, which holds them exactly: they are checked as given, sparing the
+    loop's resolution (which costs more than the check itself).
     """
     loop = times.dtype
     if times.dtype.kind != "f" or "dtype" in kwargs or "signature" in kwargs:
