@@ -3,9 +3,8 @@
 // by position and no keyword, only calls that ufunc. Such a call goes to the ufunc
 // from C; any other call (keywords, another number of arguments), and one the ufunc
 // refuses, goes to the Python function, which names the argument at fault or routes
-// dask arrays. On one quaternion and one point the Python frame and its **kwargs dict
-// were a tenth of the call (about 0.07 µs; 0.13–0.18 on a loaded machine), more than
-// the rest of the façade.
+// dask arrays. On a small call (one quaternion, one point) the Python frame and its
+// **kwargs dict cost more than the rest of the façade.
 //
 // It passes for the Python function wherever Python asks: its names, code, globals,
 // annotations, __dict__ and other attributes are the function's, `__class__` included,

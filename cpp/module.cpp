@@ -77,20 +77,19 @@ ufunc_row sequence_row(const char* name, const char* arguments, const char* doc)
 #define QK_SEQUENCE_ROW(kernel, arguments, doc) \
   sequence_row<&quatkit::kernel<float>, &quatkit::kernel<double>>(#kernel, arguments, doc)
 
-// A keyframe track: the one-query kernel's signature, evaluated a block of queries at
-// a time through the segment kernel's vectorised loop (loops/track.hpp).
-template <auto KernelF, auto KernelD, auto SegmentF, auto SegmentD, bool Squad>
+// A keyframe track "track_<segment>": times, keys (for squad also the control points)
+// and a query time, evaluated a block of queries at a time through the segment
+// kernel's vectorised loop (loops/track.hpp).
+template <auto SegmentF, auto SegmentD, bool Squad>
 ufunc_row track_row(const char* name, const char* arguments, const char* doc) {
   using quatkit::loops::function_kernel;
-  using quatkit::loops::sequence_gufunc;
   using quatkit::loops::track_gufunc;
-  return row_of<track_gufunc<sequence_gufunc<KernelF>, function_kernel<SegmentF>, Squad>,
-                track_gufunc<sequence_gufunc<KernelD>, function_kernel<SegmentD>, Squad>>(name, arguments, doc);
+  return row_of<track_gufunc<function_kernel<SegmentF>, Squad>, track_gufunc<function_kernel<SegmentD>, Squad>>(
+      name, arguments, doc);
 }
 
-#define QK_TRACK_ROW(kernel, segment, squad, arguments, doc)                                                \
-  track_row<&quatkit::kernel<float>, &quatkit::kernel<double>, &quatkit::segment<float>, &quatkit::segment<double>, \
-            squad>(#kernel, arguments, doc)
+#define QK_TRACK_ROW(segment, squad, arguments, doc) \
+  track_row<&quatkit::segment<float>, &quatkit::segment<double>, squad>("track_" #segment, arguments, doc)
 
 // A row for a kernel function template quatkit::name<T>.
 #define QK_ROW(kernel, arguments, doc)                                                 \
@@ -145,9 +144,9 @@ std::deque<ufunc_row>& table() {
       QK_ROW(nlerp, "p, q, t", "Normalized lerp on the shorter arc between rotations p and q."),
       QK_ROW(squad, "q1, a1, b2, q2, t", "Shoemake's Squad with non-flipping inner slerps."),
       QK_ROW(squad_control, "prev, cur, next", "Shoemake's Squad control point of cur between prev and next."),
-      QK_TRACK_ROW(track_slerp, slerp, false, "times, keys, t", "Slerp keyframe track (consistent keys) at times t."),
-      QK_TRACK_ROW(track_nlerp, nlerp, false, "times, keys, t", "Nlerp keyframe track (consistent keys) at times t."),
-      QK_TRACK_ROW(track_squad, squad, true, "times, keys, controls, t", "Squad keyframe track with its control points at t."),
+      QK_TRACK_ROW(slerp, false, "times, keys, t", "Slerp keyframe track (consistent keys) at times t."),
+      QK_TRACK_ROW(nlerp, false, "times, keys, t", "Nlerp keyframe track (consistent keys) at times t."),
+      QK_TRACK_ROW(squad, true, "times, keys, controls, t", "Squad keyframe track with its control points at t."),
       // motion.hpp
       QK_ROW(integrate, "q, omega, dt", "One exact step exp(ω dt / 2) ⊗ q, ω in the world frame."),
       QK_ROW(integrate_body, "q, omega, dt", "One exact step q ⊗ exp(ω dt / 2), ω in the body frame."),
@@ -181,6 +180,7 @@ std::deque<ufunc_row>& table() {
 }
 
 #undef QK_SEQUENCE_ROW
+#undef QK_TRACK_ROW
 #undef QK_ROW
 #undef QK_KERNEL_ROW
 #undef QK_EULER

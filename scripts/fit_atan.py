@@ -1,4 +1,4 @@
-"""Coefficients of the polynomial for atan(√x)/√x on 0 <= x <= 1 in cpp/quatkit/algebra.hpp.
+"""Coefficients of the polynomial for atan(√x)/√x on 0 <= x <= 1 in cpp/quatkit/elementary.hpp.
 
 Interpolation at Chebyshev nodes (close to the minimax polynomial), solved in 60-digit
 arithmetic with mpmath, then rounded once to the target type; prints the C++ arrays
@@ -49,7 +49,7 @@ def estrin(coefficients, x):
 
 
 def polynomial(coefficients, x, head=3):
-    """As algebra.hpp's polynomial(): Horner's rule for the head, Estrin's scheme for the rest."""
+    """As elementary.hpp's polynomial(): Horner's rule for the head, Estrin's scheme for the rest."""
     return horner(coefficients[:head] + [estrin(coefficients[head:], x)], x)
 
 

@@ -27,8 +27,8 @@
 //     L1), so that the compiler vectorises it as a plain unit-stride loop (one clone
 //     per instruction set, chosen at load time);
 //   * writes large contiguous outputs with streaming stores (no read-for-ownership
-//     of memory that is about to be overwritten: the difference between ~2/3 and
-//     ~all of the copy bandwidth on a memory-bound kernel).
+//     of memory that is about to be overwritten: on a memory-bound kernel that read
+//     is a third of the traffic).
 // Every element goes through the same instructions whatever its block, part or
 // stride pattern, so results are bit-identical for any thread count and layout
 // (the build disables floating-point contraction for the same reason).
@@ -48,6 +48,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "loops/fp_flags.hpp"
 #include "loops/layout.hpp"
 #include "loops/pool.hpp"
 #include "loops/transpose.hpp"
@@ -194,20 +195,15 @@ template <class K> struct gufunc {
 
   // A streamed block's memory traffic, spread over its arithmetic. Written all at once
   // after the block, a block's streaming stores outrun the core's write-combining
-  // buffers and stall it (measured: ~1.8 ns a float64 element of from_rotvec, one
-  // thread, at 10⁷); drained a vector's worth of rows after each vector's worth
+  // buffers and stall it; drained a vector's worth of rows after each vector's worth
   // computed, they go out while the arithmetic runs. Likewise the next block's packed
   // inputs are fetched into the cache a share per vector: the hardware prefetcher
   // runs only a few lines ahead of the loads, so without this a kernel that computes
-  // for a while stalls on its next block's first lines instead of overlapping them
-  // (measured, two threads at 10⁷, float64, ns an element: from_rotvec 4.1 → 3.4 and
-  // from_matrix 6.5 → 5.1 on a Xeon with AVX-512; from_matrix 7.8 → 7.0 on an AVX2
-  // EPYC, where the kernels that move fewer bytes per computation gain nothing).
-  // The next block's inputs are fetched into L1 while they are a third of it or less,
-  // into L2 beyond: a next block as large as from_matrix's float64 matrices (18 KB)
-  // evicts lines the current block still reads and writes (one thread at 10⁷, ns an
-  // element: from_matrix 9.7 → 8.7 fetched into L2; kernels with smaller blocks, such
-  // as multiply's 16 KB, were 2–6% slower so).
+  // for a while stalls on its next block's first lines instead of overlapping them.
+  // The next block's inputs are fetched into L1 while they are 16 KB or less, a third
+  // of it, and into L2 beyond: a next block as large as from_matrix's float64 matrices
+  // (18 KB) would evict lines the current block still reads and writes, while smaller
+  // ones (multiply's 16 KB) are best fetched all the way in.
   static constexpr bool fetch_into_l2 = block * in_size * index_t(sizeof(scalar)) > (index_t(16) << 10);
 
   struct drain {

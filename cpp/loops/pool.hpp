@@ -27,30 +27,10 @@
 #endif
 #include <sched.h>
 
+#include "loops/fp_flags.hpp"
 #include "loops/layout.hpp"
 
 namespace quatkit::loops {
-
-// The floating-point exceptions numpy reports as warnings.
-inline constexpr int reported_fp_flags = FE_DIVBYZERO | FE_INVALID | FE_OVERFLOW | FE_UNDERFLOW;
-
-// Those flags read, cleared and raised through the SSE control register alone, where
-// there is one: the kernels compute in SSE/AVX registers only (x86-64 uses no x87 for
-// float or double), while <cfenv> also stores and reloads the x87 environment
-// (fnstenv, fldenv): a test-clear-test round took 108 ns against 18 ns (Zen 3), paid
-// for every 256-element block and by every worker on every call. numpy reads them
-// back with fetestexcept, which includes these bits. glibc's FE_* bits are MXCSR's.
-#if defined(__SSE2__) && defined(__x86_64__)
-static_assert(FE_INVALID == 0x01 && FE_DIVBYZERO == 0x04 && FE_OVERFLOW == 0x08 && FE_UNDERFLOW == 0x10,
-              "FE_* are MXCSR's status bits");
-inline int fp_flags_raised() { return static_cast<int>(_mm_getcsr()) & reported_fp_flags; }
-inline void fp_flags_clear() { _mm_setcsr(_mm_getcsr() & ~static_cast<unsigned>(reported_fp_flags)); }
-inline void fp_flags_raise(int flags) { _mm_setcsr(_mm_getcsr() | static_cast<unsigned>(flags & reported_fp_flags)); }
-#else
-inline int fp_flags_raised() { return std::fetestexcept(reported_fp_flags); }
-inline void fp_flags_clear() { std::feclearexcept(reported_fp_flags); }
-inline void fp_flags_raise(int flags) { std::feraiseexcept(flags & reported_fp_flags); }
-#endif
 
 // Never destroyed once a worker has started (pool() leaks it on purpose, and a fork
 // abandons it): its workers are joinable threads that only end with the process.
@@ -85,9 +65,9 @@ class thread_pool {
   // is left, each piece half the remainder's share per thread (guided scheduling):
   // a worker that wakes late, or a core the machine lends elsewhere for a while, gets
   // less, instead of the whole call waiting for a fixed half. The caller starts as
-  // soon as it has posted the job (the notify holds it 11-17 µs where a worker
-  // sleeps: see worker_spin) and waits only for pieces already taken, never for a
-  // worker to wake.
+  // soon as it has posted the job (where a worker sleeps, the notify itself holds it:
+  // see worker_spin) and waits only for pieces already taken, never for a worker to
+  // wake.
   //
   // When another call holds the pool (several Python threads at once), this call
   // takes every piece itself: never a deadlock, never idle. Floating-point flags
@@ -150,10 +130,10 @@ class thread_pool {
   // How long a thread spins (a pause per turn, a yield every few µs) before it sleeps:
   // a worker after its part, so that calls which follow within that time find it
   // awake; the caller waiting for the last part. Waking a sleeping worker is dear on
-  // a virtual machine: the notify alone held the caller 11-17 µs (the futex wake of
-  // a halted vCPU), and the worker took its first piece 30-50 µs after the post, so
-  // a 10⁴-element call after a pause of 0.3-1 ms took 40-48 µs on two threads against
-  // 33 µs on one and 19 µs back to back. With 2 ms instead of 0.2 ms, 19-21 µs.
+  // a virtual machine: the notify alone holds the caller for the futex wake of a
+  // halted vCPU, and the worker takes its first piece well after the post, longer
+  // than a mid-sized call takes on one thread. Spinning 2 ms keeps the workers awake
+  // across the short pauses between the calls of a loop (docs/performance.md).
   static constexpr std::chrono::microseconds worker_spin{2000}, done_spin{2000};
 
   static void pause() {
@@ -313,19 +293,17 @@ inline thread_pool& pool() {
 // Calls body(begin, end) over [0, n), splitting only at multiples of `grain`. The
 // first elements run on the calling thread and are timed; only when the rest would
 // take long enough to repay posting it to the pool is it shared, so small batches
-// never pay for threads. Posting costs a microsecond or two while a worker is still
-// spinning from the previous call; waking a sleeping one costs the caller its notify
-// (11-17 µs here, a virtual machine) and brings the worker 30-50 µs later, but the
-// caller does not wait for it: it starts on the pieces itself, and the worker takes
-// what is left when it arrives.
+// never pay for threads. Posting is cheap while a worker is still spinning from the
+// previous call; waking a sleeping one costs the caller its notify and brings the
+// worker late (see thread_pool::worker_spin), but the caller does not wait for it: it
+// starts on the pieces itself, and the worker takes what is left when it arrives.
 template <class Body> void parallel_for(index_t n, index_t grain, Body&& body) {
   // Below this, the posting and the wait at the end are a tenth of the call or more.
   constexpr double worth_sharing_ns = 10e3;
   // The shortest piece: taking one costs an atomic exchange on a line both cores use.
   constexpr double shortest_piece_ns = 2e3;
-  // One block, timed alone: the caller computes it before anything is shared, so at
-  // 10⁴ elements two blocks were 5% of the call spent serially (to_rotvec there
-  // 1.02-1.05× faster with one).
+  // One block, timed alone: the caller computes it before anything is shared, so it is
+  // the serial part of every shared call, and one block keeps that short.
   const index_t probe = grain;
   thread_pool& tp = pool();
   if (tp.threads() <= 1 || n < 4 * probe) {

@@ -11,10 +11,9 @@
 // lengths agree. For example
 //   void integrate_path(quat<T>, sequence<vec3<T>>, sequence<T>, sequence_out<quat<T>>)
 // is "(4),(n,3),(n)->(n,4)" and quat<T> mean(sequence<quat<T>>, sequence<T>) is
-// "(n,4),(n)->(4)". The sequence views below carry the strides; kernels only index.
+// "(n,4),(n)->(4)". The sequence views (quatkit/sequence_view.hpp) carry the strides;
+// kernels only index.
 #pragma once
-
-#include "loops/pool.hpp"
 
 #include <string>
 #include <tuple>
@@ -23,110 +22,36 @@
 #include <vector>
 
 #include "loops/layout.hpp"
-#include "quatkit/common.hpp"
+#include "loops/pool.hpp"
 #include "quatkit/sequence_view.hpp"
-
-namespace quatkit::loops {
-
-// One element of a sequence operand, read or written through its element strides.
-// (A small table of its own rather than layout<V>, which is being reworked around
-// packed fast paths; this needs nothing but get/set, and make_quat keeps the
-// [x, y, z, w] order in one place.)
-template <class V> struct item {
-  static_assert(std::is_floating_point_v<V>, "sequence elements are T, vec3 or quat");
-  using scalar = V;
-  static constexpr int core_ndim = 0;
-  static constexpr const char* shape = "";
-  static V load(const char* p, const index_t*) { return get<V>(p); }
-  static void store(char* p, const index_t*, V v) { set(p, v); }
-};
-
-template <class T> struct item<quatkit::vec3<T>> {
-  using scalar = T;
-  static constexpr int core_ndim = 1;
-  static constexpr const char* shape = "3";
-  static quatkit::vec3<T> load(const char* p, const index_t* cs) {
-    return quatkit::vec3<T>(get<T>(p), get<T>(p + cs[0]), get<T>(p + 2 * cs[0]));
-  }
-  static void store(char* p, const index_t* cs, quatkit::vec3<T> v) {
-    set(p, v.x), set(p + cs[0], v.y), set(p + 2 * cs[0], v.z);
-  }
-};
-
-template <class T> struct item<quatkit::quat<T>> {
-  using scalar = T;
-  static constexpr int core_ndim = 1;
-  static constexpr const char* shape = "4";
-  static quatkit::quat<T> load(const char* p, const index_t* cs) {
-    return quatkit::make_quat(get<T>(p), get<T>(p + cs[0]), get<T>(p + 2 * cs[0]), get<T>(p + 3 * cs[0]));
-  }
-  static void store(char* p, const index_t* cs, quatkit::quat<T> q) {
-    set(p, q.x), set(p + cs[0], q.y), set(p + 2 * cs[0], q.z), set(p + 3 * cs[0], q.w);
-  }
-};
-
-}  // namespace quatkit::loops
-
-namespace quatkit {
-
-// n elements starting at base, step bytes apart; inner are the element's own strides.
-template <class V> class sequence {
- public:
-  using index_t = loops::index_t;
-  sequence(const char* base, index_t n, index_t step, const index_t* inner)
-      : base_(base), n_(n), step_(step), inner_(inner) {}
-  index_t size() const { return n_; }
-  V operator[](index_t i) const { return loops::item<V>::load(base_ + i * step_, inner_); }
-
- private:
-  const char* base_;
-  index_t n_, step_;
-  const index_t* inner_;
-};
-
-template <class V> class sequence_out {
- public:
-  using index_t = loops::index_t;
-  sequence_out(char* base, index_t n, index_t step, const index_t* inner)
-      : base_(base), n_(n), step_(step), inner_(inner) {}
-  index_t size() const { return n_; }
-  void set(index_t i, V v) const { loops::item<V>::store(base_ + i * step_, inner_, v); }
-
- private:
-  char* base_;
-  index_t n_, step_;
-  const index_t* inner_;
-};
-
-}  // namespace quatkit
 
 namespace quatkit::loops {
 
 // How one kernel parameter maps to a numpy operand: its core dimensions, its piece of
 // the gufunc signature, and the value the kernel receives for one outer iteration.
 template <class A> struct operand {
-  using scalar = typename item<A>::scalar;
+  using scalar = typename strided<A>::scalar;
   static constexpr bool is_output = false;
   static constexpr bool is_sequence = false;
-  static constexpr int core_ndim = item<A>::core_ndim;
-  static std::string signature() { return std::string("(") + item<A>::shape + ")"; }
-  static A make(char* p, index_t, const index_t* cs) { return item<A>::load(p, cs); }
+  static constexpr int core_ndim = strided<A>::core_ndim;
+  static std::string signature() { return std::string("(") + strided<A>::shape + ")"; }
+  static A make(char* p, index_t, const index_t* cs) { return strided<A>::load(p, cs); }
 };
 
 template <class V> struct operand<quatkit::sequence<V>> {
-  using scalar = typename item<V>::scalar;
+  using scalar = typename strided<V>::scalar;
   static constexpr bool is_output = false;
   static constexpr bool is_sequence = true;
-  static constexpr int core_ndim = 1 + item<V>::core_ndim;
-  static std::string signature() { return std::string("(n") + (*item<V>::shape ? "," : "") + item<V>::shape + ")"; }
+  static constexpr int core_ndim = 1 + strided<V>::core_ndim;
+  static std::string signature() { return std::string("(n") + (*strided<V>::shape ? "," : "") + strided<V>::shape + ")"; }
   static quatkit::sequence<V> make(char* p, index_t n, const index_t* cs) { return {p, n, cs[0], cs + 1}; }
 };
 
 template <class V> struct operand<quatkit::sequence_out<V>> {
-  using scalar = typename item<V>::scalar;
+  using scalar = typename strided<V>::scalar;
   static constexpr bool is_output = true;
   static constexpr bool is_sequence = true;
-  static constexpr int core_ndim = 1 + item<V>::core_ndim;
+  static constexpr int core_ndim = 1 + strided<V>::core_ndim;
   static std::string signature() { return operand<quatkit::sequence<V>>::signature(); }
   static quatkit::sequence_out<V> make(char* p, index_t n, const index_t* cs) { return {p, n, cs[0], cs + 1}; }
 };
@@ -137,8 +62,12 @@ template <class R, class... A> struct function_parts<R (*)(A...)> {
   using params = std::tuple<std::decay_t<A>...>;
 };
 
-template <auto Kernel> struct sequence_gufunc {
-  using parts = function_parts<decltype(Kernel)>;
+// The gufunc side of a kernel signature F, a function pointer type R (*)(A...): its
+// operand counts, scalar type and numpy signature string. sequence_gufunc adds the
+// loop that calls a kernel of that signature; the keyframe tracks (track.hpp) take
+// only the signature and evaluate through their segment kernel instead.
+template <class F> struct sequence_signature {
+  using parts = function_parts<F>;
   using params = typename parts::params;
   using result = typename parts::result;
   static constexpr int nparams = std::tuple_size_v<params>;
@@ -169,19 +98,10 @@ template <auto Kernel> struct sequence_gufunc {
 
   // numpy's signature string, e.g. "(4),(n,3),(n)->(n,4)".
   static std::string signature() {
-    std::string s = join(std::make_index_sequence<nin>{}) + "->";
+    std::string s = join_from<0>(std::make_index_sequence<nin>{}) + "->";
     std::string outs = join_from<nin>(std::make_index_sequence<nparams - nin>{});
     if constexpr (has_result) outs += (outs.empty() ? "" : ",") + operand<result>::signature();
     return s + outs;
-  }
-
-  // The ufunc inner loop: dims[0] outer iterations, then the size of each distinct
-  // core dimension in the order of its first appearance in the signature (fixed sizes
-  // such as 4 count too: "(4),(n,3)" gives dims = {outer, 4, n, 3}); steps[0:nargs]
-  // are the outer strides, steps[nargs:] the core strides of each operand in order.
-  static void loop(char** args, const index_t* dims, const index_t* steps, void*) {
-    static const int n_index = 1 + position_of_n(signature());
-    run(args, dims[0], dims[n_index], steps, steps + nargs, all{});
   }
 
   // Where n falls among the signature's distinct dimension names, numpy's numbering.
@@ -204,24 +124,39 @@ template <auto Kernel> struct sequence_gufunc {
     return int(names.size());
   }
 
- private:
-  template <std::size_t... I> static std::string join(std::index_sequence<I...>) {
-    std::string s;
-    ((s += (I ? "," : ""), s += operand<std::tuple_element_t<I, params>>::signature()), ...);
-    return s;
-  }
-  template <std::size_t First, std::size_t... I> static std::string join_from(std::index_sequence<I...>) {
-    std::string s;
-    ((s += (I ? "," : ""), s += operand<std::tuple_element_t<First + I, params>>::signature()), ...);
-    return s;
-  }
-
   // Offset of parameter K's core strides within steps[nargs:]; the result comes last.
   template <std::size_t... I> static constexpr int sum_core_ndim(std::index_sequence<I...>) {
     return (0 + ... + operand<std::tuple_element_t<I, params>>::core_ndim);
   }
   template <std::size_t K> static constexpr int core_offset() { return sum_core_ndim(std::make_index_sequence<K>{}); }
 
+ private:
+  // The signatures of parameters First, First + 1, ..., comma-separated.
+  template <std::size_t First, std::size_t... I> static std::string join_from(std::index_sequence<I...>) {
+    std::string s;
+    ((s += (I ? "," : ""), s += operand<std::tuple_element_t<First + I, params>>::signature()), ...);
+    return s;
+  }
+};
+
+template <auto Kernel> struct sequence_gufunc : sequence_signature<decltype(Kernel)> {
+  using base = sequence_signature<decltype(Kernel)>;
+  using typename base::params;
+  using typename base::result;
+  using base::has_result;
+  using base::nargs;
+  using base::nparams;
+
+  // The ufunc inner loop: dims[0] outer iterations, then the size of each distinct
+  // core dimension in the order of its first appearance in the signature (fixed sizes
+  // such as 4 count too: "(4),(n,3)" gives dims = {outer, 4, n, 3}); steps[0:nargs]
+  // are the outer strides, steps[nargs:] the core strides of each operand in order.
+  static void loop(char** args, const index_t* dims, const index_t* steps, void*) {
+    static const int n_index = 1 + base::position_of_n(base::signature());
+    run(args, dims[0], dims[n_index], steps, steps + nargs, typename base::all{});
+  }
+
+ private:
   // Outer iterations are independent (a query of a track, a path of a batch), so they
   // are split over the pool like any other loop; each is computed alike whatever its part.
   template <std::size_t... I>
@@ -235,11 +170,12 @@ template <auto Kernel> struct sequence_gufunc {
                         std::index_sequence<I...>) {
     for (index_t k = begin; k < end; ++k) {
       if constexpr (has_result) {
-        const result r =
-            Kernel(operand<std::tuple_element_t<I, params>>::make(args[I] + k * step[I], n, core + core_offset<I>())...);
-        item<result>::store(args[nargs - 1] + k * step[nargs - 1], core + core_offset<nparams>(), r);
+        const result r = Kernel(operand<std::tuple_element_t<I, params>>::make(
+            args[I] + k * step[I], n, core + base::template core_offset<I>())...);
+        strided<result>::store(args[nargs - 1] + k * step[nargs - 1], core + base::template core_offset<nparams>(), r);
       } else {
-        Kernel(operand<std::tuple_element_t<I, params>>::make(args[I] + k * step[I], n, core + core_offset<I>())...);
+        Kernel(operand<std::tuple_element_t<I, params>>::make(args[I] + k * step[I], n,
+                                                               core + base::template core_offset<I>())...);
       }
     }
   }

@@ -1,14 +1,14 @@
 // Keyframe tracks, a block of queries at a time.
 //
-// One query alone (quatkit::track_slerp and kin) is a search for its segment and one
-// interpolation; evaluated query by query, the interpolation runs as scalar code with
-// the C library's scalar functions, several times slower than the vectorised loop of
-// the interpolation's own ufunc. So the track ufuncs take each block of queries in
-// three passes: locate every query and gather the keys around it (scalar: a search),
-// interpolate the whole block through the segment ufunc's loop (adapters.hpp:
-// vectorised, flags rechecked), then write each result, or the end key or NaN of a
-// query that falls on no segment. A query's result is what the one-query kernel
-// gives, up to the vector math's last bits, and never depends on its neighbours (the
+// One query is a search for its segment (quatkit/track_search.hpp) and one
+// interpolation on it; evaluated query by query, the interpolation would run as scalar
+// code with the C library's scalar functions, several times slower than the
+// vectorised loop of the interpolation's own ufunc. So the track ufuncs take each
+// block of queries in three passes: locate every query and gather the keys around it
+// (scalar: a search), interpolate the whole block through the segment ufunc's loop
+// (adapters.hpp: vectorised, flags rechecked), then write each result, or the end key
+// or NaN of a query that falls on no segment. A query's result is what the segment
+// ufunc gives for its keys and local time, and never depends on its neighbours (the
 // segment loop computes each element alike).
 #pragma once
 
@@ -17,18 +17,19 @@
 #include <cstdint>
 #include <memory>
 #include <new>
+#include <type_traits>
 
 #include "loops/adapters.hpp"
+#include "loops/fp_flags.hpp"
 #include "loops/sequence.hpp"
-#include "quatkit/interpolate.hpp"
+#include "quatkit/track_search.hpp"
 
 namespace quatkit::loops {
 
 // Many queries into one track (interpolate's usual call: the times broadcast over the
-// queries). There each query's own search for its segment cost more than its
-// interpolation, mostly in mispredicted branches (10⁶ random queries into 10⁵ keys,
-// float32, one thread: 48 ns a query, 8.5 of them the slerp), so the loop first cuts
-// the track's span into B equal buckets,
+// queries). There each query's own search for its segment costs more than its
+// interpolation, mostly in mispredicted branches, so the loop first cuts the track's
+// span into B equal buckets,
 //   bucket_of(t) = min(⌊(t − t0) · scale⌋, B),  scale = B / (times[n − 1] − t0),
 // and records for each bucket b first[b], the last key whose bucket is below b
 // (clamped into [0, n − 2]). bucket_of is non-decreasing in t whatever its rounding (a
@@ -41,7 +42,7 @@ namespace quatkit::loops {
 //
 // Built only over finite, strictly increasing times whose span and scale are finite
 // (checked in the same pass); otherwise, or when memory is short, every query searches
-// alone as before. The build's arithmetic leaves no floating-point flag behind. A
+// alone (search_alone). The build's arithmetic leaves no floating-point flag behind. A
 // query's bucket_of can raise underflow alone (numpy ignores it by default), and only
 // when (t − t0) · scale is below the smallest normal number, which makes the one-query
 // search's fraction (t − t0) / span smaller still.
@@ -50,8 +51,7 @@ namespace quatkit::loops {
 // they stay in registers.
 template <class T> struct table_search {
   // Locate a block's queries in a pass of their own, then gather their keys: with
-  // nothing else in the loop, more of the searches' cache misses overlap (10⁶ random
-  // queries into 10⁵ keys, float32, one thread: 28.5 → 25.5 ns a query).
+  // nothing else in the loop, more of the searches' cache misses overlap.
   static constexpr bool apart = true;
   const std::uint32_t* first;
   T t0, scale;
@@ -96,8 +96,7 @@ template <class T> class segment_table {
     const table_search<T> search{first.get(), t0, scale, buckets};
     // Counts the keys of each bucket c in first[c + 1], then sums the counts up: first[b]
     // is then the number of keys in buckets below b, less one for the index of the last.
-    // (Rather than filling the entries from key to key: no branch on the gaps, 1.8 ns
-    // a key instead of 3–5.)
+    // (Rather than filling the entries from key to key: no branch on the gaps.)
     ++first[1];  // key 0, in bucket 0
     T previous = t0;
     for (index_t i = 1; i < n; ++i) {
@@ -126,11 +125,20 @@ template <class T> struct search_alone {
   index_t find(const sequence<T>& times, T t) const { return find_segment(times, t); }
 };
 
-// Sequence: the sequence_gufunc of the one-query kernel (it gives the signature, the
-// operand counts and the scalar type); Segment: the interpolation kernel on the keys
-// around a query and its local time, as registered for its own ufunc; Squad: whether
-// it takes key, control, control, key (squad) or two keys (slerp, nlerp).
-template <class Sequence, class Segment, bool Squad> struct track_gufunc : Sequence {
+// The signature of a track ufunc, as a sequence kernel's: times, keys, for squad the
+// control points, and the query time, to one quaternion. (n),(n,4),()->(4), or
+// (n),(n,4),(n,4),()->(4).
+template <class T, bool Squad>
+using track_signature = std::conditional_t<Squad, quat<T> (*)(sequence<T>, sequence<quat<T>>, sequence<quat<T>>, T),
+                                           quat<T> (*)(sequence<T>, sequence<quat<T>>, T)>;
+
+// Segment: the interpolation kernel on the keys around a query and its local time, as
+// registered for its own ufunc; Squad: whether it takes key, control, control, key
+// (squad) or two keys (slerp, nlerp). The base gives the signature, the operand counts
+// and the scalar type.
+template <class Segment, bool Squad>
+struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment>::scalar, Squad>> {
+  using Sequence = sequence_signature<track_signature<typename gufunc<Segment>::scalar, Squad>>;
   using T = typename Sequence::scalar;
   static constexpr int keys_in = Squad ? 4 : 2;
   static constexpr int nargs = Squad ? 5 : 4;  // times, keys, [controls,] t, out
@@ -152,12 +160,11 @@ template <class Sequence, class Segment, bool Squad> struct track_gufunc : Seque
   }
 
  private:
-  // The table costs 1.8 ns a key to build (this Xeon, either type) and saves a random
-  // query 10–25 ns of search, a sorted one 0–10 (whose branches the one-query search
-  // predicts). Measured on whole calls, old and new alternated: from n / 2 queries into
-  // 10³–10⁵ keys random ones gain 25–50% and sorted ones break even; a smaller track,
-  // which the one-query search crosses faster, breaks even from about 64 queries. Below
-  // 16 keys that search takes a step or two from its guess and a table gains nothing.
+  // A table costs a pass over the keys and saves each query most of its search (a
+  // random query more than a sorted one, whose branches the one-query search
+  // predicts): it pays from n / 2 queries on a large track and from about 64 on a
+  // small one, which the one-query search crosses quickly. Below 16 keys that search
+  // takes a step or two from its guess and a table gains nothing (docs/performance.md).
   static bool worth_a_table(index_t queries, index_t n) { return n >= 16 && queries >= 64 && 2 * queries >= n; }
 
   template <class Search> static void run(char** args, const index_t* dims, const index_t* steps, Search search) {
@@ -230,7 +237,7 @@ template <class Sequence, class Segment, bool Squad> struct track_gufunc : Seque
       const quat<T> r = at[j].place == track_place::segment
                             ? layout<quat<T>>::load(result + 4 * j)
                             : off_segment(keys_of(args, k, n, steps, 1, keys_core), at[j]);
-      item<quat<T>>::store(args[out_arg] + k * steps[out_arg], steps + nargs + out_core, r);
+      strided<quat<T>>::store(args[out_arg] + k * steps[out_arg], steps + nargs + out_core, r);
     }
   }
 };

@@ -3,18 +3,16 @@
 // component.
 //
 // GCC vectorises the plain loop `cols[c * stride + k] = rows[k * S + c]` with
-// element-wise inserts and extracts; in the AVX2 clone on a Zen 3 core that is
-// 1.1–1.3 ns a float64 quaternion into columns and 2.1–3.0 ns back, as much as a
+// element-wise inserts and extracts, which in the AVX2 clone cost as much as a
 // memory-bound kernel's whole budget. The shuffles below move whole vectors: 4 or 8
 // rows are loaded as S vectors, recombined with shuffles that stay mostly within
-// 128-bit lanes, and stored as S columns (0.6–0.7 and 0.7–0.8 ns; float32
-// quaternions into columns 1.5–1.9 → 0.45 ns, float64 vec3s 1.1 → 0.8 ns; 64-element
-// chunks in L1). They are moves only, so results do not change.
+// 128-bit lanes, and stored as S columns. They are moves only, so results do not
+// change.
 //
 // The shuffles are written with GCC's generic vectors, which compile for any target,
 // but only the AVX2 clone of the fast loop takes them: on baseline x86-64 the 256-bit
-// vectors are split into SSE halves and come out slower than the plain loop, and on
-// AVX-512 they have not been measured.
+// vectors are split into SSE halves and come out slower than the plain loop, and the
+// AVX-512 clone keeps the plain loop.
 #pragma once
 
 #include <type_traits>
@@ -200,9 +198,8 @@ template <> struct step<double, 9> : step9<double> {
   static inline __attribute__((always_inline)) void to_rows(f64x4* r, const f64x4* c) { rows(r, c, std::make_index_sequence<9>{}); }
 };
 
-// Measured (64-element chunks in L1, AVX2 clone, ns a matrix into columns and back):
-// float64 3.6 and 4.35 in two passes of three, 2.8 and 2.4 gathered; float32 2.8 and
-// 2.8 either way, so float32 matrices keep the two passes.
+// Matrices take the gathered shuffles in float64 only: in float32 they gain nothing
+// over the two passes of three (matrices_to_columns).
 template <class T, int S>
 inline constexpr bool has_step = ((S == 3 || S == 4) && (std::is_same_v<T, double> || std::is_same_v<T, float>)) ||
                                  (S == 9 && std::is_same_v<T, double>);
@@ -245,8 +242,7 @@ template <class T, int S, index_t Stride> inline void to_rows(T* __restrict rows
 
 // (3, 3) matrices where no shuffles take them: two passes of three (the rows of the
 // matrices, then the matrices), since the compiler vectorises groups of three with a
-// few shuffles but a group of nine only element by element (measured 2.5 ns a float64
-// matrix each way in one pass, 1.7 in two; float32 2.5 and 0.9). For n <= Stride:
+// few shuffles but a group of nine only element by element. For n <= Stride:
 // part[c][3k + r] is row r, column c of element k.
 template <class T, index_t Stride>
 inline __attribute__((always_inline)) void matrices_to_columns(T* __restrict cols, const T* __restrict rows, index_t n) {

@@ -2,6 +2,10 @@
 // and the power-of-two rescaling that keeps sums of squares from overflowing.
 //
 // Pure math on GLM types: no Python, no numpy, no strides.
+//
+// "The reference text" in the kernels' comments is the Computer Graphics Algorithms
+// FAQ's article "Quaternion" (CGAFaq), whose formulas and conventions the kernels
+// follow; docs/conventions.md states them and the text's sign fixes.
 #pragma once
 
 #include <cmath>
@@ -141,10 +145,9 @@ template <class T> inline T unit_scale_of_bits(typename float_bits<T>::uint bits
   return scale;
 }
 
-template <class T, class V> inline T unit_scale(V v) { return unit_scale_of_bits<T>(max_abs_bits(v)); }
-
-// As unit_scale, but NaN when a component is infinite or NaN: a direction with an
-// infinite component is undefined, and the product makes every component NaN.
+// unit_scale_of_bits of v's largest component, but NaN when a component is infinite or
+// NaN: a direction with an infinite component is undefined, and the product makes
+// every component NaN.
 template <class T, class V> inline T direction_scale(V v) { return unit_scale_of_bits<T>(max_abs_bits(v), true); }
 
 // Quiet comparisons done on the bit patterns, for selects in vectorised loops: GCC

@@ -6,10 +6,11 @@
 #include <utility>
 
 #include "quatkit/algebra.hpp"
+#include "quatkit/elementary.hpp"
 
 namespace quatkit {
 
-// The representative of ±q with w >= 0 (a constructor's result, CONVENTIONS.md).
+// The representative of ±q with w >= 0 (a constructor's result, docs/conventions.md).
 // (A product with the sign of w rather than a select between q and −q, which the
 // compiler would turn into a branch; w = −0 is flipped too, harmlessly.)
 template <class T> inline quat<T> nonnegative_w(quat<T> q) { return q * std::copysign(T(1), q.w); }
@@ -44,9 +45,9 @@ template <class T> inline mat3<T> to_matrix(quat<T> q) {
 // t and the others those sums and differences themselves: q is found by normalizing
 // that, with no square root or division of its own and no loss of precision (every
 // term is a sum of entries of size ≤ 1). Each choice of c is a select rather than a
-// branch, so that a batch vectorises: a blend per component, where 0/1 weights
-// multiplied in and summed cost 5-9% more per batch (and turned a finite matrix whose
-// unused sums overflow into NaN). Each choice reads all six off-diagonal entries, so
+// branch, so that a batch vectorises: a blend per component, cheaper than 0/1 weights
+// multiplied in and summed (which also turn a finite matrix whose unused sums
+// overflow into NaN). Each choice reads all six off-diagonal entries, so
 // a NaN or infinite entry still reaches every component.
 // The result is normalized (a slightly non-orthogonal input still gives a unit
 // quaternion) and given w >= 0 (glm::quat_cast may return either sign).
@@ -113,13 +114,11 @@ template <class T> struct half_angle_sin_cos {
     const T a = std::fabs(h);
     const bool past_eighth_turn = !magnitude_below(a, T(0.7853981633974483));
     const T d = select(past_eighth_turn, (half_pi_high<T> - a) + half_pi_low<T>, a);
-    const T d2 = d * zero_unless(!magnitude_below(d, tiny_root), d);  // 0 rather than an underflow
+    const T d2 = d * zero_unless(!magnitude_below(d, tiny_root<T>), d);  // 0 rather than an underflow
     const T sin_d = d * sinc_of_square<T, series::reach::eighth_turn>(d2);
     const T cos_d = cos_of_square<T, series::reach::eighth_turn>(d2);
     return {std::copysign(select(past_eighth_turn, cos_d, sin_d), h), select(past_eighth_turn, sin_d, cos_d)};
   }
-  // Below this, d² is under the series' rounding (1 − d²/2 rounds to 1) and is not formed.
-  static constexpr T tiny_root = T(std::is_same_v<T, float> ? 0x1p-13 : 0x1p-27);
   std::pair<T, T> operator()(T h) const {
     const bool short_angle = magnitude_below(h, max_half_angle);
     const auto [s, c] = series(zero_unless(short_angle, h));  // not on a huge h, which would overflow

@@ -1,26 +1,23 @@
 // Interpolation of rotations: Shoemake's Slerp and Squad (reference text), normalized
-// lerp, Squad's control points, and keyframe tracks evaluated by binary search.
+// lerp and Squad's control points. The keyframe tracks evaluate these per segment
+// (loops/track.hpp, quatkit/track_search.hpp).
 //
 // Inputs are rotations: every kernel normalizes its quaternions first and returns unit
-// quaternions. Signs follow the inputs (never canonicalized), CONVENTIONS.md.
+// quaternions. Signs follow the inputs (never canonicalized), docs/conventions.md.
 #pragma once
 
-#include <algorithm>
-
 #include "quatkit/algebra.hpp"
-#include "quatkit/sequence_view.hpp"
 
 namespace quatkit {
 
 // Ordered comparisons (<, >=, ...) raise the "invalid" flag on NaN, which numpy turns
-// into a RuntimeWarning; every comparison below that may meet NaN is one of the quiet
-// std::isless family, so NaN input gives NaN quietly.
-
+// into a RuntimeWarning; every comparison below that may meet NaN is a quiet one
+// (std::isnan, ==, or common.hpp's less_equal and negative on the bit patterns), so NaN
+// input gives NaN quietly.
 
 // The kernels and their helpers on the hot path are forced inline (into each other and
 // into the loop adapter): a float quaternion crossing a call boundary travels in two
-// SSE registers and is reassembled through memory, a store-forwarding stall that made
-// float32 slerp slower than float64 (perf, GCC 12: 117 → 74 ns per element).
+// SSE registers and is reassembled through memory, a store-forwarding stall.
 #if defined(__GNUC__)
 #define QUATKIT_ALWAYS_INLINE [[gnu::always_inline]] inline
 #else
@@ -149,125 +146,6 @@ template <class T> inline quat<T> squad_control(quat<T> prev, quat<T> cur, quat<
   const quat<T> inv = conjugate(cur);
   const vec3<T> sum = vector_part(quatkit::log(inv * normalize(next))) + vector_part(quatkit::log(inv * normalize(prev)));
   return nan_if(nan, renormalize(cur * quatkit::exp(make_quat(sum * T(-0.25), T(0)))));
-}
-
-// ---------------------------------------------------------------------- tracks
-//
-// A track is times (n) strictly increasing and keys (n, 4), for squad also the
-// control points (n, 4). The façade validates the times, makes the keys' hemispheres
-// consistent and computes the control points once per call; these kernels evaluate
-// one query each: a search for the segment (find_segment), then one interpolation. Queries
-// before the first time or after the last hold the end keys; a NaN query gives NaN,
-// and so does an empty track.
-
-// The i with times[i] <= t < times[i + 1], given lo < hi with times[lo] <= t < times[hi].
-template <class T>
-inline std::ptrdiff_t bisect_segment(const sequence<T>& times, T t, std::ptrdiff_t lo, std::ptrdiff_t hi) {
-  while (hi - lo > 1) {  // invariant: times[lo] <= t < times[hi]
-    const std::ptrdiff_t mid = lo + (hi - lo) / 2;
-    if (std::islessequal(times[mid], t))
-      lo = mid;
-    else
-      hi = mid;
-  }
-  return lo;
-}
-
-// The i with times[i] <= t < times[i + 1], for times[0] < t < times[n − 1] (n >= 2).
-// A binary search, started where t would fall if the keys were evenly spaced and
-// widened from there by doubling steps until it brackets t (exponential search):
-// evenly or smoothly spaced keys take O(1) steps, all of them near the first (a
-// query into a large track misses the cache once or twice rather than at every
-// level of a plain bisection), and any spacing at most about twice ⌈log2 n⌉.
-template <class T> inline std::ptrdiff_t find_segment(const sequence<T>& times, T t) {
-  const std::ptrdiff_t last = times.size() - 1;
-  const T first_time = times[0], last_time = times[last];
-  // In [0, 1], or 0 if the span overflows; NaN if t − times[0] is infinite too (a huge
-  // span, or times[0] = −∞), whose conversion to an index is undefined: it guesses 0.
-  const T fraction = (t - first_time) / (last_time - first_time);
-  const std::ptrdiff_t guess =
-      std::isgreater(fraction, T(0)) ? std::min<std::ptrdiff_t>(std::ptrdiff_t(fraction * T(last)), last - 1) : 0;
-  std::ptrdiff_t lo, hi;  // invariant: times[lo] <= t < times[hi]
-  if (std::islessequal(times[guess], t)) {
-    lo = guess, hi = guess + 1;
-    for (std::ptrdiff_t step = 1; std::islessequal(times[hi], t); step *= 2) lo = hi, hi = std::min(hi + step, last);
-  } else {  // guess >= 1 here, as times[0] < t
-    lo = guess - 1, hi = guess;
-    for (std::ptrdiff_t step = 1; std::isgreater(times[lo], t); step *= 2) hi = lo, lo = std::max<std::ptrdiff_t>(lo - step, 0);
-  }
-  return bisect_segment(times, t, lo, hi);
-}
-
-// The same i when it is known to lie in [lo, hi], with hi <= n − 2 and
-// times[hi + 1] > t (a bucket's bracket, loops/track.hpp). A short bracket, the usual
-// one, is counted off without a branch: of times[lo + 1 .. lo + 3], those at indices
-// up to i are <= t and the others are not, and an index past hi reads times[hi + 1]
-// instead, which is > t, so the count stops at i and no read leaves the track. A
-// longer bracket (keys clustered in time) is bisected.
-template <class T>
-inline std::ptrdiff_t find_segment_between(const sequence<T>& times, T t, std::ptrdiff_t lo, std::ptrdiff_t hi) {
-  if (hi - lo > 3) return bisect_segment(times, t, lo, hi + 1);
-  const std::ptrdiff_t past = hi + 1;
-  std::ptrdiff_t i = lo;
-  for (std::ptrdiff_t j = 1; j <= 3; ++j) i += std::islessequal(times[std::min(lo + j, past)], t);
-  return i;
-}
-
-// Where a query falls on a track of n keys: on segment i at local time u in [0, 1),
-// or holding the first or the last key (before the first time, after the last), or
-// nowhere (a NaN query, an empty track).
-enum class track_place { segment, first_key, last_key, none };
-template <class T> struct track_position {
-  track_place place;
-  std::ptrdiff_t i;
-  T u;
-};
-
-// find(t) gives the segment of a t strictly inside the track: find_segment, or the
-// same i found faster by a caller that knows more (a table over a track shared by many
-// queries, loops/track.hpp).
-template <class T, class Find>
-inline track_position<T> locate(const sequence<T>& times, std::ptrdiff_t n, T t, Find find) {
-  if (n == 0 || std::isnan(t)) return {track_place::none, 0, T(0)};
-  if (!std::isgreater(t, times[0])) return {track_place::first_key, 0, T(0)};
-  if (!std::isless(t, times[n - 1])) return {track_place::last_key, n - 1, T(0)};
-  const std::ptrdiff_t i = find(t);
-  const T t0 = times[i];
-  return {track_place::segment, i, (t - t0) / (times[i + 1] - t0)};
-}
-
-template <class T> inline track_position<T> locate(const sequence<T>& times, std::ptrdiff_t n, T t) {
-  return locate(times, n, t, [&times](T query) { return find_segment(times, query); });
-}
-
-// The result of a query that falls on no segment: NaN, or the end key it holds.
-template <class T> inline quat<T> off_segment(const sequence<quat<T>>& keys, const track_position<T>& at) {
-  return at.place == track_place::none ? nan_quat<T>() : normalize(keys[at.i]);
-}
-
-// Evaluates `between(i, u)` on the segment holding t (u in [0, 1) its local time), or
-// the end key outside the track. (One query at a time: the ufuncs evaluate blocks of
-// queries instead, loops/track.hpp, with the same results.)
-template <class T, class Between>
-inline quat<T> evaluate_track(const sequence<T>& times, const sequence<quat<T>>& keys, T t, Between between) {
-  const track_position<T> at = locate(times, keys.size(), t);
-  return at.place == track_place::segment ? between(at.i, at.u) : off_segment(keys, at);
-}
-
-template <class T> inline quat<T> track_slerp(sequence<T> times, sequence<quat<T>> keys, T t) {
-  return evaluate_track(times, keys, t, [&keys](std::ptrdiff_t i, T u) { return slerp(keys[i], keys[i + 1], u); });
-}
-
-template <class T> inline quat<T> track_nlerp(sequence<T> times, sequence<quat<T>> keys, T t) {
-  return evaluate_track(times, keys, t, [&keys](std::ptrdiff_t i, T u) { return nlerp(keys[i], keys[i + 1], u); });
-}
-
-// Segment i is squad(keys[i], controls[i], controls[i + 1], keys[i + 1]; u).
-template <class T>
-inline quat<T> track_squad(sequence<T> times, sequence<quat<T>> keys, sequence<quat<T>> controls, T t) {
-  return evaluate_track(times, keys, t, [&keys, &controls](std::ptrdiff_t i, T u) {
-    return squad(keys[i], controls[i], controls[i + 1], keys[i + 1], u);
-  });
 }
 
 }  // namespace quatkit

@@ -19,17 +19,11 @@ template <class T> struct rotate_kernel {
   static vec3<T> apply(quat<T> q, vec3<T> v) { return finish(prepare(q), v); }
 };
 
-template <class T> inline vec3<T> rotate(quat<T> q, vec3<T> v) { return rotate_kernel<T>::apply(q, v); }
-
 // The pose (q, translation) applied to points: rotate(q, v) + translation, one pass.
 template <class T> struct transform_kernel {
   static mat3<T> prepare(quat<T> q) { return to_matrix(q); }
   static vec3<T> finish(const mat3<T>& m, vec3<T> translation, vec3<T> v) { return m * v + translation; }
   static vec3<T> apply(quat<T> q, vec3<T> translation, vec3<T> v) { return finish(prepare(q), translation, v); }
 };
-
-template <class T> inline vec3<T> transform(quat<T> q, vec3<T> translation, vec3<T> v) {
-  return transform_kernel<T>::apply(q, translation, v);
-}
 
 }  // namespace quatkit
