@@ -66,6 +66,33 @@ if(QUATKIT_NO_AVX512)
   target_compile_definitions(_core PRIVATE QUATKIT_NO_AVX512)
 endif()
 
+# Every header in cpp/ compiles alone: one generated translation unit per header, holding
+# `#include "<header>"` and nothing else (tests/internals/test_headers.py checks the
+# same with the compiler directly). Cheap: no template is instantiated. Developer builds
+# only; a wheel, sanitized or AVX2-only build leaves it out.
+if(SKBUILD OR QUATKIT_SANITIZE OR QUATKIT_NO_AVX512)
+  set(QUATKIT_HEADER_CHECK_DEFAULT OFF)
+else()
+  set(QUATKIT_HEADER_CHECK_DEFAULT ON)
+endif()
+option(QUATKIT_HEADER_CHECK "Compile every header in cpp/ alone (target header_check)" ${QUATKIT_HEADER_CHECK_DEFAULT})
+if(QUATKIT_HEADER_CHECK)
+  file(GLOB_RECURSE QUATKIT_HEADERS CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}/cpp ${CMAKE_SOURCE_DIR}/cpp/*.hpp)
+  set(QUATKIT_HEADER_UNITS)
+  foreach(header IN LISTS QUATKIT_HEADERS)
+    string(MAKE_C_IDENTIFIER ${header} unit)
+    set(unit_file ${CMAKE_BINARY_DIR}/header_check/${unit}.cpp)
+    file(CONFIGURE OUTPUT ${unit_file} CONTENT "#include \"${header}\"\n")
+    list(APPEND QUATKIT_HEADER_UNITS ${unit_file})
+  endforeach()
+  add_library(header_check OBJECT ${QUATKIT_HEADER_UNITS})
+  target_include_directories(header_check PRIVATE cpp)
+  target_link_libraries(header_check PRIVATE glm::glm Python::Module Python::NumPy)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(header_check PRIVATE -Wall -Wextra)
+  endif()
+endif()
+
 # A sanitized or AVX2-only build installs (into the script's temporary prefix) instead of
 # overwriting the dev build.
 if(SKBUILD OR QUATKIT_SANITIZE OR QUATKIT_NO_AVX512)
