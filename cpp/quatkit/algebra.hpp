@@ -145,33 +145,22 @@ template <class T> inline T log_magnitude(quat<T> q) {
   return (half_ln_n + e_value * ln2_low) + e_value * ln2_high;
 }
 
-// The vector part of q as a unit axis and an angle φ = atan2(|v|, w) in [0, π], with
-// no_axis = 1 where v = 0 (the axis is then 0), else 0. The axis comes from v scaled
-// by a power of two, and |v| from that scaled length: v · (φ / |v|) would overflow for
-// subnormal v (φ / |v| ≈ π / 1e-42 in float32). One division, not three.
-template <class T> struct axis_angle_of {
-  vec3<T> axis;
-  T angle, no_axis;
-};
-template <class T> inline axis_angle_of<T> axis_and_angle(quat<T> q) {
-  const vec3<T> v = vector_part(q);
-  const auto bits = max_abs_bits(v);
-  const vec3<T> b = v * unit_scale_of_bits<T>(bits);
-  const T bl = std::sqrt(glm::dot(b, b));
-  const T no_axis = select(bl == 0, T(1), T(0));
-  const vec3<T> axis = b * (T(1) / (bl + one_if_zero(bl)));
-  const T angle = math::atan2(bl * inverse_unit_scale_of_bits<T>(bits), q.w);
-  return {axis, angle, no_axis};
-}
-
 // log(q) = [v/|v| · atan2(|v|, w), ln|q|] for any quaternion, the principal branch
 // (vector part of length ≤ π). A negative real [0, 0, 0, −a] has no preferred axis;
 // it gets [π, 0, 0, ln a]. Zero gives ln 0 = −inf with numpy's divide warning.
 template <class T> inline quat<T> log(quat<T> q) {
-  const auto [axis, angle, no_axis] = axis_and_angle(q);
+  const vec3<T> v = vector_part(q);
+  // The axis from v scaled by a power of two, then the angle: v · (angle / |v|) would
+  // overflow for subnormal v (angle / |v| ≈ π / 1e-42 in float32).
+  const auto bits = max_abs_bits(v);
+  const vec3<T> b = v * unit_scale_of_bits<T>(bits);
+  const T bl = std::sqrt(glm::dot(b, b));
+  const bool axisless = bl == 0;
+  const vec3<T> axis = b * (T(1) / (bl + one_if_zero(bl)));  // one division, not three
+  const T angle = math::atan2(bl * inverse_unit_scale_of_bits<T>(bits), q.w);
   const T lnm = log_magnitude(q);
   const vec3<T> negative_real(negative(q.w) ? pi_v<T> : T(0), T(0), T(0));
-  // A blend by no_axis, as in sinc: both terms are finite.
+  const T no_axis = select(axisless, T(1), T(0));  // a blend, as in sinc: both terms are finite
   return make_quat(negative_real * no_axis + axis * (angle * (T(1) - no_axis)), lnm);
 }
 
@@ -183,8 +172,14 @@ template <class T> inline quat<T> log(quat<T> q) {
 // exp(t ln|q|), whose error grows with |t ln|q||; and pow(0, 0) = 1 makes q^0 the
 // identity for every finite q, zero included.
 template <class T> inline quat<T> power(quat<T> q, T t) {
-  const auto [axis, angle, no_axis] = axis_and_angle(q);
+  const vec3<T> v = vector_part(q);
+  const auto bits = max_abs_bits(v);
+  const vec3<T> b = v * unit_scale_of_bits<T>(bits);
+  const T bl = std::sqrt(glm::dot(b, b));
+  const T no_axis = select(bl == 0, T(1), T(0));
+  const vec3<T> axis = b * (T(1) / (bl + one_if_zero(bl)));
   const vec3<T> d = vec3<T>(select(negative(q.w), T(1), T(0)), T(0), T(0)) * no_axis + axis * (T(1) - no_axis);
+  const T angle = math::atan2(bl * inverse_unit_scale_of_bits<T>(bits), q.w);
   const T scale = math::pow(magnitude(q), t);
   const T turn = t * angle;
   return make_quat(kept_zero(d, d * (scale * math::sin(turn))), scale * math::cos(turn));
