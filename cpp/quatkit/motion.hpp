@@ -75,14 +75,24 @@ template <class T> inline vec3<T> any_perpendicular(vec3<T> a) {
 }
 
 // The shortest-arc rotation turning u's direction into v's, unit with w >= 0.
-// With a, b the unit directions and h the unit bisector of the angle between them,
+// With a, b the unit directions and h the unit bisector of the angle θ between them,
 // q = h a⁻¹ = [a × h, a·h]: the turn by twice the angle from a to h, about a × h.
 // Within 90° h = (a + b) / |a + b|. Beyond, a + b is short and its rounding matters, so
 // h keeps only the part of a + b orthogonal to a − b (exactly orthogonal in exact
-// arithmetic, as |a| = |b|): then rotating a lands on b to rounding, however close to
-// antiparallel. Exactly antiparallel vectors turn half a turn about any_perpendicular(a).
-// A zero vector gives the identity.
+// arithmetic, as |a| = |b|).
+// Within about sqrt(eps) of opposite (|a + b| < 2^-26, float32 2^-12) that part can be
+// mostly rounding too: a + b is then chiefly the rounding of |a| − |b|, along a, and
+// what is left after removing it is too short to be orthogonal to a − b to rounding.
+// There the rotation comes from n = a × (a + b) = a × b instead, which does not see the
+// part of a + b along a: with |n| = sin θ and |a − b| = 2 sin(θ/2),
+//   [n |a − b|², 2 |n|²] = 8 sin²(θ/2) cos(θ/2) [n̂ sin(θ/2), cos(θ/2)],
+// so w comes from the part of b perpendicular to a, not from |a + b|. n is made
+// orthogonal to a to its own rounding (n − a (a·n): a × (a + b) rounds relative to
+// |a + b|, which may be far longer than n), so R(q) a lands on b within a few eps
+// however close to opposite. When n is 0 (opposite to rounding) the half turn is about
+// any_perpendicular(a). A zero vector gives the identity.
 template <class T> inline quat<T> from_two_vectors(vec3<T> u, vec3<T> v) {
+  constexpr T near_opposite = T(std::is_same_v<T, float> ? 0x1p-12 : 0x1p-26);
   const T lu = safe_length(u), lv = safe_length(v);
   // Every case is computed and the right one selected (branches would keep the loop
   // scalar on AVX2); divisors are patched where a case not taken would divide by zero.
@@ -90,13 +100,18 @@ template <class T> inline quat<T> from_two_vectors(vec3<T> u, vec3<T> v) {
   const bool zero = (lu == 0) | (lv == 0);
   const vec3<T> a = u / patched(lu), b = v / patched(lv);
   const vec3<T> s = a + b, d = a - b;
-  const T ls = std::sqrt(glm::dot(s, s)), ld = std::sqrt(glm::dot(d, d));
-  const vec3<T> sp = s - d * (glm::dot(s, d) / patched(glm::dot(d, d)));
+  const T dd = glm::dot(d, d);
+  const T ls = std::sqrt(glm::dot(s, s)), ld = std::sqrt(dd);
+  const vec3<T> sp = s - d * (glm::dot(s, d) / patched(dd));
   const T lsp = std::sqrt(glm::dot(sp, sp));
-  const vec3<T> beyond = select(magnitude_bits(lsp) != 0, sp / patched(lsp), any_perpendicular(a));
+  const vec3<T> perpendicular = any_perpendicular(a);
+  const vec3<T> beyond = select(magnitude_bits(lsp) != 0, sp / patched(lsp), perpendicular);
   const vec3<T> h = select(less_equal(ld, ls), s / patched(ls), beyond);
+  const vec3<T> c = glm::cross(a, s);
+  const vec3<T> n = c - a * glm::dot(a, c);
+  const quat<T> opposite = make_quat(select(max_abs_bits(n) != 0, n, perpendicular) * dd, T(2) * glm::dot(n, n));
   // (the identity stands in before normalizing when a vector is zero: a is 0 there)
-  const quat<T> q = make_quat(glm::cross(a, h), glm::dot(a, h));
+  const quat<T> q = select(less(ls, near_opposite), opposite, make_quat(glm::cross(a, h), glm::dot(a, h)));
   return select(nan, nan_quat<T>(), nonnegative_w(normalize(select(zero, identity_quat<T>(), q))));
 }
 
