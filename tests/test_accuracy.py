@@ -388,8 +388,9 @@ def mp_cross(a, b):
 
 def mp_from_two_vectors(u, v):
     """[â × b̂, 1 + â·b̂] normalized (the half-angle form of the shortest arc), in units of
-    1 / cos(θ/2) = sqrt(2 / (1 + â·b̂)): the rounding of â + b̂, of length 2 cos(θ/2),
-    turns the axis of nearly opposite vectors by eps / cos(θ/2)."""
+    1 / cos(θ/2) = sqrt(2 / (1 + â·b̂)): the axis of nearly opposite vectors is the
+    direction of â + b̂, of length 2 cos(θ/2), which the rounding of â and b̂ turns by
+    eps / cos(θ/2)."""
     a, b = mp_unit3(u), mp_unit3(v)
     c = sum(x * y for x, y in zip(a, b))
     return [nonnegative_w(mp_normalize(mp_cross(a, b) + [1 + c])) + [mpmath.sqrt(2 / (1 + c))]]
@@ -746,10 +747,10 @@ def path_call(args):
     return tuple(np.moveaxis(states, -2, 0))
 
 
-def antiparallel_pairs(rng, n, low=1e-12):
-    """(u, v) with v within ``low`` .. 1e-3 rad of −u's direction, any lengths."""
+def antiparallel_pairs(rng, n, low=1e-12, high=1e-3):
+    """(u, v) with v within ``low`` .. ``high`` rad of −u's direction, any lengths."""
     u = vectors(rng, n)
-    angle = 10.0 ** rng.uniform(np.log10(low), -3, n)
+    angle = 10.0 ** rng.uniform(np.log10(low), np.log10(high), n)
     v = -np_rotate(np_from_rotvec(unit_vectors(rng, n) * angle[:, None]), u)
     return u, v * rng.uniform(0.3, 3, (n, 1))
 
@@ -1158,7 +1159,8 @@ ACCURACY = {
         n_random=60,
     ),
     # Forward error in units of 1 / cos(θ/2) (nearly opposite vectors: the axis is
-    # ill-conditioned); exactly and nearly opposite ones backwards: test_from_two_vectors_backward.
+    # ill-conditioned); exactly and nearly opposite ones backwards:
+    # test_from_two_vectors_lands_on_v_however_close_to_opposite.
     "from_two_vectors": Row(
         lambda a: (qk.from_two_vectors(*a),),
         lambda rng, n, d: [vectors(rng, n) * 10.0 ** rng.uniform(-1, 1, (n, 1)), vectors(rng, n)],
@@ -1355,15 +1357,20 @@ def test_to_euler_near_gimbal_lock(dtype):
 
 
 def two_vectors_backward_error(dtype, u=None, v=None):
-    """from_two_vectors on exactly and nearly opposite pairs (100 eps .. 1e-3 rad) and
-    random ones (or on the pairs ``u``, ``v`` given): the largest of
-    |R(q / |q|) û − v̂| and ||q| − 1| at 50 digits, in units of the dtype's eps."""
+    """from_two_vectors on exactly opposite pairs, pairs opposite up to the rounding of
+    v = −s u, pairs eps/100 .. 1000 eps and 100 eps .. 1e-3 rad from opposite, and random
+    ones (or on the pairs ``u``, ``v`` given): the largest of |R(q / |q|) û − v̂| and
+    ||q| − 1| at 50 digits, in units of the dtype's eps."""
     if u is None:
         rng = np.random.default_rng(214)
-        near_u, near_v = antiparallel_pairs(rng, 300, low=100 * float(np.finfo(dtype).eps))
+        eps = float(np.finfo(dtype).eps)
+        near_u, near_v = antiparallel_pairs(rng, 300, low=100 * eps)
         exact = vectors(rng, 100)
-        u = np.concatenate([near_u, exact, vectors(rng, 100)])
-        v = np.concatenate([near_v, -exact * rng.choice([0.5, 1.0, 8.0], (100, 1)), vectors(rng, 100)])
+        closest_u, closest_v = antiparallel_pairs(rng, 300, low=eps / 100, high=1000 * eps)
+        rounded = vectors(rng, 100)
+        u = np.concatenate([near_u, exact, vectors(rng, 100), closest_u, rounded])
+        v = np.concatenate([near_v, -exact * rng.choice([0.5, 1.0, 8.0], (100, 1)), vectors(rng, 100), closest_v,
+                            -rounded * rng.uniform(0.3, 3, (100, 1))])
     u, v = u.astype(dtype), v.astype(dtype)
     worst = mpf(0)
     with mpmath.workdps(DIGITS):
@@ -1433,11 +1440,6 @@ def test_from_two_vectors_lands_on_v_however_close_to_opposite(dtype):
     assert worst <= BEYOND["from_two_vectors (opposite, backward)"][DTYPES.index(dtype)], worst
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="within ~30 eps of opposite, â + b̂ is rounding and so is the bisector kept from it: "
-    "R û misses v̂ by ~150 eps at δ = eps/3, and for v = −s u by up to 7e3 eps (float64), 4e4 (float32: 5e-3 rad)",
-)
 @pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
 def test_from_two_vectors_lands_on_v_when_opposite_to_rounding(dtype):
     rng = np.random.default_rng(218)

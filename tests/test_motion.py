@@ -193,6 +193,34 @@ def test_from_two_vectors_nearly_antiparallel_still_lands_on_v(rng, gap):
     np.testing.assert_allclose(rotate(q, u), normalize(v), atol=4e-16)
 
 
+def landed_in_extended_precision(q, x):
+    """R(q̂) x̂ = x̂ + 2w (q⃗ × x̂) + 2 q⃗ × (q⃗ × x̂) for q̂ = q / |q|, x̂ = x / |x|, in x87
+    extended precision (64-bit significands): exact enough to judge float64 to an eps."""
+    q, x = np.asarray(q, np.longdouble), np.asarray(x, np.longdouble)
+    q = q / np.sqrt(np.sum(q * q, -1, keepdims=True))
+    x = x / np.sqrt(np.sum(x * x, -1, keepdims=True))
+    t = 2 * np.cross(q[..., :3], x)
+    return x + q[..., 3:] * t + np.cross(q[..., :3], t)
+
+
+@pytest.mark.parametrize("gap", [0.0, 0.01, 0.3, 1.0, 3.0, 30.0, 300.0, 1000.0])
+def test_from_two_vectors_lands_on_v_within_rounding_of_opposite(rng, dtype, gap):
+    # v is −u (times a length) turned by gap eps, then rounded to the dtype: û + v̂ is
+    # then mostly rounding, yet R(q) û must still land on v̂ to a few eps.
+    eps = np.finfo(dtype).eps
+    u = rng.normal(size=(200, 3)) * 10.0 ** rng.uniform(-2, 2, (200, 1))
+    side = np.cross(u, rng.normal(size=(200, 3)))
+    side *= gap * eps * np.linalg.norm(u, axis=-1, keepdims=True) / np.linalg.norm(side, axis=-1, keepdims=True)
+    v = (side - u) * rng.uniform(0.3, 3, (200, 1))
+    u, v = u.astype(dtype), v.astype(dtype)
+    q = qk.from_two_vectors(u, v)
+    assert q.dtype == dtype and np.all(q[:, 3] >= 0)
+    target = v.astype(np.longdouble) / np.sqrt(np.sum(v.astype(np.longdouble) ** 2, -1, keepdims=True))
+    miss = np.max(np.abs(landed_in_extended_precision(q, u) - target)) / eps
+    assert miss <= 3, miss
+    np.testing.assert_allclose(np.linalg.norm(q.astype(np.float64), axis=-1), 1.0, atol=2 * eps)
+
+
 # --------------------------------------------------------------- arcball
 
 

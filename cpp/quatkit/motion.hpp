@@ -86,11 +86,14 @@ template <class T> inline vec3<T> any_perpendicular(vec3<T> a) {
 // There the rotation comes from n = a × (a + b) = a × b instead, which does not see the
 // part of a + b along a: with |n| = sin θ and |a − b| = 2 sin(θ/2),
 //   [n |a − b|², 2 |n|²] = 8 sin²(θ/2) cos(θ/2) [n̂ sin(θ/2), cos(θ/2)],
-// so w comes from the part of b perpendicular to a, not from |a + b|. n is made
-// orthogonal to a to its own rounding (n − a (a·n): a × (a + b) rounds relative to
-// |a + b|, which may be far longer than n), so R(q) a lands on b within a few eps
-// however close to opposite. When n is 0 (opposite to rounding) the half turn is about
-// any_perpendicular(a). A zero vector gives the identity.
+// so w comes from the part of b perpendicular to a, not from |a + b|. The computed
+// c = a × (a + b) rounds relative to |a + b|, which may be far longer than n, so
+// n = c − a (a·c) makes it orthogonal to a to its own rounding; then R(q) a lands on b
+// within a few eps however close to opposite (the axis errs by eps / sin θ within the
+// plane orthogonal to a, which moves the image by eps). When n is 0 (opposite to
+// rounding) the half turn is about any_perpendicular(a). A zero vector gives the
+// identity. The case costs about 30 flops (a cross product, two dot products, a
+// projection, the scaling) and two selects per pair, computed in every lane.
 template <class T> inline quat<T> from_two_vectors(vec3<T> u, vec3<T> v) {
   constexpr T near_opposite = T(std::is_same_v<T, float> ? 0x1p-12 : 0x1p-26);
   const T lu = safe_length(u), lv = safe_length(v);

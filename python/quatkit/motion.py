@@ -212,9 +212,12 @@ def from_two_vectors(u: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]
     """The shortest-arc rotation turning ``u``'s direction into ``v``'s.
 
     The turn by the angle between them about ``u × v``: ``[a × h, a · h]`` for the
-    unit directions ``a`` of ``u`` and ``h`` of the bisector, accurate up to and
-    including antiparallel vectors. Any lengths; antiparallel vectors turn half a
-    turn about a perpendicular axis; a zero vector gives the identity.
+    unit directions ``a`` of ``u`` and ``h`` of the bisector; within about
+    ``sqrt(eps)`` of antiparallel, from ``a × b`` made orthogonal to ``a`` instead of
+    the bisector (whose direction is there mostly rounding), so the rotation turns
+    ``a`` onto ``b`` to rounding however close to antiparallel. Any lengths;
+    antiparallel vectors turn half a turn about a perpendicular axis; a zero vector
+    gives the identity.
 
     Parameters
     ----------
@@ -235,6 +238,9 @@ def from_two_vectors(u: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]
     array([0.        , 0.        , 0.70710678, 0.70710678])
     >>> qk.rotate(qk.from_two_vectors([1.0, 0, 0], [-1.0, 0, 0]), [1.0, 0, 0]).round(12)
     array([-1.,  0.,  0.])
+    >>> v = [-1.0, 1e-15, 0]  # 1e-15 rad from opposite
+    >>> qk.rotate(qk.from_two_vectors([1.0, 0, 0], v), [1.0, 0, 0])
+    array([-1.e+00,  1.e-15,  0.e+00])
     """
     return call("from_two_vectors", _core.from_two_vectors, u, v, **kwargs)
 
