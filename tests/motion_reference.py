@@ -1,6 +1,6 @@
 """Samplers and pure-NumPy references for the interpolation and motion tests.
 
-Written from the formulas (CONVENTIONS.md, the reference text, Shoemake, Markley),
+Written from the formulas (docs/conventions.md, the reference text, Shoemake, Markley),
 in float64, vectorised over leading axes, and sharing no code with the C++ kernels,
 so agreeing with them means something. Quaternions are ``[x, y, z, w]``.
 """

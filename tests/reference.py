@@ -1,6 +1,6 @@
 """A pure-NumPy reference for every quatkit function, written for clarity, not speed.
 
-Each function follows the formulas of CONVENTIONS.md / issue 2 directly (the
+Each function follows the formulas of docs/conventions.md directly (the
 reference text's Hamilton product with its sign fixed, its robust matrix
 conversion, ...), works on float64, and is vectorised over leading axes. It shares
 no code with the C++ kernels, so agreeing with it means something.

@@ -57,7 +57,7 @@ def fifty_digits():
 
 
 # ----------------------------------------------------------- exact formulas
-# Plain mpmath, written from the contract (CONVENTIONS.md) and the reference text,
+# Plain mpmath, written from the contract (docs/conventions.md) and the reference text,
 # sharing nothing with the kernels. Quaternions are [x, y, z, w].
 
 
@@ -274,7 +274,7 @@ def mp_to_euler(q, seq):
     return [first, middle, third]
 
 
-# Interpolation (CONVENTIONS.md "Interpolation"): inputs normalized first.
+# Interpolation (docs/conventions.md, "Interpolation"): inputs normalized first.
 
 
 def mp_slerp_unflipped(p, q, t):
@@ -339,7 +339,7 @@ def mp_track(method):
     return truth
 
 
-# Motion (CONVENTIONS.md "Motion"): 2 dq = ω q dt, one exact step exp(ω dt / 2) ⊗ q.
+# Motion (docs/conventions.md, "Motion"): 2 dq = ω q dt, one exact step exp(ω dt / 2) ⊗ q.
 
 FRAMES = ["world", "body"]
 

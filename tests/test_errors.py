@@ -44,7 +44,7 @@ def test_wrong_core_shape_names_function_and_argument(name, arg, shape, rng):
         getattr(qk, name)(*args)
 
 
-def test_issue_example_message():
+def test_wrong_core_shape_names_function_argument_and_shapes():
     with pytest.raises(ValueError, match=re.escape("rotate: `v` must have shape (..., 3), got (5, 4)")):
         qk.rotate(np.ones((5, 4)), np.ones((5, 4)))
 
@@ -82,7 +82,7 @@ def test_loop_dimensions_that_do_not_broadcast(name, loops, rng):
         getattr(qk, name)(a, b)
 
 
-def test_issue_broadcast_example():
+def test_broadcast_failure_names_both_arguments_and_shapes():
     message = "multiply: cannot broadcast `p` with shape (2, 4) against `q` with shape (3, 4)"
     with pytest.raises(ValueError, match=re.escape(message)):
         qk.multiply(np.ones((2, 4)), np.ones((3, 4)))
@@ -120,7 +120,7 @@ def test_non_real_dtype_names_function_argument_and_dtype(name, arg, bad_dtype, 
         getattr(qk, name)(*args)
 
 
-def test_issue_dtype_example():
+def test_complex_input_names_argument_and_dtype():
     message = "multiply: `q` must be a real number array (computed in float32 or float64), got complex128"
     with pytest.raises(TypeError, match=re.escape(message)):
         qk.multiply([0.0, 0, 0, 1], np.array([0, 0, 0, 1j]))

@@ -72,7 +72,6 @@ def test_raw_ufunc_signature_and_loops(name):
 
 
 def test_ufuncs_module_lists_every_function():
-    # (Later issues add functions; the foundation's must all be there.)
     public = {n for n in dir(qk.ufuncs) if isinstance(getattr(qk.ufuncs, n), np.ufunc)}
     assert public >= set(FUNCTIONS)
     assert set(qk.ufuncs.__all__) == public
