@@ -165,7 +165,7 @@ std::deque<ufunc_row>& table() {
       QK_KERNEL_ROW(transform, "q, translation, v", "Rigid transforms rotate(q, v) + translation."),
       // convert.hpp
       QK_ROW(to_matrix, "q", "Rotation matrices (3, 3) of quaternions (robust to non-unit q)."),
-      QK_ROW(from_matrix, "m", "Unit quaternions (w >= 0) of rotation matrices (3, 3)."),
+      QK_KERNEL_ROW(from_matrix, "m", "Unit quaternions (w >= 0) of rotation matrices (3, 3)."),
       QK_KERNEL_ROW(from_axis_angle, "axis, angle", "Unit quaternions (w >= 0) rotating by angle about axis."),
       QK_KERNEL_ROW(to_axis_angle, "q", "Unit axis and angle in [0, π] of quaternions."),
       QK_KERNEL_ROW(from_rotvec, "r", "Unit quaternions (w >= 0) of rotation vectors."),

@@ -18,6 +18,7 @@ from conftest import (
     near_half_turns,
     quaternion_strategy,
     quats,
+    sign_aligned,
     unit_quats,
     unit_vectors,
     vector_strategy,
@@ -183,6 +184,123 @@ def test_from_matrix_inverts_to_matrix(q, dtype):
 def test_to_matrix_inverts_from_matrix(rng, dtype):
     m = Rotation.from_quat(unit_quats(rng, 100)).as_matrix().astype(dtype)
     assert_close(qk.to_matrix(qk.from_matrix(m)), m, dtype, scale=4)
+
+
+def polar_rotation(m):
+    """The rotation nearest m in the Frobenius norm (det m > 0), the orthogonal factor of
+    m's polar decomposition, in long double: Newton's iteration X ← (X + X⁻ᵀ) / 2 with
+    X⁻ᵀ = cofactors / det (quadratic convergence). LAPACK's SVD (numpy's, and SciPy's
+    from_matrix through it) is off by up to 27 ulp on noisy matrices."""
+    x = np.asarray(m, dtype=np.longdouble)
+    for _ in range(60):
+        c0, c1, c2 = x[..., :, 0], x[..., :, 1], x[..., :, 2]
+        cofactors = np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=-1)
+        det = np.sum(c0 * np.cross(c1, c2), axis=-1)
+        x, before = 0.5 * (x + cofactors / det[..., None, None]), x
+        if np.array_equal(x, before):
+            break
+    return x
+
+
+def nearest_rotation_error(got, m):
+    """Angle (radians) from the rotation of each quaternion to the rotation nearest m,
+    in long double: |e| for Rᵀ P = I + [e]× + O(e²)."""
+    q = np.asarray(got, dtype=np.longdouble)
+    x, y, z, w = np.moveaxis(q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True)), -1, 0)
+    r = np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+                  np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+                  np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], -2)
+    d = np.swapaxes(r, -1, -2) @ polar_rotation(m)
+    e = np.stack([d[..., 2, 1] - d[..., 1, 2], d[..., 0, 2] - d[..., 2, 0], d[..., 1, 0] - d[..., 0, 1]], -1) / 2
+    return np.sqrt(np.sum(e * e, axis=-1)).astype(np.float64)
+
+
+def perturbed_matrices(rng, n):
+    """Matrices with det > 0 and their kinds: rotations scaled (1e-3 to 1e3), with
+    noise of 1e-3, sheared by up to 0.1, scaled unevenly along axes, and near half
+    turns (where Shoemake's method changes branch) with noise of 1e-4."""
+    r = Rotation.from_quat(unit_quats(rng, n)).as_matrix()
+    k = n // 5
+    m = r.copy()
+    m[:k] *= 10.0 ** rng.uniform(-3, 3, (k, 1, 1))
+    m[k : 2 * k] += 1e-3 * rng.normal(size=(k, 3, 3))
+    shear = np.eye(3) + np.triu(rng.uniform(-0.1, 0.1, (k, 3, 3)), 1)
+    m[2 * k : 3 * k] = r[2 * k : 3 * k] @ shear
+    m[3 * k : 4 * k] = r[3 * k : 4 * k] * rng.uniform(0.5, 2, (k, 1, 3))
+    half = Rotation.from_quat(near_half_turns(rng, n - 4 * k)).as_matrix()
+    m[4 * k :] = half + 1e-4 * rng.normal(size=half.shape)
+    return m
+
+
+def test_from_matrix_is_the_rotation_nearest_any_matrix_with_positive_determinant(rng, dtype):
+    m = perturbed_matrices(rng, 2000)
+    assert (np.linalg.det(m) > 0).all()
+    got = qk.from_matrix(m.astype(dtype))
+    assert_constructor_result(got, dtype)
+    m_seen = m.astype(dtype).astype(np.float64)
+    eps = np.finfo(dtype).eps
+    err = nearest_rotation_error(got, m_seen)
+    assert err.max() <= (6 if dtype == np.float64 else 3) * eps, err.max() / eps
+    # SciPy's from_matrix also returns the nearest rotation, to its SVD's rounding
+    scipy = Rotation.from_matrix(m_seen).as_quat(canonical=True)
+    np.testing.assert_allclose(sign_aligned(got, scipy), scipy, rtol=0, atol=1e-13 if dtype == np.float64 else 1e-6)
+
+
+@pytest.mark.parametrize("exponent", [-1000, -300, -40, -1, 1, 40, 300, 1000])
+def test_from_matrix_of_a_scaled_rotation_is_the_rotation(rng, dtype, exponent):
+    # c R for any c > 0: the rotation R, down to tiny and up to huge entries, with no
+    # warning; scaling by a power of two (entries staying normal) gives the same bits.
+    fi = np.finfo(dtype)
+    exponent = int(np.clip(exponent, fi.minexp + 60 if dtype == np.float64 else fi.minexp + 40, fi.maxexp - 2))
+    q = unit_quats(rng, 64)
+    r = Rotation.from_quat(q).as_matrix()
+    got = qk.from_matrix((r * 2.0**exponent).astype(dtype))
+    np.testing.assert_array_equal(got, qk.from_matrix((r * 2.0).astype(dtype)))
+    assert_same_quat_up_to_sign(got, q, dtype, scale=4)
+    got = qk.from_matrix((r * 3.0**exponent if abs(exponent) < 40 else r * 10.0**-30).astype(dtype))
+    assert_same_quat_up_to_sign(got, q, dtype, scale=4)
+
+
+def test_from_matrix_without_a_positive_determinant_is_nan_with_a_warning(rng, dtype):
+    # Reflections, singular matrices and the zero matrix have no nearest rotation in
+    # the sense above; each gives NaN, and its neighbours in the batch are unaffected.
+    bad = np.array([np.diag([1.0, 1, -1]), -np.eye(3), np.zeros((3, 3)), np.diag([1.0, 1, 0]),
+                    [[1.0, 2, 3], [4, 5, 6], [7, 8, 9]], 2 * Rotation.from_rotvec([0.3, 0.2, 0.1]).as_matrix() @ np.diag([1.0, -1, 1])])
+    m = Rotation.from_quat(unit_quats(rng, 64)).as_matrix()
+    places = [3, 17, 18, 40, 41, 63]
+    expected = qk.from_matrix(m.astype(dtype))
+    m[places] = bad
+    with pytest.warns(RuntimeWarning, match="invalid value encountered in from_matrix"):
+        got = qk.from_matrix(m.astype(dtype))
+    assert np.isnan(got[places]).all()
+    rest = np.setdiff1d(np.arange(64), places)
+    np.testing.assert_array_equal(got[rest], expected[rest])
+    with pytest.warns(RuntimeWarning, match="invalid value"):
+        assert np.isnan(qk.from_matrix(np.diag([1.0, 1, -1]).astype(dtype))).all()
+
+
+def test_from_matrix_of_nan_and_infinite_entries_is_nan_without_a_warning(dtype):
+    for value in (np.nan, np.inf, -np.inf):
+        m = np.eye(3, dtype=dtype)
+        m[1, 2] = value
+        assert np.isnan(qk.from_matrix(m)).all()
+
+
+def test_from_matrix_is_continuous_across_the_fast_path_bound(rng, dtype):
+    # Rotation matrices perturbed by 0 to 40 ulp: those within 16 ulp of orthonormal
+    # take Shoemake's method, the others the eigenvector; either is within a few ulp
+    # of the nearest rotation, and each element's result does not depend on its
+    # neighbours in the batch.
+    eps = np.finfo(dtype).eps
+    q = unit_quats(rng, 4096)
+    r = Rotation.from_quat(q).as_matrix()
+    size = np.repeat(np.linspace(0, 40, 64), 64)[:, None, None]
+    m = (r * (1 + size * eps * rng.uniform(-1, 1, r.shape))).astype(dtype)
+    got = qk.from_matrix(m)
+    err = nearest_rotation_error(got, m.astype(np.float64))
+    assert err.max() <= 24 * eps, err.max() / eps
+    alone = np.concatenate([qk.from_matrix(m[i : i + 1]) for i in range(0, 4096, 37)])
+    np.testing.assert_array_equal(alone, got[::37])
 
 
 # ---------------------------------------------------------- from_axis_angle

@@ -49,9 +49,9 @@ template <class T> inline mat3<T> to_matrix(quat<T> q) {
 // multiplied in and summed (which also turn a finite matrix whose unused sums
 // overflow into NaN). Each choice reads all six off-diagonal entries, so
 // a NaN or infinite entry still reaches every component.
-// The result is normalized (a slightly non-orthogonal input still gives a unit
-// quaternion) and given w >= 0 (glm::quat_cast may return either sign).
-template <class T> inline quat<T> from_matrix(mat3<T> m) {
+// The result is normalized and given w >= 0 (glm::quat_cast may return either sign).
+// Exact for rotation matrices; from_matrix_kernel takes it only for those.
+template <class T> inline quat<T> from_rotation_matrix(mat3<T> m) {
   // a(r, c): row r, column c
   auto a = [&m](int r, int c) { return m[c][r]; };
   const T tw = T(1) + a(0, 0) + a(1, 1) + a(2, 2);
@@ -74,6 +74,102 @@ template <class T> inline quat<T> from_matrix(mat3<T> m) {
   // every component instead of in one.
   return nonnegative_w(normalize(q));
 }
+
+// Davenport's matrix of B: K = [[B + Bᵀ − σI, z], [zᵀ, σ]] with σ = tr B and
+// z = (B₂₁ − B₁₂, B₀₂ − B₂₀, B₁₀ − B₀₁) (b[r][c]: row r, column c). For unit q and R its
+// rotation, qᵀ K q = tr(Bᵀ R), so the top eigenvector of K is the rotation maximizing
+// tr(Bᵀ R): Wahba's problem for B = Σ wᵢ aᵢ bᵢᵀ (align_vectors), and for B = M the
+// rotation nearest M in the Frobenius norm, ‖M − R‖² = ‖M‖² + 3 − 2 tr(Mᵀ R)
+// (Bar-Itzhack 2000; K is his matrix times 3 plus a multiple of I).
+inline void davenport_matrix(const double b[3][3], double k[4][4]) {
+  const double sigma = b[0][0] + b[1][1] + b[2][2];
+  const double z[3] = {b[2][1] - b[1][2], b[0][2] - b[2][0], b[1][0] - b[0][1]};
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) k[r][c] = b[r][c] + b[c][r] - (r == c ? sigma : 0);
+    k[r][3] = k[3][r] = z[r];
+  }
+  k[3][3] = sigma;
+}
+
+// The small solvers of motion.hpp (which every user of the ufunc table includes): the
+// unit eigenvector of the largest eigenvalue of a symmetric 4×4 matrix (cyclic Jacobi),
+// and x = h⁻¹ b for a symmetric positive definite 3×3 h (Cholesky).
+inline glm::dvec4 top_eigenvector(double m[4][4]);
+inline bool solve_positive_definite(const double h[3][3], const double b[3], double floor, double x[3]);
+
+// Unit quaternions (w >= 0) of the rotation nearest m in the Frobenius norm, for any m
+// with det m > 0 (scaled, noisy, sheared); NaN with the "invalid" flag (0/0) for
+// det m <= 0, where no rotation is nearest in that sense, and NaN without a flag for a
+// NaN or infinite entry.
+// Fast path: a matrix orthonormal with det +1 to within 16 ulp (exact rotation
+// matrices, from any conversion or a few products, are within 8) takes Shoemake's
+// method above, which is within that of the nearest rotation: 4 + 3 + 3 dot products
+// of the first two columns, their cross product and one comparison each; entries
+// above 2 or below 2^-60 (2^-30 in float) are clamped or zeroed for the test (no
+// flag; the change is under the tolerance). Every other matrix: the top eigenvector
+// of davenport_matrix(m) in double, on m scaled by a power of two (exact, and the
+// nearest rotation of c m is that of m for c > 0).
+template <class T> struct from_matrix_kernel {
+  static bool on_fast_path(mat3<T> m) {
+    using B = float_bits<T>;
+    constexpr T tolerance = T(16) * std::numeric_limits<T>::epsilon();
+    const auto tiny = magnitude_bits(T(std::is_same_v<T, float> ? 0x1p-30 : 0x1p-60)), two = magnitude_bits(T(2));
+    auto entry = [&](int c, int r) {
+      const T x = m[c][r];
+      const typename B::uint bits = magnitude_bits(x);
+      return select(bits > two, T(2), zero_unless(bits >= tiny, x));
+    };
+    const vec3<T> c0(entry(0, 0), entry(0, 1), entry(0, 2)), c1(entry(1, 0), entry(1, 1), entry(1, 2));
+    const vec3<T> c2(entry(2, 0), entry(2, 1), entry(2, 2));
+    const vec3<T> off = glm::cross(c0, c1) - c2;  // 0 for a rotation (det +1)
+    // The largest deviation, as an integer max of magnitude bits (no float compare).
+    const auto larger = [](typename B::uint a, typename B::uint b) { return a > b ? a : b; };
+    const auto lengths = larger(magnitude_bits(glm::dot(c0, c0) - T(1)), magnitude_bits(glm::dot(c1, c1) - T(1)));
+    const auto worst = larger(larger(lengths, magnitude_bits(glm::dot(c0, c1))), max_abs_bits(off));
+    return worst <= magnitude_bits(tolerance);
+  }
+  static quat<T> fast(mat3<T> m) { return from_rotation_matrix(m); }
+  static quat<T> apply(mat3<T> m) {
+    if (on_fast_path(m)) return from_rotation_matrix(m);
+    typename float_bits<T>::uint bits = 0;
+    for (int c = 0; c < 3; ++c) bits = bits > max_abs_bits(m[c]) ? bits : max_abs_bits(m[c]);
+    if (bits >= magnitude_bits(std::numeric_limits<T>::infinity())) return nan_quat<T>();
+    const double scale = unit_scale_of_bits<T>(bits);
+    double b[3][3];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) b[r][c] = double(m[c][r]) * scale;
+    const double det = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1]) - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0]) +
+                       b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
+    if (!(det > 0)) {
+      const T zero = T(det - det) * T(0);  // 0 at run time: 0/0 raises "invalid"
+      return nan_quat<T>() * (zero / zero);
+    }
+    double k[4][4];
+    davenport_matrix(b, k);
+    const glm::dvec4 e = top_eigenvector(k);
+    quat<double> q = normalize(make_quat(e.x, e.y, e.z, e.w));
+    // Jacobi's rotations leave q up to ~30 ulp off the optimum. One Newton step on
+    // R = R₀ exp([δ]×) polishes it to a few ulp: with S = R₀ᵀ B, tr(Bᵀ R) ≈ tr S + g·δ
+    // − δᵀ H δ / 2 for g = (S₂₁ − S₁₂, S₀₂ − S₂₀, S₁₀ − S₀₁) and H = (tr S) I −
+    // (S + Sᵀ) / 2 (positive definite: its eigenvalues are sums of two singular values
+    // of B), so δ = H⁻¹ g; q ⊗ [δ / 2, 1] is exp's quaternion to O(|δ|²).
+    const mat3<double> r0 = to_matrix(q);  // r0[c][r]: column-major
+    double sm[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) sm[i][j] = r0[i][0] * b[0][j] + r0[i][1] * b[1][j] + r0[i][2] * b[2][j];
+    const double g[3] = {sm[2][1] - sm[1][2], sm[0][2] - sm[2][0], sm[1][0] - sm[0][1]};
+    const double trace = sm[0][0] + sm[1][1] + sm[2][2];
+    double h[3][3], delta[3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) h[i][j] = (i == j ? trace : 0) - 0.5 * (sm[i][j] + sm[j][i]);
+    // (Kept only where it is a polish: where H is close to singular the optimum is
+    // ill-conditioned and the step no refinement.)
+    if (solve_positive_definite(h, g, 0, delta) && delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2] < 1e-12)
+      q = normalize(q * make_quat(0.5 * delta[0], 0.5 * delta[1], 0.5 * delta[2], 1.0));
+    q = nonnegative_w(q);
+    return make_quat(T(q.x), T(q.y), T(q.z), T(q.w));
+  }
+};
 
 // π/2 rounded to T, and the rest of it (π/2 − the first, also rounded to T): a
 // reduction by a quarter turn subtracts the first and then adds the rest.

@@ -62,16 +62,26 @@ def from_matrix(m: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[Floa
 def from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
 @raw_first(_core.from_matrix)
 def from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
-    """Unit quaternions (``w >= 0``) of rotation matrices, by Shoemake's method.
+    """Unit quaternions (``w >= 0``) of the rotations nearest to matrices.
 
-    The square root is taken of the largest of ``4w², 4x², 4y², 4z²`` (read off the
-    trace and the diagonal), so no component is recovered by dividing by a small
-    number. A slightly non-orthogonal matrix still gives a unit quaternion.
+    For any ``m`` with a positive determinant (a rotation matrix, or one scaled,
+    noisy or slightly sheared) the result is the rotation ``R`` minimizing the
+    Frobenius norm ``‖m − R‖``, the orthogonal factor of ``m``'s polar
+    decomposition: as SciPy's ``Rotation.from_matrix``. A matrix orthonormal with
+    determinant +1 to within 16 ulp (every rotation matrix that conversions or a few
+    products produce) takes Shoemake's method: the square root of the largest of
+    ``4w², 4x², 4y², 4z²`` (read off the trace and the diagonal), so no component is
+    recovered by dividing by a small number. Any other matrix takes Bar-Itzhack's
+    method: the top eigenvector of a symmetric 4×4 matrix built from ``m``'s
+    entries (Davenport's matrix of Wahba's problem), in float64 for either dtype.
+    A determinant that is zero or negative (a reflection, a singular matrix) has no
+    nearest rotation in this sense: NaN, with numpy's "invalid value" warning. A NaN
+    or infinite entry gives NaN.
 
     Parameters
     ----------
     m : array_like, shape (..., 3, 3)
-        Rotation matrices acting on column vectors.
+        Matrices acting on column vectors, ``det m > 0``.
     **kwargs
         numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
 
@@ -81,9 +91,16 @@ def from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 
     Examples
     --------
+    >>> import numpy as np
     >>> import quatkit as qk
     >>> qk.from_matrix([[-1.0, 0, 0], [0, -1.0, 0], [0, 0, 1.0]])  # half turn about z
     array([0., 0., 1., 0.])
+    >>> m = 2.0 * qk.to_matrix(qk.from_rotvec([0.0, 0.0, 0.5]))  # scaled
+    >>> qk.to_rotvec(qk.from_matrix(m)).round(12)
+    array([0. , 0. , 0.5])
+    >>> with np.errstate(invalid="ignore"):
+    ...     qk.from_matrix(np.diag([1.0, 1.0, -1.0]))  # a reflection
+    array([nan, nan, nan, nan])
     """
     return call("from_matrix", _core.from_matrix, m, **kwargs)
 
