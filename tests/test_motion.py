@@ -249,6 +249,25 @@ def test_swing_twist_special_cases():
     np.testing.assert_array_equal(twist, [0, 0, 0, 1])
 
 
+@pytest.mark.parametrize("w_sign", [1.0, -1.0])
+def test_swing_twist_with_a_zero_axis_has_swing_w_nonnegative(dtype, w_sign):
+    # Closed form for n = 0: twist = [0, 0, 0, sign(w)], swing = sign(w) q / |q|, so
+    # swing has w >= 0 as for every other axis and swing ⊗ twist = q / |q| exactly.
+    q = np.array([[0.1, 0.2, 0.3, 0.927 * w_sign], [0.0, 0.6, 0.0, 0.8 * w_sign], [0.5, -0.5, 0.5, 0.5 * w_sign]])
+    q = np.concatenate([q, 3.0 * q])  # any norm
+    unit = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    swing, twist = qk.swing_twist(q.astype(dtype), np.zeros(3, dtype))
+    tol = 2 * np.finfo(dtype).eps
+    np.testing.assert_array_equal(twist, np.broadcast_to(np.array([0, 0, 0, w_sign], dtype), twist.shape))
+    np.testing.assert_allclose(swing, w_sign * unit, rtol=0, atol=tol)
+    assert np.all(swing[:, 3] > 0)
+    np.testing.assert_allclose(multiply(swing.astype(float), twist.astype(float)), unit, rtol=0, atol=tol)
+    # w = 0 with no axis: nothing to twist; the identity, swing = q
+    swing, twist = qk.swing_twist(np.array([0.0, 0.6, 0.8, 0.0], dtype), np.zeros(3, dtype))
+    np.testing.assert_array_equal(twist, [0, 0, 0, 1])
+    np.testing.assert_allclose(swing, [0.0, 0.6, 0.8, 0.0], rtol=0, atol=tol)
+
+
 
 def test_special_rows_inside_a_vectorised_batch(rng, dtype):
     # The kernels compute every case for every row and select (no branches, so the loop
@@ -302,9 +321,10 @@ def test_special_rows_inside_a_vectorised_batch(rng, dtype):
     axes[4] = [0, 0, 1]  # a half turn across the axis: no twist
     quats[6, 0] = np.nan
     swing, twist = qk.swing_twist(quats, axes)
-    np.testing.assert_array_equal(twist[[2, 4]], [identity, identity])
+    sign = np.sign(quats[2, 3])  # no axis: the twist is ±identity, with q's sign
+    np.testing.assert_array_equal(twist[[2, 4]], [sign * identity, identity])
     np.testing.assert_array_equal(swing[4], quats[4])
-    np.testing.assert_allclose(swing[2], quats[2], atol=tol)
+    np.testing.assert_allclose(swing[2], sign * quats[2], atol=tol)
     assert np.all(np.isnan(swing[6])) and np.all(np.isnan(twist[6]))
     rest = np.setdiff1d(np.arange(n), [2, 4, 6])
     np.testing.assert_allclose(qk.multiply(swing[rest], twist[rest]), quats[rest], atol=tol)
@@ -365,6 +385,28 @@ def test_mean_is_vectorised_and_handles_empty_and_zero_weights(rng):
     np.testing.assert_allclose(qk.mean(with_junk, np.r_[np.ones(6), 0.0]), ours[0], atol=1e-15)
     with pytest.raises(ValueError, match=r"^mean: `weights` must be non-negative"):
         qk.mean(q[0], -np.ones(6))
+
+
+def test_mean_depends_only_on_the_ratios_of_the_weights_over_the_whole_range(rng, dtype):
+    # Weights near the float maximum (whose sum overflows), subnormal weights (whose
+    # products with the quaternions' components underflow) and quaternions at the
+    # ends of the range give the mean of the same rotations with the plain weights:
+    # bit for bit where everything is scaled by a power of two.
+    q = clustered(rng, 5).astype(dtype)
+    w = np.array([1.0, 2.0, 3.0, 4.0, 5.0], dtype)
+    expected = qk.mean(q, w)
+    expected64 = Rotation.from_quat(q.astype(float)).mean(weights=w.astype(float)).as_quat()
+    assert rotation_angle_between(expected.astype(float), expected64) < (1e-14 if dtype == np.float64 else 1e-6)
+    fi = np.finfo(dtype)
+    for wscale in (fi.smallest_subnormal, 2.0 ** (fi.minexp + 3), 2.0 ** (fi.maxexp - 4)):  # powers of two
+        np.testing.assert_array_equal(qk.mean(q, w * dtype(wscale)), expected, err_msg=str(wscale))
+    tol = 1e-14 if dtype == np.float64 else 1e-6
+    for wscale in (fi.max / 6, fi.tiny / 3):
+        got = qk.mean(q, w * dtype(wscale))
+        assert rotation_angle_between(got.astype(float), expected64) < tol, (wscale, got)
+    for qscale in ((1e-300, 1e-200, 1e-160, 1e160, 1e300) if dtype == np.float64 else (1e-30, 1e30, 3e37)):
+        got = qk.mean(q * dtype(qscale), w)
+        assert rotation_angle_between(got.astype(float), expected64) < tol, (qscale, got)
 
 
 # -------------------------------------------------------- align_vectors
@@ -447,6 +489,29 @@ def test_align_vectors_vectorised_defaults_and_degenerate_cases(rng):
     np.testing.assert_allclose(qk.rotate(q, [1.0, 0, 0]), normalize(u), atol=1e-12)
     with pytest.raises(ValueError, match=r"^align_vectors: `weights` must be non-negative"):
         qk.align_vectors(a[0], b[0], [1.0, 1, -1, 1, 1])
+
+
+def test_align_vectors_depends_only_on_directions_and_ratios_over_the_whole_range(rng, dtype):
+    # a, b and the weights each scaled anywhere in the float range (products of two
+    # such vectors overflow or underflow) turn b onto a as the unscaled problem does:
+    # bit for bit for powers of two, to rounding for other factors.
+    a, b, _ = noisy_pairs(rng, 6, noise=0.2)
+    w = rng.uniform(0.5, 2.0, 6)
+    a, b, w = a.astype(dtype), b.astype(dtype), w.astype(dtype)
+    expected = qk.align_vectors(a, b, w)
+    reference = Rotation.align_vectors(a.astype(float), b.astype(float), w.astype(float))[0].as_quat()
+    tol = 1e-14 if dtype == np.float64 else 1e-6
+    assert rotation_angle_between(expected.astype(float), reference) < tol
+    fi = np.finfo(dtype)
+    powers = (2.0 ** (fi.minexp + 30), 2.0 ** -300 if dtype == np.float64 else 2.0**-60, 2.0 ** (fi.maxexp - 4))
+    for sa, sb, sw in [(s, s, 1.0) for s in powers] + [(s, 1.0 / s, 1.0) for s in powers] + [(1.0, 1.0, s) for s in powers]:
+        got = qk.align_vectors(a * dtype(sa), b * dtype(sb), w * dtype(sw))
+        np.testing.assert_array_equal(got, expected, err_msg=str((sa, sb, sw)))
+    scales = (1e-300, 1e-200, 1e-170, 1e-160, 1e160, 1e300) if dtype == np.float64 else (1e-30, 1e30, 3e37)
+    for s in scales:
+        for sa, sb, sw in [(s, s, 1.0), (s, 1.0, s), (1.0, s, 1.0)]:
+            got = qk.align_vectors(a * dtype(sa), b * dtype(sb), w * dtype(sw))
+            assert rotation_angle_between(got.astype(float), reference) < tol, (sa, sb, sw, got)
 
 
 # ---------------------------------------------------------------- random

@@ -134,9 +134,11 @@ template <class T> inline vec3<T> arcball_point(vec2<T> xy) {
 // q = swing ⊗ twist with twist a rotation about `axis` and swing about an axis
 // perpendicular to it (the constrained-joint case: a wheel's spin on its axle is the
 // twist). For q = [v, w] normalized and n the unit axis, twist = [(v·n) n, w] / its
-// length and swing = q ⊗ twist*; then swing has w >= 0 and twist keeps q's sign.
-// When (v·n, w) = 0 (a half turn about an axis perpendicular to n) or the axis is
-// zero, there is no twist: twist = identity, swing = q.
+// length and swing = q ⊗ twist*; then swing has w = (w² + (v·n)²) / |raw| >= 0 and
+// twist keeps q's sign. A zero axis is n = 0, raw = [0, w]: twist = [0, 0, 0, ±1]
+// exactly, with the sign bit of q's w, and swing = ±q with w >= 0. When (v·n, w) = 0
+// for a non-zero axis (a half turn about an axis perpendicular to n) there is no
+// twist: twist = identity, swing = q (whose w is 0).
 template <class T> inline std::tuple<quat<T>, quat<T>> swing_twist(quat<T> q, vec3<T> axis) {
   q = normalize(q);
   const T len = safe_length(axis);
@@ -144,10 +146,13 @@ template <class T> inline std::tuple<quat<T>, quat<T>> swing_twist(quat<T> q, ve
   const quat<T> raw = make_quat(n * glm::dot(vector_part(q), n), q.w);
   // Selects, not early returns (a branch leaves the loop scalar on AVX2); the identity
   // stands in for a zero raw before normalizing, which would divide by zero.
-  const bool none = (len == 0) | (max_abs_bits(raw) == 0);
+  const bool no_axis = magnitude_bits(len) == 0, zero_raw = max_abs_bits(raw) == 0;
+  const bool none = !no_axis & zero_raw;
+  // ±1 rather than normalize's w / |w| (within 1.5 ulp); NaN for a NaN q.
+  const quat<T> sign_of_w = make_quat(T(0), T(0), T(0), std::copysign(T(1), q.w) + (q.w - q.w));
   // normalize, not raw / |raw|: near the half turn raw is tiny and its sum of squares
   // would underflow (a float32 twist off unit length by 1e-5).
-  const quat<T> twist = normalize(select(none, identity_quat<T>(), raw));
+  const quat<T> twist = select(no_axis, sign_of_w, normalize(select(zero_raw, identity_quat<T>(), raw)));
   return {select(none, q, q * conjugate(twist)), twist};
 }
 
@@ -166,9 +171,17 @@ template <class T> inline quat<T> from_double(const quat<double>& q) {
 // ±qᵢ, so the mean is blind to each sign. Unit with w >= 0; zero weights skip their
 // item; no items (or all weights zero) give NaN.
 template <class T> inline quat<T> mean(sequence<quat<T>> q, sequence<T> weights) {
+  // Weights scaled by one power of two, the largest into [1, 4) (exact; the mean
+  // depends on their ratios only): M's sums then neither overflow nor underflow.
+  typename float_bits<T>::uint weight_bits = 0;
+  for (std::ptrdiff_t i = 0; i < q.size(); ++i) {
+    const auto bits = magnitude_bits(weights[i]);
+    weight_bits = bits > weight_bits ? bits : weight_bits;
+  }
+  const double weight_scale = unit_scale_of_bits<T>(weight_bits);
   double m[4][4] = {};
   for (std::ptrdiff_t i = 0; i < q.size(); ++i) {
-    const double w = weights[i];
+    const double w = double(weights[i]) * weight_scale;
     if (w == 0) continue;
     const quat<T> qi = q[i];
     const quat<double> u = normalize(make_quat<double>(qi.x, qi.y, qi.z, qi.w));
@@ -205,27 +218,36 @@ template <class T> inline quat<T> align_vectors(sequence<vec3<T>> a, sequence<ve
   if (n == 0) return nan_quat<T>();
   if (n == 1) return from_two_vectors(b[0], a[0]);
   using dvec3 = vec3<double>;
-  auto widen = [](vec3<T> v) { return dvec3(v.x, v.y, v.z); };
+  // The a, the b and the weights each scaled by one power of two, their largest
+  // component into [1, 4) (exact; the rotation depends on directions and ratios of
+  // weights only): the sums below neither overflow nor underflow on any float.
+  using U = typename float_bits<T>::uint;
+  U a_bits = 0, b_bits = 0, w_bits = 0;
+  const auto larger = [](U x, U y) { return x > y ? x : y; };
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    a_bits = larger(a_bits, max_abs_bits(a[i]));
+    b_bits = larger(b_bits, max_abs_bits(b[i]));
+    w_bits = larger(w_bits, magnitude_bits(weights[i]));
+  }
+  const double a_scale = unit_scale_of_bits<T>(a_bits), b_scale = unit_scale_of_bits<T>(b_bits);
+  const double w_scale = unit_scale_of_bits<T>(w_bits);
+  auto weight = [&](std::ptrdiff_t i) { return double(weights[i]) * w_scale; };
+  auto widen_a = [&](std::ptrdiff_t i) { const vec3<T> v = a[i]; return dvec3(v.x, v.y, v.z) * a_scale; };
+  auto widen_b = [&](std::ptrdiff_t i) { const vec3<T> v = b[i]; return dvec3(v.x, v.y, v.z) * b_scale; };
 
   double bm[3][3] = {}, scale = 0;  // B = Σ w a bᵀ, and Σ w |a| |b| for thresholds
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const double w = weights[i];
+    const double w = weight(i);
     if (w == 0) continue;
-    const dvec3 ai = widen(a[i]), bi = widen(b[i]);
+    const dvec3 ai = widen_a(i), bi = widen_b(i);
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) bm[r][c] += w * ai[r] * bi[c];
     scale += w * safe_length(ai) * safe_length(bi);
   }
   if (scale == 0 || !std::isfinite(scale)) return nan_quat<T>();
 
-  const double sigma = bm[0][0] + bm[1][1] + bm[2][2];
-  const double z[3] = {bm[2][1] - bm[1][2], bm[0][2] - bm[2][0], bm[1][0] - bm[0][1]};
   double k[4][4];
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) k[r][c] = bm[r][c] + bm[c][r] - (r == c ? sigma : 0);
-    k[r][3] = k[3][r] = z[r];
-  }
-  k[3][3] = sigma;
+  davenport_matrix(bm, k);
   const glm::dvec4 e = top_eigenvector(k);
   quat<double> q = normalize(make_quat(e.x, e.y, e.z, e.w));
 
@@ -233,9 +255,9 @@ template <class T> inline quat<T> align_vectors(sequence<vec3<T>> a, sequence<ve
     const mat3<double> r = to_matrix(q);
     double tau[3] = {0, 0, 0}, h[3][3] = {};
     for (std::ptrdiff_t i = 0; i < n; ++i) {
-      const dvec3 ai = widen(a[i]), bi = widen(b[i]);
+      const dvec3 ai = widen_a(i), bi = widen_b(i);
       const double la = safe_length(ai), lb = safe_length(bi);
-      const double w = double(weights[i]) * la * lb;
+      const double w = weight(i) * la * lb;
       if (w == 0) continue;
       const dvec3 ah = ai / la, bh = r * (bi / lb);
       const dvec3 g = glm::cross(bh, ah - bh) * w;

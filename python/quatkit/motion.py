@@ -326,8 +326,11 @@ def swing_twist(
     The constrained-joint case of the reference text: a wheel on an axle keeps only
     the twist. With ``q = [v, w]`` normalized and ``n`` the unit axis,
     ``twist = [(v·n) n, w]`` normalized and ``swing = q ⊗ twist⁻¹``, so ``swing``
-    has ``w >= 0`` and ``twist`` keeps ``q``'s sign. A half turn about an axis
-    perpendicular to ``axis`` (and a zero ``axis``) has no twist: identity.
+    has ``w >= 0`` and ``twist`` keeps ``q``'s sign. A zero ``axis`` is ``n = 0``:
+    ``twist = [0, 0, 0, ±1]`` with the sign of ``q``'s ``w`` (``+1`` for
+    ``w = +0``), and ``swing = ±q / |q|`` with ``w >= 0``. A half turn about an axis
+    perpendicular to a non-zero ``axis`` has no twist: ``twist`` is the identity and
+    ``swing = q / |q|``.
 
     Parameters
     ----------
@@ -368,7 +371,9 @@ def mean(q: ArrayLike, weights: ArrayLike | None = None, **kwargs: Unpack[UFuncK
     The unit eigenvector of the largest eigenvalue of ``Σ wᵢ q̂ᵢ q̂ᵢᵀ`` over the
     normalized ``qᵢ``: the rotation minimizing the weighted sum of squared Frobenius
     distances between rotation matrices. Blind to the sign of each ``qᵢ``. Sums and
-    the eigen-solve are in float64 for either dtype.
+    the eigen-solve are in float64 for either dtype. The result depends only on the
+    directions of the ``qᵢ`` and the ratios of the weights, over the whole float
+    range of either (the weights are scaled by a power of two, exactly).
 
     Parameters
     ----------
@@ -421,7 +426,9 @@ def align_vectors(
     ~1e-15 rad even when the weights span ten orders of magnitude (where an SVD of
     the attitude profile matrix alone loses up to 1e-4 rad). One pair gives
     :func:`from_two_vectors` ``(b, a)``; if all pairs are parallel any of the equally
-    good rotations is returned.
+    good rotations is returned. The result depends only on the vectors' directions
+    and relative lengths and the ratios of the weights, over the whole float range
+    (``a``, ``b`` and the weights are each scaled by a power of two, exactly).
 
     Parameters
     ----------
