@@ -208,14 +208,28 @@ PYBIND11_MODULE(_core, m) {
   }
   m.attr("ARGUMENTS") = arguments;
 
+  // The bounds of set_num_threads and QUATKIT_NUM_THREADS (loops/pool.hpp): 1 to
+  // max_thread_count(). An environment value outside them is ignored with a warning.
+  const int max_threads = quatkit::loops::max_thread_count();
+  const std::string bounds = "an integer from 1 to " + std::to_string(max_threads) +
+                             " (4 × os.cpu_count(), at most 1024)";
+  if (const char* env = std::getenv("QUATKIT_NUM_THREADS"); env && !quatkit::loops::thread_count_from_environment()) {
+    const std::string message = "QUATKIT_NUM_THREADS must be " + bounds + ", got " + py::repr(py::str(env)).cast<std::string>() +
+                                "; ignored: quatkit uses " + std::to_string(quatkit::loops::pool().threads()) + " threads";
+    if (PyErr_WarnEx(PyExc_RuntimeWarning, message.c_str(), 1) < 0) throw py::error_already_set();
+  }
+  m.attr("MAX_NUM_THREADS") = max_threads;
   m.def(
       "set_num_threads",
-      [](int n) {
-        if (n < 1) throw py::value_error("set_num_threads: `n` must be a positive integer, got " + std::to_string(n));
+      [max_threads, bounds](py::int_ n) {
+        int overflow = 0;
+        const long long count = PyLong_AsLongLongAndOverflow(n.ptr(), &overflow);
+        if (overflow || count < 1 || count > max_threads)
+          throw py::value_error("set_num_threads: `n` must be " + bounds + ", got " + py::str(n).cast<std::string>());
         py::gil_scoped_release release;  // waits for a call in another Python thread to finish
-        quatkit::loops::pool().set_threads(n);
+        quatkit::loops::pool().set_threads(static_cast<int>(count));
       },
-      py::arg("n"), "Use n threads (the calling one included) for large batches.");
+      py::arg("n"), "Use n threads (the calling one included) for large batches; 1 <= n <= MAX_NUM_THREADS.");
   m.def(
       "get_num_threads", [] { return quatkit::loops::pool().threads(); },
       "The number of threads large batches are split over.");

@@ -15,6 +15,7 @@ import faulthandler
 import multiprocessing
 import os
 import platform
+import re
 import select
 import signal
 import threading
@@ -211,6 +212,75 @@ def test_the_gil_is_released_during_a_call(pool_threads):
     thread.join(TIMEOUT)
     # A call holding the GIL for ~0.3 s would leave this loop a switch interval (5 ms) at most.
     assert count > 10_000, (count, seconds)
+
+
+# ------------------------------------------------------------ the thread count
+
+MAX_THREADS = min(4 * (os.cpu_count() or 1), 1024)  # the documented maximum
+
+
+def test_set_num_threads_accepts_numpy_integers_up_to_the_maximum():
+    from quatkit.threads import MAX_NUM_THREADS
+
+    assert MAX_NUM_THREADS == MAX_THREADS
+    before = qk.get_num_threads()
+    try:
+        for n in (np.int64(2), np.int32(1), np.uint8(3), MAX_THREADS):
+            qk.set_num_threads(n)
+            assert qk.get_num_threads() == int(n) and type(qk.get_num_threads()) is int
+    finally:
+        qk.set_num_threads(before)
+
+
+@pytest.mark.parametrize("n", [0, -1, MAX_THREADS + 1, 10**6, 10**30, np.int64(-5)])
+def test_set_num_threads_refuses_counts_outside_one_to_the_maximum(n):
+    before = qk.get_num_threads()
+    expected = f"set_num_threads: `n` must be an integer from 1 to {MAX_THREADS} (4 × os.cpu_count(), at most 1024), got {int(n)}"
+    with pytest.raises(ValueError, match=f"^{re.escape(expected)}$"):
+        qk.set_num_threads(n)
+    assert qk.get_num_threads() == before
+
+
+@pytest.mark.parametrize("n", [True, np.bool_(True), 2.0, np.float64(2), "2", None])
+def test_set_num_threads_refuses_what_is_not_an_integer(n):
+    with pytest.raises(TypeError, match=rf"^set_num_threads: `n` must be an integer, got {type(n).__name__}$"):
+        qk.set_num_threads(n)
+
+
+def threads_in_a_fresh_process(value):
+    """(get_num_threads(), warning messages) of a new interpreter importing quatkit with
+    QUATKIT_NUM_THREADS=value."""
+    import json
+    import subprocess
+    import sys
+
+    code = (
+        "import json, warnings\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        "    warnings.simplefilter('always')\n"
+        "    import quatkit as qk\n"
+        "print(json.dumps([qk.get_num_threads(), [str(w.message) for w in caught if w.category is RuntimeWarning]]))\n"
+    )
+    package_root = os.path.dirname(os.path.dirname(os.path.abspath(qk.__file__)))
+    env = dict(os.environ, QUATKIT_NUM_THREADS=value, PYTHONPATH=package_root)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True, timeout=60)
+    count, messages = json.loads(out.stdout)
+    return count, messages
+
+
+@pytest.mark.parametrize("value", ["1", "3", f" {MAX_THREADS}\n"])
+def test_quatkit_num_threads_within_the_bounds_is_used(value):
+    assert threads_in_a_fresh_process(value) == (int(value), [])
+
+
+@pytest.mark.parametrize("value", [str(MAX_THREADS + 1), "1000000", "0", "-2", "four", "2.5", "3x", ""])
+def test_quatkit_num_threads_outside_the_bounds_is_ignored_with_a_warning(value):
+    default = len(os.sched_getaffinity(0))
+    count, messages = threads_in_a_fresh_process(value)
+    assert count == default
+    expected = (f"QUATKIT_NUM_THREADS must be an integer from 1 to {MAX_THREADS} (4 × os.cpu_count(), at most 1024), "
+                f"got {value!r}; ignored: quatkit uses {default} threads")
+    assert messages == [expected]
 
 
 # ------------------------------------------------------------------- fork

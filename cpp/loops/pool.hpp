@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <chrono>
 #include <condition_variable>
+#include <cerrno>
 #include <cstdlib>
 #include <mutex>
 #include <system_error>
@@ -26,6 +27,7 @@
 #include <emmintrin.h>
 #endif
 #include <sched.h>
+#include <unistd.h>
 
 #include "loops/fp_flags.hpp"
 #include "loops/layout.hpp"
@@ -243,12 +245,30 @@ class thread_pool {
   std::atomic<int> flags_{0};
 };
 
-// CPUs this process may run on (its affinity mask), or QUATKIT_NUM_THREADS.
+// The most threads a pool may be given: 4 × the machine's online CPUs (Python's
+// os.cpu_count()), at most 1024. More only adds threads that wait for a core.
+inline int max_thread_count() {
+  const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  return static_cast<int>(std::min(1024L, 4 * std::max(1L, cpus)));
+}
+
+// QUATKIT_NUM_THREADS as a count: a decimal integer from 1 to max_thread_count()
+// (surrounding blanks allowed); 0 when unset or anything else.
+inline int thread_count_from_environment() {
+  const char* env = std::getenv("QUATKIT_NUM_THREADS");
+  if (env == nullptr) return 0;
+  char* end = nullptr;
+  errno = 0;
+  const long n = std::strtol(env, &end, 10);
+  while (end != env && (*end == ' ' || *end == '\t' || *end == '\n')) ++end;
+  if (end == env || *end != '\0' || errno != 0 || n < 1 || n > max_thread_count()) return 0;
+  return static_cast<int>(n);
+}
+
+// QUATKIT_NUM_THREADS when valid (thread_count_from_environment), else the CPUs this
+// process may run on (its affinity mask).
 inline int default_thread_count() {
-  if (const char* env = std::getenv("QUATKIT_NUM_THREADS")) {
-    const int n = std::atoi(env);
-    if (n > 0) return n;
-  }
+  if (const int n = thread_count_from_environment()) return n;
   cpu_set_t set;
   if (sched_getaffinity(0, sizeof(set), &set) == 0) return std::max(1, CPU_COUNT(&set));
   return std::max(1u, std::thread::hardware_concurrency());

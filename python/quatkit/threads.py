@@ -2,16 +2,30 @@
 
 from __future__ import annotations
 
+import numbers
+import operator
+from typing import SupportsIndex
+
+import numpy as np
+
 from . import _core
 
-__all__ = ["set_num_threads", "get_num_threads"]
+__all__ = ["set_num_threads", "get_num_threads", "MAX_NUM_THREADS"]
+
+#: The most threads :func:`set_num_threads` and ``QUATKIT_NUM_THREADS`` accept:
+#: 4 × ``os.cpu_count()``, at most 1024.
+MAX_NUM_THREADS: int = int(_core.MAX_NUM_THREADS)
 
 
-def set_num_threads(n: int) -> None:
+def set_num_threads(n: SupportsIndex) -> None:
     """Split large batches over ``n`` threads (the calling thread included).
 
-    The default is the number of CPUs this process may run on, or the
-    ``QUATKIT_NUM_THREADS`` environment variable when set. Results are
+    ``n`` is an integer (a Python or numpy integer, not a bool or a float) from 1 to
+    the maximum, ``MAX_NUM_THREADS`` = 4 × ``os.cpu_count()`` and at most 1024:
+    more threads than that only wait for a core. The default is the number of CPUs
+    this process may run on, or the ``QUATKIT_NUM_THREADS`` environment variable
+    when set; a value of it that is not an integer within the same bounds is
+    ignored (the default is used) with a ``RuntimeWarning`` at import. Results are
     bit-identical for every thread count; small batches always run on the calling
     thread alone. The setting survives ``fork``. Lowering the count parks the
     threads beyond it (asleep, using no CPU) rather than ending them, so that
@@ -20,8 +34,15 @@ def set_num_threads(n: int) -> None:
 
     Parameters
     ----------
-    n : int
-        A positive number of threads.
+    n : int or numpy integer
+        The number of threads, ``1 <= n <= MAX_NUM_THREADS``.
+
+    Raises
+    ------
+    TypeError
+        If ``n`` is not an integer.
+    ValueError
+        If ``n`` is outside ``[1, MAX_NUM_THREADS]``.
 
     Examples
     --------
@@ -31,10 +52,14 @@ def set_num_threads(n: int) -> None:
     >>> qk.get_num_threads()
     1
     >>> qk.set_num_threads(before)
+    >>> import os
+    >>> from quatkit.threads import MAX_NUM_THREADS
+    >>> MAX_NUM_THREADS == min(4 * os.cpu_count(), 1024)
+    True
     """
-    if isinstance(n, bool) or not isinstance(n, int):
-        raise TypeError(f"set_num_threads: `n` must be an int, got {type(n).__name__}")
-    _core.set_num_threads(n)
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, numbers.Integral):
+        raise TypeError(f"set_num_threads: `n` must be an integer, got {type(n).__name__}")
+    _core.set_num_threads(operator.index(n))
 
 
 def get_num_threads() -> int:
