@@ -7,6 +7,7 @@
 
 #include "quatkit/algebra.hpp"
 #include "quatkit/elementary.hpp"
+#include "quatkit/solvers.hpp"
 
 namespace quatkit {
 
@@ -90,12 +91,6 @@ inline void davenport_matrix(const double b[3][3], double k[4][4]) {
   }
   k[3][3] = sigma;
 }
-
-// The small solvers of motion.hpp (which every user of the ufunc table includes): the
-// unit eigenvector of the largest eigenvalue of a symmetric 4×4 matrix (cyclic Jacobi),
-// and x = h⁻¹ b for a symmetric positive definite 3×3 h (Cholesky).
-inline glm::dvec4 top_eigenvector(double m[4][4]);
-inline bool solve_positive_definite(const double h[3][3], const double b[3], double floor, double x[3]);
 
 // Unit quaternions (w >= 0) of the rotation nearest m in the Frobenius norm, for any m
 // with det m > 0 (scaled, noisy, sheared); NaN with the "invalid" flag (0/0) for
