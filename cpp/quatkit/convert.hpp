@@ -96,13 +96,15 @@ inline void davenport_matrix(const double b[3][3], double k[4][4]) {
 // with det m > 0 (scaled, noisy, sheared); NaN with the "invalid" flag (0/0) for
 // det m <= 0, where no rotation is nearest in that sense, and NaN without a flag for a
 // NaN or infinite entry.
-// Fast path: a matrix orthonormal with det +1 to within 16 ulp (exact rotation
-// matrices, from any conversion or a few products, are within 8) takes Shoemake's
-// method above, which is within that of the nearest rotation: 4 + 3 + 3 dot products
-// of the first two columns, their cross product and one comparison each; entries
-// above 2 or below 2^-60 (2^-30 in float) are clamped or zeroed for the test (no
-// flag; the change is under the tolerance). Every other matrix: the top eigenvector
-// of davenport_matrix(m) in double, on m scaled by a power of two (exact, and the
+// Fast path: a matrix whose first two columns are unit and orthogonal and whose third
+// is their cross product (det +1), each to within 16 ulp, takes Shoemake's method
+// above, bit for bit, and lands within about that distance of the nearest rotation.
+// Rotation matrices from any conversion, and products of a few, are within 8 ulp.
+// The test is 3 dot products and a cross product (15 multiplies) and an integer max
+// of magnitude bits; entries above 2 are clamped to 2 for it (the test then fails)
+// and those below 2^-60 (2^-30 in float) taken as 0 (a change far under the
+// tolerance), so that it raises no flag. Every other matrix: the top eigenvector of
+// davenport_matrix(m) in double, on m scaled by a power of two (exact, and the
 // nearest rotation of c m is that of m for c > 0).
 template <class T> struct from_matrix_kernel {
   static bool on_fast_path(mat3<T> m) {
@@ -136,7 +138,7 @@ template <class T> struct from_matrix_kernel {
     const double det = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1]) - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0]) +
                        b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
     if (!(det > 0)) {
-      const T zero = T(det - det) * T(0);  // 0 at run time: 0/0 raises "invalid"
+      const T zero = T(det - det) * T(0);  // (det is finite) a 0 known at run time only: 0/0 raises "invalid"
       return nan_quat<T>() * (zero / zero);
     }
     double k[4][4];
