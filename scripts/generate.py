@@ -114,6 +114,9 @@ _Signature = TypeVar("_Signature", bound=str, covariant=True)
 #: Argument names of each ufunc, as the façade names them in its errors.
 ARGUMENTS: Final[dict[str, tuple[str, ...]]]
 
+#: The most threads set_num_threads and QUATKIT_NUM_THREADS accept.
+MAX_NUM_THREADS: Final[int]
+
 def set_num_threads(n: int) -> None: ...
 def get_num_threads() -> int: ...
 
