@@ -286,6 +286,22 @@ def test_from_matrix_of_nan_and_infinite_entries_is_nan_without_a_warning(dtype)
         assert np.isnan(qk.from_matrix(m)).all()
 
 
+def test_from_matrix_of_a_rotation_by_a_tiny_angle(dtype):
+    # Entries whose products underflow (the fast path's orthonormality test squares
+    # them, as Shoemake's normalization does) are still a rotation: by θ about z,
+    # q = [0, 0, sin(θ/2), cos(θ/2)], with no warning but numpy's silent underflow.
+    theta = dtype(1e-200 if dtype == np.float64 else 1e-30)
+    m = np.eye(3, dtype=dtype)
+    m[1, 0], m[0, 1] = theta, -theta
+    batch = np.repeat(m[None], 40, axis=0)
+    batch[7] = 2 * np.eye(3)  # off the fast path: the block is computed element by element
+    with np.errstate(all="raise", under="ignore"):
+        got = qk.from_matrix(batch)
+    expected = np.broadcast_to(np.array([0, 0, theta / 2, 1], dtype), got.shape).copy()
+    expected[7] = [0, 0, 0, 1]
+    np.testing.assert_array_equal(got, expected)
+
+
 def test_from_matrix_is_continuous_across_the_fast_path_bound(rng, dtype):
     # Rotation matrices perturbed by 0 to 40 ulp: those within 16 ulp of orthonormal
     # take Shoemake's method, the others the eigenvector; either is within a few ulp

@@ -101,36 +101,31 @@ inline void davenport_matrix(const double b[3][3], double k[4][4]) {
 // above, bit for bit, and lands within about that distance of the nearest rotation.
 // Rotation matrices from any conversion, and products of a few, are within 8 ulp.
 // The test is 3 dot products and a cross product (15 multiplies) and an integer max
-// of magnitude bits; entries above 2 are clamped to 2 for it (the test then fails)
-// and those below 2^-60 (2^-30 in float) taken as 0 (a change far under the
-// tolerance), so that it raises no flag. Every other matrix: the top eigenvector of
-// davenport_matrix(m) in double, on m scaled by a power of two (exact, and the
-// nearest rotation of c m is that of m for c > 0).
+// of magnitude bits. It is false for any entry above 2 (a column's norm or the cross
+// product is then off by more than 1) or NaN, and its products overflow only there.
+// (They underflow for entries below ~1e-154, 1e-19 in float, as Shoemake's
+// normalization does.) Every other matrix: the top eigenvector of davenport_matrix(m)
+// in double, on m scaled by a power of two (exact, and the nearest rotation of c m is
+// that of m for c > 0).
 template <class T> struct from_matrix_kernel {
   static bool on_fast_path(mat3<T> m) {
-    using B = float_bits<T>;
+    using U = typename float_bits<T>::uint;
     constexpr T tolerance = T(16) * std::numeric_limits<T>::epsilon();
-    const auto tiny = magnitude_bits(T(std::is_same_v<T, float> ? 0x1p-30 : 0x1p-60)), two = magnitude_bits(T(2));
-    auto entry = [&](int c, int r) {
-      const T x = m[c][r];
-      const typename B::uint bits = magnitude_bits(x);
-      return select(bits > two, T(2), zero_unless(bits >= tiny, x));
-    };
-    const vec3<T> c0(entry(0, 0), entry(0, 1), entry(0, 2)), c1(entry(1, 0), entry(1, 1), entry(1, 2));
-    const vec3<T> c2(entry(2, 0), entry(2, 1), entry(2, 2));
-    const vec3<T> off = glm::cross(c0, c1) - c2;  // 0 for a rotation (det +1)
+    const vec3<T> off = glm::cross(m[0], m[1]) - m[2];  // 0 for a rotation (det +1)
     // The largest deviation, as an integer max of magnitude bits (no float compare).
-    const auto larger = [](typename B::uint a, typename B::uint b) { return a > b ? a : b; };
-    const auto lengths = larger(magnitude_bits(glm::dot(c0, c0) - T(1)), magnitude_bits(glm::dot(c1, c1) - T(1)));
-    const auto worst = larger(larger(lengths, magnitude_bits(glm::dot(c0, c1))), max_abs_bits(off));
+    const auto larger = [](U a, U b) { return a > b ? a : b; };
+    const U lengths = larger(magnitude_bits(glm::dot(m[0], m[0]) - T(1)), magnitude_bits(glm::dot(m[1], m[1]) - T(1)));
+    const U worst = larger(larger(lengths, magnitude_bits(glm::dot(m[0], m[1]))), max_abs_bits(off));
     return worst <= magnitude_bits(tolerance);
   }
   static quat<T> fast(mat3<T> m) { return from_rotation_matrix(m); }
   static quat<T> apply(mat3<T> m) {
-    if (on_fast_path(m)) return from_rotation_matrix(m);
     typename float_bits<T>::uint bits = 0;
     for (int c = 0; c < 3; ++c) bits = bits > max_abs_bits(m[c]) ? bits : max_abs_bits(m[c]);
     if (bits >= magnitude_bits(std::numeric_limits<T>::infinity())) return nan_quat<T>();
+    // The fast loop's test (so that a matrix's result does not depend on its
+    // neighbours), not formed where it is false anyway and would overflow.
+    if (bits <= magnitude_bits(T(2)) && on_fast_path(m)) return from_rotation_matrix(m);
     const double scale = unit_scale_of_bits<T>(bits);
     double b[3][3];
     for (int r = 0; r < 3; ++r)
