@@ -1416,15 +1416,79 @@ def random_unit_error(dtype):
     return float(worst) / float(np.finfo(dtype).eps)
 
 
+def _cofactors(x):
+    """The cofactor matrix of 3 x 3 matrices (any float dtype, long double included)."""
+    c = np.empty_like(x)
+    for i in range(3):
+        for j in range(3):
+            r, s = [k for k in range(3) if k != i], [k for k in range(3) if k != j]
+            c[..., i, j] = (-1) ** (i + j) * (x[..., r[0], s[0]] * x[..., r[1], s[1]] - x[..., r[0], s[1]] * x[..., r[1], s[0]])
+    return c
+
+
+def nearest_rotations(m):
+    """The rotation nearest each m (det > 0) in the Frobenius norm, the polar factor, in
+    long double: Newton's iteration X <- (X + X⁻ᵀ) / 2 with X⁻ᵀ = cof(X) / det(X), which
+    converges quadratically from m."""
+    x = m.astype(np.longdouble)
+    for _ in range(40):
+        cof = _cofactors(x)
+        det = np.einsum("...j,...j->...", x[..., 0, :], cof[..., 0, :])
+        x = (x + cof / det[..., None, None]) / 2
+    return x
+
+
+def matrices_off_rotation(rng, n):
+    """Rotation matrices (SciPy's) scaled, with noise, sheared and with axes scaled,
+    all of det > 0, and the rotations themselves."""
+    from scipy.spatial.transform import Rotation
+
+    r = Rotation.random(5 * n, random_state=rng.integers(2**31)).as_matrix().reshape(5, n, 3, 3)
+    shear = np.triu(rng.uniform(-0.1, 0.1, (n, 3, 3)), 1) + np.eye(3)
+    return np.concatenate([
+        r[0] * rng.uniform(1e-3, 1e3, (n, 1, 1)),
+        r[1] + rng.uniform(-1e-3, 1e-3, (n, 3, 3)),
+        r[2] + rng.uniform(-1e-8, 1e-8, (n, 3, 3)),
+        r[3] @ shear,
+        r[4] * rng.uniform(0.5, 2.0, (n, 1, 3)),  # each axis (column) scaled
+        r[0],
+    ])  # fmt: skip
+
+
+def nearest_rotation_error(dtype):
+    """The angle between from_matrix(m)'s rotation and the rotation nearest m, over
+    matrices far from orthogonal (matrices_off_rotation), in eps of the dtype."""
+    m = matrices_off_rotation(np.random.default_rng(219), 1000).astype(dtype)
+    q = qk.from_matrix(m).astype(np.longdouble)
+    q /= np.sqrt((q * q).sum(-1))[..., None]
+    x, y, z, w = np.moveaxis(q, -1, 0)
+    got = np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)  # fmt: skip
+    # |R₁ − R₂|_F = 2√2 |sin(θ/2)|, θ to first order
+    angle = np.sqrt(((got - nearest_rotations(m)) ** 2).sum((-1, -2))) / np.sqrt(2)
+    return float(angle.max()) / float(np.finfo(dtype).eps)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
+def test_from_matrix_returns_the_nearest_rotation_of_any_matrix_with_positive_determinant(dtype):
+    worst = nearest_rotation_error(dtype)
+    assert worst <= BEYOND["from_matrix (nearest rotation, angle)"][DTYPES.index(dtype)], worst
+
+
 #: Bounds measured outside ACCURACY's per-element scheme, each by a function above and
 #: a test below: float64 and float32, in units of the dtype's eps.
 BEYOND = {
+    "from_matrix (nearest rotation, angle)": (6, 6),
     "to_euler (at gimbal lock, backward)": (GIMBAL_LOCK_BOUND, GIMBAL_LOCK_BOUND),
     "from_two_vectors (opposite, backward)": (4, 4),
     "integrate_path (10⁵ steps at constant ω, per step)": (2, 2),
     "random (distance from unit length)": (4, 4),
 }
 MEASURE_BEYOND = {
+    "from_matrix (nearest rotation, angle)": (6, 6),
     "to_euler (at gimbal lock, backward)": lambda dtype: gimbal_lock_errors(dtype)[0],
     "from_two_vectors (opposite, backward)": two_vectors_backward_error,
     "integrate_path (10⁵ steps at constant ω, per step)": long_path_error,
@@ -1541,7 +1605,7 @@ SECTIONS = {
     "Algebra": ["multiply", "conjugate", "inverse", "norm", "magnitude", "normalize", "dot", "similarity",
                 "angular_distance", "canonical", "exp", "log", "power"],
     "Rotation": ["rotate", "transform"],
-    "Conversions": ["to_matrix", "from_matrix", "from_axis_angle", "to_axis_angle", "from_rotvec", "to_rotvec"],
+    "Conversions": ["to_matrix", "from_matrix", "from_matrix (nearest rotation, angle)", "from_axis_angle", "to_axis_angle", "from_rotvec", "to_rotvec"],
     "Euler angles": ["from_euler", "to_euler", "to_euler (at gimbal lock, backward)"],
     "Interpolation": ["slerp", "nlerp", "squad", "squad_control", "interpolate (slerp)", "interpolate (nlerp)",
                       "interpolate (squad)"],
