@@ -969,3 +969,172 @@ def test_identities_over_wide_float_ranges(name, dtype, data):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no overflow, underflow-to-warning or invalid on the way
         identity.check(dtype, float(np.finfo(dtype).eps), *drawn)
+
+
+# ----------------------------------------------- directions of deeply subnormal vectors
+# A unit direction is v / |v| where |v| is normal; a subnormal |v| has lost the bits a
+# unit vector needs, and there v is first scaled up by a power of two (exactly).
+
+
+def subnormal_exponents(dtype):
+    """k that put a largest component in [1, 2) at 1e-310 … 4.9e-324 (float32 1e-40 …
+    1.4e-45), the last ones leaving a few bits or one."""
+    if dtype == np.float64:
+        return [-1030, -1045, -1060, -1068, -1072, -1074]
+    return [-133, -138, -142, -145, -147, -149]
+
+
+def unit_top(x):
+    """x scaled by powers of two, row by row, to a largest component in [1, 2)."""
+    _, e = np.frexp(np.max(np.abs(x), axis=-1, keepdims=True))
+    return np.ldexp(x, 1 - e)
+
+
+#: (PUBLIC row, argument) whose direction alone counts, so that scaling it to a
+#: subnormal and back (exactly) must leave the result within a few eps.
+DIRECTION_ARGUMENTS = [
+    ("from_two_vectors", "u"),
+    ("from_two_vectors", "v"),
+    ("arcball", "u1"),
+    ("arcball", "u2"),
+    ("normalize", "q"),
+    ("rotate", "q"),
+    ("to_matrix", "q"),
+    ("from_axis_angle", "axis"),
+    ("to_axis_angle", "q"),
+    pytest.param(
+        "swing_twist",
+        "axis",
+        marks=pytest.mark.xfail(strict=True, reason="swing_twist divides the axis by its safe_length"),
+    ),
+]
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+@pytest.mark.parametrize("key, arg", DIRECTION_ARGUMENTS, ids=lambda a: a if isinstance(a, str) else None)
+def test_directions_of_subnormal_arguments_are_those_scaled_up(key, arg, dtype, rng):
+    pub = PUBLIC[key]
+    index = list(pub.arguments).index(arg)
+    args = valid_args(rng, pub, (256,), dtype)
+    x = unit_top(args[index].astype(np.float64))
+    eps = float(np.finfo(dtype).eps)
+    for k in subnormal_exponents(dtype):
+        scaled = np.ldexp(x, k).astype(dtype)  # rounded to the few bits a subnormal holds
+        assert np.all(np.abs(scaled) < np.finfo(dtype).tiny)
+        unscaled = np.ldexp(scaled, -k).astype(dtype)  # exactly what is left of x
+        got = as_tuple(pub(*with_arg(args, index, scaled)))
+        expected = as_tuple(pub(*with_arg(args, index, unscaled)))
+        for g, e in zip(got, expected):
+            np.testing.assert_allclose(g, e, rtol=0, atol=4 * eps, err_msg=f"k={k}")
+
+
+def two_vector_references(u, v):
+    """from_two_vectors and arcball of u and v, in NumPy float64 on unit-size copies:
+    [a × h, a · h] with h the unit bisector, and [a × b, a · b]."""
+    a, b = unit_top(u.astype(np.float64)), unit_top(v.astype(np.float64))
+    a, b = a / np.linalg.norm(a, axis=-1, keepdims=True), b / np.linalg.norm(b, axis=-1, keepdims=True)
+    h = (a + b) / np.linalg.norm(a + b, axis=-1, keepdims=True)
+    shortest = np.concatenate([np.cross(a, h), np.sum(a * h, axis=-1, keepdims=True)], axis=-1)
+    ball = np.concatenate([np.cross(a, b), np.sum(a * b, axis=-1, keepdims=True)], axis=-1)
+    return shortest, ball
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_from_two_vectors_and_arcball_of_subnormal_vectors_match_the_closed_form(dtype, rng):
+    # Integer vectors times the smallest subnormal and up: exact inputs, so the closed
+    # form of the unit-size integers is the answer (for pairs at most ~150° apart, where
+    # the reference's bisector is well conditioned).
+    fi = np.finfo(dtype)
+    eps = float(fi.eps)
+    u = rng.integers(-40, 41, (500, 3)).astype(np.float64)
+    v = rng.integers(-40, 41, (500, 3)).astype(np.float64)
+    nonzero = (np.abs(u).max(1) > 0) & (np.abs(v).max(1) > 0)
+    u, v = u[nonzero], v[nonzero]
+    au, av = (x / np.linalg.norm(x, axis=1, keepdims=True) for x in (u, v))
+    u, v = u[np.linalg.norm(au + av, axis=1) > 0.5], v[np.linalg.norm(au + av, axis=1) > 0.5]
+    shortest, ball = two_vector_references(u, v)
+    for s in (fi.smallest_subnormal, fi.smallest_subnormal * 2**9, fi.tiny / 2**6):
+        for su, sv in ((s, s), (s, dtype(1)), (dtype(1), s)):
+            uu, vv = (u * su).astype(dtype), (v * sv).astype(dtype)
+            np.testing.assert_allclose(qk.from_two_vectors(uu, vv), shortest, rtol=0, atol=4 * eps)
+            np.testing.assert_allclose(qk.arcball(uu, vv), ball, rtol=0, atol=4 * eps)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_normalize_and_rotate_by_a_subnormal_quaternion(dtype):
+    # q = (1, -2, 3, 4) times the smallest subnormal: normalize gives q / sqrt(30), and
+    # rotate turns by that rotation (matrix from the closed form of the unit quaternion).
+    fi = np.finfo(dtype)
+    eps = float(fi.eps)
+    c = np.array([1.0, -2.0, 3.0, 4.0])
+    unit = c / np.sqrt(30.0)
+    x, y, z, w = unit
+    m = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    v = np.array([0.25, -1.5, 2.0])
+    for s in (fi.smallest_subnormal, fi.smallest_subnormal * 3, fi.tiny / 2**10):
+        q = (c * s).astype(dtype)
+        np.testing.assert_allclose(qk.normalize(q), unit, rtol=0, atol=2 * eps)
+        np.testing.assert_allclose(qk.rotate(q, v.astype(dtype)), m @ v, rtol=0, atol=8 * eps)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_unit_directions_round_subnormal_quotients_once(dtype, rng):
+    # v = (x, y, z) with z so dominant that |v| = |z| exactly, and y normal but y / z
+    # subnormal: arcball(e_x, v) = [e_x × b, e_x · b] = (0, -b_z, b_y, b_x) for the unit
+    # direction b, whose components must be the quotients v / |z|, each rounded once
+    # (rescaling v first would round y to a subnormal, and the quotient again).
+    fi = np.finfo(dtype)
+    n = 200
+    ez = rng.integers(fi.maxexp - 20, fi.maxexp - 2, n)
+    gap = rng.integers(-fi.minexp + 1, -fi.minexp + fi.nmant - 2, n)  # y / z from 2^-gap: subnormal
+    z = np.ldexp(rng.uniform(1, 2, n) * rng.choice([-1, 1], n), ez)
+    y = np.ldexp(rng.uniform(1, 2, n) * rng.choice([-1, 1], n), ez - gap)
+    x = -y * rng.uniform(0.5, 2, n)
+    v = np.stack([x, y, z], axis=-1).astype(dtype)
+    q = qk.arcball(np.array([1, 0, 0], dtype), v)
+    with np.errstate(under="ignore"):
+        b = v / np.abs(v[:, 2:])
+    assert np.any((b[:, 1] != 0) & (np.abs(b[:, 1]) < fi.tiny))
+    np.testing.assert_array_equal(q, np.stack([np.zeros(n, dtype), -b[:, 2], b[:, 1], b[:, 0]], axis=-1))
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_arcball_of_an_infinite_vector_is_nan_throughout(dtype):
+    # An infinite component leaves no direction (as in test_no_direction_no_rotation).
+    finite = np.array([0.0, 1.0, 0.0], dtype)
+    for bad in ([np.inf, 0, 0], [1, -np.inf, 2], [np.inf, np.inf, 0]):
+        bad = np.array(bad, dtype)
+        with np.errstate(invalid="ignore"):
+            for u1, u2 in ((bad, finite), (finite, bad)):
+                assert np.isnan(qk.arcball(u1, u2)).all()
+                assert np.isnan(qk.from_two_vectors(u1, u2)).all()
+
+
+@pytest.mark.parametrize(
+    "dtype",
+    [
+        np.float32,
+        pytest.param(
+            np.float64,
+            marks=pytest.mark.xfail(strict=True, reason="align_vectors forms B = Σ w a bᵀ of unscaled pairs"),
+        ),
+    ],
+    ids=lambda d: np.dtype(d).name,
+)
+def test_align_vectors_of_subnormal_vectors_is_that_of_the_vectors_scaled_up(dtype, rng):
+    # Scaling every a (or every b) by one power of two scales Σ w |a − R b|² and leaves
+    # its minimizer; subnormal pairs must not underflow to no weight at all.
+    a = unit_top(rng.standard_normal((20, 3)))
+    b = unit_top(rng.standard_normal((20, 3)))
+    k = subnormal_exponents(dtype)[2]
+    eps = float(np.finfo(dtype).eps)
+    for scale_a, scale_b in ((k, 0), (0, k), (k, k)):
+        sa, sb = np.ldexp(a, scale_a).astype(dtype), np.ldexp(b, scale_b).astype(dtype)
+        expected = qk.align_vectors(np.ldexp(sa, -scale_a).astype(dtype), np.ldexp(sb, -scale_b).astype(dtype))
+        np.testing.assert_allclose(qk.align_vectors(sa, sb), expected, rtol=0, atol=16 * eps)

@@ -125,6 +125,13 @@ template <class T> inline typename float_bits<T>::uint max_abs_bits(vec3<T> v) {
   return ab > c ? ab : c;
 }
 
+// Whether a component is NaN: its magnitude bits above infinity's (no flag, and no sum
+// of the components to overflow).
+template <class T> inline bool any_nan(vec3<T> v) {
+  using B = float_bits<T>;
+  return max_abs_bits(v) > (B::exponent_mask << B::mantissa);
+}
+
 // The power of two 2^-e that brings a value with these magnitude bits to [1, 4) (e
 // its exponent, clamped so that 2^-e stays a normal number); 1 for infinite or NaN,
 // and 2^(emax) for zero or subnormal values. Bit arithmetic only: exact,
@@ -202,6 +209,25 @@ template <class T> inline T safe_length(vec3<T> v) {
 // not vectorise) and raises no flag.
 template <class T> inline T one_if_zero(T x) { return select(magnitude_bits(x) == 0, T(1), T(0)); }
 template <class T> inline T patched(T divisor) { return divisor + one_if_zero(divisor); }  // 1 where 0
+
+// v / |v| for any v: each component v_i over the rounded length, rounded once. Where
+// |v| (safe_length) is normal that is v / |v| itself. A subnormal |v| has kept fewer
+// bits (the smallest, one), so v / |v| would miss unit length by that relative
+// rounding; but then every component is subnormal too, d = 2^k v (safe_direction's
+// rescaling) is exact, and d / |d|, with |d| >= 2^-51 (float 2^-22), is the same
+// quotient. (d / |d| everywhere would not do: beside a large component a small one of
+// d can round to a subnormal, a second rounding.) The selects pick numerator and
+// divisor: three divisions and one square root, no branch. Zero gives zero (a patched
+// divisor); an infinite or NaN component, NaN throughout.
+template <class T> inline vec3<T> unit_direction(vec3<T> v) {
+  using B = float_bits<T>;
+  const auto bits = max_abs_bits(v);
+  const vec3<T> d = v * unit_scale_of_bits<T>(bits, true);
+  const T length_d = std::sqrt(glm::dot(d, d));
+  const T length = length_d * inverse_unit_scale_of_bits<T>(bits);
+  const bool subnormal = (magnitude_bits(length) >> B::mantissa) == 0;
+  return select(subnormal, d, v) / patched(select(subnormal, length_d, length));
+}
 
 // c ? x : +0, as a bit mask. Where a select feeds a vector math call, the compiler
 // turns a plain select into a branch (it specialises the call's argument on each

@@ -97,12 +97,11 @@ template <class T> inline vec3<T> any_perpendicular(vec3<T> a) {
 // projection, the scaling) and two selects per pair, computed in every lane.
 template <class T> inline quat<T> from_two_vectors(vec3<T> u, vec3<T> v) {
   constexpr T near_opposite = T(std::is_same_v<T, float> ? 0x1p-12 : 0x1p-26);
-  const T lu = safe_length(u), lv = safe_length(v);
   // Every case is computed and the right one selected (branches would keep the loop
   // scalar on AVX2); divisors are patched where a case not taken would divide by zero.
-  const bool nan = std::isnan(lu) | std::isnan(lv);
-  const bool zero = (lu == 0) | (lv == 0);
-  const vec3<T> a = u / patched(lu), b = v / patched(lv);
+  const bool nan = any_nan(u) | any_nan(v);
+  const bool zero = (max_abs_bits(u) == 0) | (max_abs_bits(v) == 0);
+  const vec3<T> a = unit_direction(u), b = unit_direction(v);
   const vec3<T> s = a + b, d = a - b;
   const T dd = glm::dot(d, d);
   const T ls = std::sqrt(glm::dot(s, s)), ld = std::sqrt(dd);
@@ -125,9 +124,9 @@ template <class T> inline quat<T> from_two_vectors(vec3<T> u, vec3<T> v) {
 // construction (|u1 × u2|² + (u1·u2)² = 1); w is negative past a quarter circle. A
 // zero vector gives the identity.
 template <class T> inline quat<T> arcball(vec3<T> u1, vec3<T> u2) {
-  const T l1 = safe_length(u1), l2 = safe_length(u2);
-  const vec3<T> a = u1 / patched(l1), b = u2 / patched(l2);  // selects, not branches: see select
-  return select((l1 == 0) | (l2 == 0), identity_quat<T>(), make_quat(glm::cross(a, b), glm::dot(a, b)));
+  const vec3<T> a = unit_direction(u1), b = unit_direction(u2);  // selects, not branches: see select
+  return select((max_abs_bits(u1) == 0) | (max_abs_bits(u2) == 0), identity_quat<T>(),
+                make_quat(glm::cross(a, b), glm::dot(a, b)));
 }
 
 // Shoemake's map of a point of the unit disk to the unit sphere's front hemisphere,
