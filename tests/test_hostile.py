@@ -381,7 +381,7 @@ def test_power_of_two_scaling_is_exact(key, arg, degree, dtype, rng):
             np.testing.assert_array_equal(g, expected, err_msg=f"k={k}")
 
 
-def test_issue_examples_huge_quaternions_are_finite_and_right():
+def test_huge_quaternions_are_finite_and_right():
     swap = np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -1]])
     for dtype, big in ((np.float64, 1e300), (np.float32, 1e38), (np.float64, 1e-300), (np.float32, 1e-38)):
         q = np.array([big, big, 0, 0], dtype)
@@ -1002,11 +1002,7 @@ DIRECTION_ARGUMENTS = [
     ("to_matrix", "q"),
     ("from_axis_angle", "axis"),
     ("to_axis_angle", "q"),
-    pytest.param(
-        "swing_twist",
-        "axis",
-        marks=pytest.mark.xfail(strict=True, reason="swing_twist divides the axis by its safe_length"),
-    ),
+    ("swing_twist", "axis"),
 ]
 
 
@@ -1116,17 +1112,7 @@ def test_arcball_of_an_infinite_vector_is_nan_throughout(dtype):
                 assert np.isnan(qk.from_two_vectors(u1, u2)).all()
 
 
-@pytest.mark.parametrize(
-    "dtype",
-    [
-        np.float32,
-        pytest.param(
-            np.float64,
-            marks=pytest.mark.xfail(strict=True, reason="align_vectors forms B = Σ w a bᵀ of unscaled pairs"),
-        ),
-    ],
-    ids=lambda d: np.dtype(d).name,
-)
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=lambda d: np.dtype(d).name)
 def test_align_vectors_of_subnormal_vectors_is_that_of_the_vectors_scaled_up(dtype, rng):
     # Scaling every a (or every b) by one power of two scales Σ w |a − R b|² and leaves
     # its minimizer; subnormal pairs must not underflow to no weight at all.

@@ -158,12 +158,11 @@ template <class T> inline vec3<T> arcball_point(vec2<T> xy) {
 // twist: twist = identity, swing = q (whose w is 0).
 template <class T> inline std::tuple<quat<T>, quat<T>> swing_twist(quat<T> q, vec3<T> axis) {
   q = normalize(q);
-  const T len = safe_length(axis);
-  const vec3<T> n = axis / patched(len);
+  const vec3<T> n = unit_direction(axis);
   const quat<T> raw = make_quat(n * glm::dot(vector_part(q), n), q.w);
   // Selects, not early returns (a branch leaves the loop scalar on AVX2); the identity
   // stands in for a zero raw before normalizing, which would divide by zero.
-  const bool no_axis = magnitude_bits(len) == 0, zero_raw = max_abs_bits(raw) == 0;
+  const bool no_axis = max_abs_bits(axis) == 0, zero_raw = max_abs_bits(raw) == 0;
   const bool none = !no_axis & zero_raw;
   // ±1 rather than normalize's w / |w| (within 1.5 ulp); NaN for a NaN q.
   const quat<T> sign_of_w = make_quat(T(0), T(0), T(0), std::copysign(T(1), q.w) + (q.w - q.w));
@@ -276,7 +275,7 @@ template <class T> inline quat<T> align_vectors(sequence<vec3<T>> a, sequence<ve
       const double la = safe_length(ai), lb = safe_length(bi);
       const double w = weight(i) * la * lb;
       if (w == 0) continue;
-      const dvec3 ah = ai / la, bh = r * (bi / lb);
+      const dvec3 ah = unit_direction(ai), bh = r * unit_direction(bi);
       const dvec3 g = glm::cross(bh, ah - bh) * w;
       const double c = glm::dot(ah, bh);
       for (int j = 0; j < 3; ++j) {
