@@ -6,9 +6,9 @@ fixtures (``rng``, ``dtype``, ``tol``) by name. Everything random is seeded.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
+import inspect
 import os
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -239,9 +239,19 @@ class Public(NamedTuple):
     options: dict
 
     def __call__(self, *args, **kwargs):
-        import quatkit
+        # Arguments in ``arguments``' order; those the façade takes by keyword only
+        # (``slerp``'s ``spins``) are passed by name.
+        function = getattr(quatkit, self.name)
+        names = list(self.arguments)[: len(args)]
+        keyword = {n for n in names if _keyword_only(function, n)}
+        positional = [a for n, a in zip(names, args) if n not in keyword]
+        named = {n: a for n, a in zip(names, args) if n in keyword}
+        return function(*positional, **named, **self.options, **kwargs)
 
-        return getattr(quatkit, self.name)(*args, **self.options, **kwargs)
+
+def _keyword_only(function, name: str) -> bool:
+    parameter = inspect.signature(function).parameters.get(name)
+    return parameter is not None and parameter.kind is inspect.Parameter.KEYWORD_ONLY
 
 
 #: Functions whose non-array options select among compiled variants: one row per
@@ -260,16 +270,51 @@ VARIANTS = {
     "squad": ("squad", {}, "squad"),
     "squad_control": ("squad_control", {}, "squad_control"),
     "integrate": ("integrate", {}, "integrate"),
-    "integrate-body": ("integrate", {"frame": "body"}, "integrate_body"),
     "angular_velocity": ("angular_velocity", {}, "angular_velocity"),
+    "slerp-spins": ("slerp", {}, "slerp_spins"),
+    "integrate-body": ("integrate", {"frame": "body"}, "integrate_body"),
+    "angular_velocity-body": ("angular_velocity", {"frame": "body"}, "angular_velocity_body"),
+    "integrate_path": ("integrate_path", {}, "integrate_path"),
+    "integrate_path-body": ("integrate_path", {"frame": "body"}, "integrate_path_body"),
     "from_two_vectors": ("from_two_vectors", {}, "from_two_vectors"),
     "arcball": ("arcball", {}, "arcball"),
+    "arcball_point": ("arcball_point", {}, "arcball_point"),
     "swing_twist": ("swing_twist", {}, "swing_twist"),
+    "mean": ("mean", {}, "mean"),
+    "align_vectors": ("align_vectors", {}, "align_vectors"),
+    # a keyframe track: the track ufunc's spec (times (n), keys (n, 4), queries ())
+    "interpolate": ("interpolate", {}, "track_slerp"),
 }
 
-#: Every public array function: SIGNATURES' rows (no options) and VARIANTS' rows.
-PUBLIC = {name: Public(name, SIGNATURES[name], OUTPUTS[name], {}) for name in SIGNATURES}
-PUBLIC.update({key: Public(fn, *ufunc_spec(ufunc), opts) for key, (fn, opts, ufunc) in VARIANTS.items()})
+#: The public names that are no array function of the registry, each for a reason:
+#: a constructor from a shape (``identity``, ``random``: their own tests), the thread
+#: pool's setters (the threads contract's own tests), the version and the raw ufuncs.
+NOT_ARRAY_FUNCTIONS = frozenset(
+    {"__version__", "ufuncs", "identity", "random", "set_num_threads", "get_num_threads"}
+)
+
+#: Every public array function: SIGNATURES' rows (no options) and VARIANTS' rows. The
+#: contract sweeps run over all of it; every name of ``quatkit.__all__`` is a row's
+#: function or in NOT_ARRAY_FUNCTIONS.
+REGISTRY = {name: Public(name, SIGNATURES[name], OUTPUTS[name], {}) for name in SIGNATURES}
+REGISTRY.update({key: Public(fn, *ufunc_spec(ufunc), opts) for key, (fn, opts, ufunc) in VARIANTS.items()})
+
+#: Rows that test_hostile.py's per-function tables (its expected shapes, special
+#: values and casts) have no entries for: sequence core dimensions, keyword-only
+#: arguments and the body-frame rate. Its sweeps run over PUBLIC, the rest.
+NOT_IN_HOSTILE_TABLES = frozenset(
+    {
+        "slerp-spins",
+        "angular_velocity-body",
+        "integrate_path",
+        "integrate_path-body",
+        "arcball_point",
+        "mean",
+        "align_vectors",
+        "interpolate",
+    }
+)
+PUBLIC = {key: row for key, row in REGISTRY.items() if key not in NOT_IN_HOSTILE_TABLES}
 
 #: Length given to a sequence core dimension (a string in a core shape) by default.
 SEQUENCE_LENGTH = 5
@@ -280,21 +325,33 @@ def concrete(core: tuple, length: int = SEQUENCE_LENGTH) -> tuple[int, ...]:
     return tuple(length if isinstance(d, str) else d for d in core)
 
 
+def _track(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
+    """A keyframe track: strictly increasing ``times`` (n), ``keys`` (n, 4), and
+    queries ``t`` of shape ``lead`` inside and outside [times[0], times[-1]]."""
+    times = np.cumsum(rng.uniform(0.5, 1.5, SEQUENCE_LENGTH))
+    return [times, quats(rng, SEQUENCE_LENGTH), rng.uniform(0.0, times[-1] + 1.0, size=lead)]
+
+
 #: Samplers of valid arguments for functions that need more than the generic ones
 #: below (increasing times, points in a disk, ...): ``name -> f(rng, lead) -> list``.
-SAMPLERS: dict = {}
+SAMPLERS: dict = {"interpolate": _track}
+
+#: Arguments whose valid values are non-negative: the generic sampler's values of
+#: these names are taken in absolute value.
+NON_NEGATIVE = frozenset({"weights"})
 
 
 def valid_args(rng: np.random.Generator, public: Public, lead: tuple[int, ...] = (), dtype=np.float64) -> list:
     """Valid arguments of ``public`` with leading shape ``lead``, in ``dtype``.
 
     By core shape: (…, 4) non-unit quaternions, (3, 3) rotation matrices, (…, 3)
-    Gaussian vectors (angles for Euler rows), () scalars in [-2, 2].
+    Gaussian vectors (angles for Euler rows), other shapes (scalars, 2-D points)
+    uniform in [-2, 2] (in [0, 2] for NON_NEGATIVE names).
     """
     if public.name in SAMPLERS:
         return [np.asarray(a, dtype) for a in SAMPLERS[public.name](rng, lead)]
     args = []
-    for core in public.arguments.values():
+    for name, core in public.arguments.items():
         core = concrete(core)
         if core == (3, 3):
             a = to_matrix_np(unit_quats(rng, lead))
@@ -304,5 +361,7 @@ def valid_args(rng: np.random.Generator, public: Public, lead: tuple[int, ...] =
             a = vectors(rng, lead + core[:-1])
         else:
             a = rng.uniform(-2.0, 2.0, size=lead + core)
+        if name in NON_NEGATIVE:
+            a = np.abs(a)
         args.append(np.asarray(a, dtype))
     return args

@@ -188,47 +188,21 @@ def test_out_of_range_axes_are_not_blamed_on_the_shape():
 
 # ---------------------------------------------- real dtypes with no float loop
 
-from conftest import PUBLIC, Public, quats, valid_args  # noqa: E402
-
-#: The public array functions PUBLIC has no row for: their arguments' core shapes,
-#: a sequence length given as a string.
-_MORE_ROWS = {
-    "arcball_point": Public("arcball_point", {"xy": (2,)}, [(3,)], {}),
-    "angular_velocity-body": Public("angular_velocity", {"p": (4,), "q": (4,), "dt": ()}, [(3,)], {"frame": "body"}),
-    "slerp-spins": Public("slerp", {"p": (4,), "q": (4,), "t": (), "spins": ()}, [(4,)], {}),
-    "integrate_path": Public("integrate_path", {"q0": (4,), "omega": ("n", 3), "dt": ("n",)}, [("n", 4)], {}),
-    "integrate_path-body": Public(
-        "integrate_path", {"q0": (4,), "omega": ("n", 3), "dt": ("n",)}, [("n", 4)], {"frame": "body"}
-    ),
-    "mean": Public("mean", {"q": ("n", 4), "weights": ("n",)}, [(4,)], {}),
-    "align_vectors": Public("align_vectors", {"a": ("n", 3), "b": ("n", 3), "weights": ("n",)}, [(4,)], {}),
-    "interpolate": Public("interpolate", {"times": ("n",), "keys": ("n", 4), "t": ()}, [(4,)], {}),
-}
-_ROWS = {**PUBLIC, **_MORE_ROWS}
-
-
-def _arguments(rng, key):
-    """Valid float64 arguments of the row ``key``, by name."""
-    if key == "interpolate":
-        return {"times": np.arange(3.0), "keys": quats(rng, 3), "t": rng.uniform(0.0, 2.0, 2)}
-    given = dict(zip(_ROWS[key].arguments, valid_args(rng, _ROWS[key], (2,))))
-    for name in ("weights", "dt"):  # non-negative
-        if name in given:
-            given[name] = np.abs(given[name])
-    return given
+from conftest import REGISTRY, valid_args  # noqa: E402
 
 
 @pytest.mark.skipif(np.dtype(np.longdouble) == np.dtype(np.float64), reason="longdouble is float64 here")
-@pytest.mark.parametrize("key, arg", [(key, arg) for key, row in _ROWS.items() for arg in row.arguments])
+@pytest.mark.parametrize("key, arg", [(key, arg) for key, row in REGISTRY.items() for arg in row.arguments])
 def test_longdouble_names_function_argument_and_dtype(key, arg, rng):
-    given = _arguments(rng, key)
-    _ROWS[key](**given)  # the float64 arguments are fine
+    row = REGISTRY[key]
+    given = dict(zip(row.arguments, valid_args(rng, row, (2,))))
+    row(*given.values())  # the float64 arguments are fine
     given[arg] = np.asarray(given[arg], np.longdouble)
     message = (
-        f"{_ROWS[key].name}: `{arg}` must be float32 or float64 (or a type that casts safely to them), got longdouble"
+        f"{row.name}: `{arg}` must be float32 or float64 (or a type that casts safely to them), got longdouble"
     )
     with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
-        _ROWS[key](**given)
+        row(*given.values())
 
 
 # ------------------------------------------------------- shapes and dtypes given

@@ -1,4 +1,4 @@
-"""Memory: thousands of calls of every public function (conftest.PUBLIC), with and
+"""Memory: thousands of calls of every public function (conftest.REGISTRY), with and
 without out=, on the success and on the error paths, leave nothing behind: no growth
 of the memory tracemalloc traces (Python objects and numpy's array data), none in the
 reference counts of the arguments, and no native growth of the process.
@@ -15,7 +15,7 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from conftest import PUBLIC, concrete, valid_args
+from conftest import REGISTRY, concrete, valid_args
 
 CALLS = 2000  # per success pattern
 ERROR_CALLS = 150  # the error paths build messages: slower, and their leaks are big
@@ -77,9 +77,9 @@ def traced_growth(call, calls):
     return tracemalloc.get_traced_memory()[0] - before
 
 
-@pytest.mark.parametrize("key", list(PUBLIC))
+@pytest.mark.parametrize("key", list(REGISTRY))
 def test_repeated_calls_leave_no_traced_memory(key, rng):
-    pub = PUBLIC[key]
+    pub = REGISTRY[key]
     for label, calls, call, _ in patterns(pub, rng):
         # Warm up numpy's small-array cache and the like. As long as the rounds: after
         # the first ~2500 tests, the error paths' message strings were once seen kept
@@ -100,9 +100,9 @@ def test_repeated_calls_leave_no_traced_memory(key, rng):
         assert growth < 4096 + 16 * calls, f"{label}: {growth} bytes more after {calls} calls"
 
 
-@pytest.mark.parametrize("key", list(PUBLIC))
+@pytest.mark.parametrize("key", list(REGISTRY))
 def test_repeated_calls_leave_reference_counts_alone(key, rng):
-    pub = PUBLIC[key]
+    pub = REGISTRY[key]
     for label, calls, call, objects in patterns(pub, rng):
         call()
         young_garbage_collected()
@@ -124,7 +124,7 @@ def test_no_native_memory_growth(rng):
     # What tracemalloc cannot see (C++ allocations, the pool's threads): tens of
     # thousands of pooled calls of every function must not grow the process.
     calls = []
-    for pub in PUBLIC.values():
+    for pub in REGISTRY.values():
         big = valid_args(rng, pub, (3000,))
         outs = tuple(np.empty((3000,) + concrete(c)) for c in pub.outputs)
         calls.append(lambda pub=pub, big=big, outs=outs: pub(*big, out=outs if len(outs) > 1 else outs[0]))

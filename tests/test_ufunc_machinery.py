@@ -21,7 +21,9 @@ from conftest import (
     DTYPES,
     FUNCTIONS,
     IDENTITY,
+    NOT_ARRAY_FUNCTIONS,
     OUTPUTS,
+    REGISTRY,
     SIGNATURES,
     assert_close,
     quats,
@@ -84,6 +86,14 @@ def test_facade_function_exists_and_passes_through(name, rng):
     assert name in qk.__all__
     args = sample_args(rng, name, (3, 2))
     assert_same_results(func(*args), getattr(qk.ufuncs, name)(*args))
+
+
+def test_the_registry_has_a_row_for_every_public_function():
+    # Every sweep runs over REGISTRY: a public name with no row there (and no named
+    # reason in NOT_ARRAY_FUNCTIONS) would go unswept.
+    rows = {row.name for row in REGISTRY.values()}
+    assert set(qk.__all__) - NOT_ARRAY_FUNCTIONS == rows
+    assert not rows & NOT_ARRAY_FUNCTIONS
 
 
 def test_core_argument_names_match_the_facade():
