@@ -42,6 +42,9 @@ TOLERANCES = {
 
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
 
+#: A batch large enough to be split over the thread pool's workers.
+LARGE = 300_000
+
 def ufunc_spec(name: str) -> tuple[dict, list]:
     """The ufunc ``quatkit._core.<name>``'s argument names with their core shapes, and
     its outputs' core shapes, as the extension registers them (a length shared by
@@ -162,6 +165,28 @@ def sign_aligned(q, reference) -> np.ndarray:
 def assert_same_quat_up_to_sign(actual, expected, dtype=np.float64, scale: float = 1.0) -> None:
     """``actual == ±expected`` element by element (the double cover)."""
     assert_close(sign_aligned(actual, expected), expected, dtype, scale)
+
+
+def call(name, *args, **kwargs):
+    """``quatkit.<name>(*args, **kwargs)``."""
+    return getattr(quatkit, name)(*args, **kwargs)
+
+
+def as_tuple(result):
+    """A function's outputs as a tuple (one output or several)."""
+    return result if isinstance(result, tuple) else (result,)
+
+
+def assert_same_results(a, b, dtype=np.float64):
+    """Equal up to a couple of rounding errors (a fast path may reorder nothing else)."""
+    a, b = as_tuple(a), as_tuple(b)
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        x, y = np.asarray(x), np.asarray(y)
+        assert x.shape == y.shape and x.dtype == y.dtype
+        e = np.finfo(dtype).eps
+        np.testing.assert_allclose(x, y, rtol=4 * e, atol=4 * e)
+
 
 
 def eps(dtype) -> float:

@@ -1,5 +1,8 @@
-"""Every error message of the façade: wrong core shapes, loop shapes that do not
-broadcast, and non-real dtypes. The raw ufuncs keep numpy's own messages."""
+"""The shapes-and-errors contract of every public function: the ValueError naming the
+function, the argument, the expected and the given shape for wrong core shapes and for
+loop shapes that do not broadcast, the refused out= and axes=, and the messages of
+the shape-taking constructors. The raw ufuncs keep numpy's own messages. (Dtype
+errors: test_dtypes.py.)"""
 
 from __future__ import annotations
 
@@ -88,51 +91,6 @@ def test_broadcast_failure_names_both_arguments_and_shapes():
         qk.multiply(np.ones((2, 4)), np.ones((3, 4)))
 
 
-# ------------------------------------------------------------------- dtypes
-
-
-def _bad(dtype, shape):
-    if np.dtype(dtype).kind == "U":
-        return np.full(shape, "abc")
-    return np.zeros(shape, dtype=dtype)
-
-
-BAD_DTYPES = [
-    (np.complex128, "complex128"),
-    (np.complex64, "complex64"),
-    (object, "object"),
-    ("<U3", "<U3"),
-    ("datetime64[s]", "datetime64[s]"),
-    ("timedelta64[ms]", "timedelta64[ms]"),
-]
-
-DTYPE_CASES = [(name, arg) for name in FUNCTIONS for arg in SIGNATURES[name]]
-
-
-@pytest.mark.parametrize("bad_dtype, shown", BAD_DTYPES, ids=[s for _, s in BAD_DTYPES])
-@pytest.mark.parametrize("name, arg", DTYPE_CASES)
-def test_non_real_dtype_names_function_argument_and_dtype(name, arg, bad_dtype, shown, rng):
-    args = sample_args(rng, name, (2,))
-    index = list(SIGNATURES[name]).index(arg)
-    args[index] = _bad(bad_dtype, args[index].shape)
-    message = f"{name}: `{arg}` must be a real number array (computed in float32 or float64), got {shown}"
-    with pytest.raises(TypeError, match=re.escape(message) + "$"):
-        getattr(qk, name)(*args)
-
-
-def test_complex_input_names_argument_and_dtype():
-    message = "multiply: `q` must be a real number array (computed in float32 or float64), got complex128"
-    with pytest.raises(TypeError, match=re.escape(message)):
-        qk.multiply([0.0, 0, 0, 1], np.array([0, 0, 0, 1j]))
-
-
-def test_complex_python_scalar_and_list():
-    with pytest.raises(TypeError, match=re.escape("power: `t` must be a real number array")):
-        qk.power([0.0, 0, 0, 1], 1j)
-    with pytest.raises(TypeError, match=re.escape("got complex128")):
-        qk.normalize([1j, 0, 0, 0])
-
-
 # --------------------------------------------------------------- raw ufuncs
 
 
@@ -163,20 +121,6 @@ def test_fallback_messages_name_the_function_once():
     assert not str(info.value).startswith("normalize: normalize:"), str(info.value)
 
 
-def test_casting_error_names_the_function():
-    with pytest.raises(TypeError, match="^normalize: "):
-        qk.normalize(np.ones(4, dtype=np.int64), casting="no")
-
-
-def test_output_casting_error_names_the_function():
-    # numpy's casting errors are TypeError subclasses whose constructors take extra
-    # arguments; re-raising them must still give a readable message.
-    with pytest.raises(TypeError, match="^normalize: .*int64"):
-        qk.normalize(np.ones(4), out=np.empty(4, np.int64))
-    with pytest.raises(TypeError, match="^rotate: .*float32"):
-        qk.rotate(np.ones(4), np.ones(3), out=np.empty(3, np.float32), casting="safe")
-
-
 def test_out_of_range_axes_are_not_blamed_on_the_shape():
     # q has shape (4, 5) and axes=[(7,), ...] names an axis it does not have: the shape
     # is fine, the axis is not; the message must not claim `q` has the wrong shape.
@@ -184,25 +128,6 @@ def test_out_of_range_axes_are_not_blamed_on_the_shape():
         qk.normalize(np.ones((4, 5)), axes=[(7,), (0,)])
     assert "must have shape" not in str(info.value), str(info.value)
     assert str(info.value).startswith("normalize: ")
-
-
-# ---------------------------------------------- real dtypes with no float loop
-
-from conftest import REGISTRY, valid_args  # noqa: E402
-
-
-@pytest.mark.skipif(np.dtype(np.longdouble) == np.dtype(np.float64), reason="longdouble is float64 here")
-@pytest.mark.parametrize("key, arg", [(key, arg) for key, row in REGISTRY.items() for arg in row.arguments])
-def test_longdouble_names_function_argument_and_dtype(key, arg, rng):
-    row = REGISTRY[key]
-    given = dict(zip(row.arguments, valid_args(rng, row, (2,))))
-    row(*given.values())  # the float64 arguments are fine
-    given[arg] = np.asarray(given[arg], np.longdouble)
-    message = (
-        f"{row.name}: `{arg}` must be float32 or float64 (or a type that casts safely to them), got longdouble"
-    )
-    with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
-        row(*given.values())
 
 
 # ------------------------------------------------------- shapes and dtypes given
@@ -230,16 +155,6 @@ def test_a_negative_length_names_the_argument(function, arg):
     message = f"{function.__name__}: `{arg}` must have non-negative lengths, got (2, -1)"
     with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
         function((2, -1))
-
-
-@pytest.mark.parametrize("function", [qk.random, qk.identity])
-@pytest.mark.parametrize(
-    "dtype, shown", [(np.int64, "int64"), (np.float16, "float16"), ("complex64", "complex64"), ("foo", "'foo'")]
-)
-def test_a_bad_dtype_is_a_type_error_in_random_and_identity_alike(function, dtype, shown):
-    message = f"{function.__name__}: `dtype` must be float32 or float64, got {shown}"
-    with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
-        function(3, dtype=dtype)
 
 
 def test_shapes_and_dtypes_that_are_fine():

@@ -1,0 +1,173 @@
+"""The broadcasting and ``out=`` contract of every public function: leading shapes
+broadcast as numpy's, operands broadcast by zero strides give the bits of contiguous
+copies, and ``out=`` (aliasing an input, overlapping it, strided, Fortran-ordered, of
+a lower precision) is filled and returned."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import quatkit as qk
+import reference as ref
+from conftest import (
+    FUNCTIONS,
+    OUTPUTS,
+    SIGNATURES,
+    as_tuple,
+    assert_close,
+    assert_same_results,
+    call,
+    quats,
+    sample_args,
+    vectors,
+)
+
+
+BROADCASTS = [
+    ("multiply", [(5, 1), (3,)], (5, 3)),
+    ("multiply", [(), (7,)], (7,)),
+    ("multiply", [(2, 1, 3), (1, 6, 1)], (2, 6, 3)),
+    ("multiply", [(), ()], ()),
+    ("dot", [(5, 1), (3,)], (5, 3)),
+    ("similarity", [(4, 1), (1, 2)], (4, 2)),
+    ("angular_distance", [(), (2, 3)], (2, 3)),
+    ("rotate", [(5, 1), (3,)], (5, 3)),
+    ("rotate", [(), (4, 2)], (4, 2)),
+    ("rotate", [(6,), ()], (6,)),
+    ("power", [(6,), (2, 1)], (2, 6)),
+    ("power", [(), (5,)], (5,)),
+    ("from_axis_angle", [(), (5,)], (5,)),
+    ("from_axis_angle", [(2, 1), (4,)], (2, 4)),
+]
+
+
+@pytest.mark.parametrize("name, loops, expected", BROADCASTS)
+def test_broadcasting_leading_shapes(name, loops, expected, rng, dtype):
+    args = [a.astype(dtype) for a in (sample_args(rng, name, s)[i] for i, s in enumerate(loops))]
+    got = as_tuple(call(name, *args))
+    for g, out_core in zip(got, OUTPUTS[name]):
+        assert g.shape == expected + out_core and g.dtype == dtype
+    # Element by element: the same as calling on explicitly broadcast copies.
+    cores = list(SIGNATURES[name].values())
+    full = [np.ascontiguousarray(np.broadcast_to(a, expected + c)) for a, c in zip(args, cores)]
+    assert_same_results(call(name, *full), got, dtype)
+
+
+MULTI_INPUT = [name for name in FUNCTIONS if len(SIGNATURES[name]) > 1]
+
+
+@pytest.mark.parametrize("name", MULTI_INPUT)
+def test_operands_broadcast_over_many_blocks_give_the_same_bits(name, rng, dtype):
+    # Some operands with a zero stride over up to 1000 elements (one vector, a chunk and
+    # one more, blocks and a short last one): their rows are replicated and transposed
+    # once a block, not per chunk, and every element must come out bit for bit as from
+    # contiguous copies.
+    cores = list(SIGNATURES[name].values())
+    count = len(cores)
+    for n in (16, 65, 257, 1000):
+        for subset in range(1, 2**count - 1):
+            args = [a.astype(dtype) for a in sample_args(rng, name, n)]
+            args = [a[0] if subset >> i & 1 else a for i, a in enumerate(args)]
+            full = [np.ascontiguousarray(np.broadcast_to(a, (n,) + c)) for a, c in zip(args, cores)]
+            for g, e in zip(as_tuple(call(name, *args)), as_tuple(call(name, *full))):
+                np.testing.assert_array_equal(g, e)
+
+
+def test_broadcast_against_reference(rng):
+    p, q = quats(rng, (5, 1)), quats(rng, 3)
+    got = qk.multiply(p, q)
+    assert got.shape == (5, 3, 4)
+    assert_close(got, ref.multiply(p, q), scale=10)
+
+
+@pytest.mark.parametrize("name", FUNCTIONS)
+def test_out_is_filled_and_returned(name, rng, dtype):
+    args = [a.astype(dtype) for a in sample_args(rng, name, (2, 3))]
+    expected = as_tuple(call(name, *args))
+    outs = tuple(np.full(e.shape, np.nan, dtype) for e in expected)
+    result = call(name, *args, out=outs if len(outs) > 1 else outs[0])
+    for r, o in zip(as_tuple(result), outs):
+        assert r is o
+    assert_same_results(outs, expected, dtype)
+
+
+@pytest.mark.parametrize(
+    "name, index",
+    [
+        ("multiply", 0),
+        ("multiply", 1),
+        ("conjugate", 0),
+        ("inverse", 0),
+        ("normalize", 0),
+        ("canonical", 0),
+        ("exp", 0),
+        ("log", 0),
+        ("power", 0),
+        ("rotate", 1),
+        ("to_rotvec", None),
+    ],
+)
+def test_out_aliasing_an_input(name, index, rng, dtype):
+    args = [a.astype(dtype) for a in sample_args(rng, name, 10)]
+    expected = call(name, *(a.copy() for a in args))
+    if index is None:  # to_rotvec: (4)->(3) writes into a view of its own input
+        buf = args[0]
+        out = buf[:, :3]
+    else:
+        out = args[index]
+    result = call(name, *args, out=out)
+    assert result is out
+    assert_same_results(out, expected, dtype)
+
+
+def test_multiply_out_aliasing_both_inputs(rng, dtype):
+    q = quats(rng, 10).astype(dtype)
+    expected = ref.multiply(q, q)
+    qk.multiply(q, q, out=q)
+    assert_close(q, expected, dtype, scale=10)
+
+
+def test_out_partially_overlapping_input(rng):
+    # out overlaps the input shifted by one element: numpy must buffer, not race.
+    a = quats(rng, 12)
+    p, q = a[:-1].copy(), a[1:].copy()
+    expected = ref.multiply(p, q)
+    qk.multiply(a[:-1], a[1:], out=a[1:])
+    assert_close(a[1:], expected, scale=10)
+
+
+def test_out_with_lower_precision(rng):
+    q, v = quats(rng, 6), vectors(rng, 6)
+    out = np.empty((6, 3), np.float32)
+    qk.rotate(q, v, out=out)
+    assert_close(out, ref.rotate(q, v), np.float32, scale=5)
+
+
+def test_to_axis_angle_out_pair(rng):
+    q = quats(rng, 8)
+    axis, angle = np.empty((8, 3)), np.empty(8)
+    a, t = qk.to_axis_angle(q, out=(axis, angle))
+    assert a is axis and t is angle
+    ra, rt = ref.to_axis_angle(q)
+    assert_close(axis, ra)
+    assert_close(angle, rt)
+
+
+@pytest.mark.parametrize("name", ["to_matrix", "rotate", "multiply", "norm"])
+def test_non_contiguous_out(name, rng, dtype):
+    args = [a.astype(dtype) for a in sample_args(rng, name, 7)]
+    expected = call(name, *args)
+    big = np.full((14,) + expected.shape[1:] + (2,), np.nan, dtype)
+    out = big[::2, ..., 1]  # strided along the loop and the core axes
+    call(name, *args, out=out)
+    assert_same_results(out, expected, dtype)
+    assert np.isnan(big[1::2]).all() and np.isnan(big[..., 0]).all()  # nothing else written
+
+
+def test_fortran_order_out(rng):
+    q = quats(rng, 9)
+    out = np.empty((9, 3, 3), order="F")
+    qk.to_matrix(q, out=out)
+    assert_same_results(out, qk.to_matrix(q))
+

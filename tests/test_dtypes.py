@@ -1,0 +1,194 @@
+"""The dtypes contract of every public function: which loop numpy's casting rules
+select for each input dtype, promotion, the ``dtype=`` and ``casting=`` keywords, and
+the TypeError naming the function, the argument and the dtype for inputs that have no
+real float loop (complex, object, strings, datetimes, longdouble)."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+import quatkit as qk
+import reference as ref
+from conftest import (
+    FUNCTIONS,
+    REGISTRY,
+    SIGNATURES,
+    as_tuple,
+    assert_close,
+    call,
+    quats,
+    sample_args,
+    unit_quats,
+    valid_args,
+    vectors,
+)
+
+
+def integer_args(name, dtype):
+    """Small non-negative values representable in every integer dtype and bool."""
+    values = {
+        "m": np.eye(3)[[1, 2, 0]],
+        "v": [1, 0, 1],
+        "translation": [0, 1, 1],
+        "axis": [0, 1, 1],
+        "r": [1, 0, 0],
+        "t": 1,
+        "angle": 1,
+    }
+    args = []
+    for arg, c in SIGNATURES[name].items():
+        if arg in values:
+            args.append(np.array(values[arg]).astype(dtype))
+        else:
+            args.append(np.array([1, 0, 1, 1]).astype(dtype))
+    return args
+
+
+@pytest.mark.parametrize(
+    "in_dtype, loop_dtype",
+    [
+        (np.float32, np.float32),
+        (np.float64, np.float64),
+        (np.float16, np.float32),
+        (np.bool_, np.float32),
+        (np.int8, np.float32),
+        (np.uint8, np.float32),
+        (np.int16, np.float32),
+        (np.uint16, np.float32),
+        (np.int32, np.float64),
+        (np.uint32, np.float64),
+        (np.int64, np.float64),
+        (np.uint64, np.float64),
+    ],
+    ids=lambda d: np.dtype(d).name,
+)
+@pytest.mark.parametrize("name", FUNCTIONS)
+def test_loop_selection_follows_numpy_casting(name, in_dtype, loop_dtype):
+    args = integer_args(name, in_dtype)
+    got = as_tuple(call(name, *args))
+    expected = as_tuple(call(name, *(a.astype(loop_dtype) for a in args)))
+    for g, e in zip(got, expected):
+        assert g.dtype == loop_dtype
+        np.testing.assert_array_equal(g, e)
+
+
+def test_mixed_dtypes_promote(rng):
+    q32 = unit_quats(rng, 3).astype(np.float32)
+    assert qk.multiply(q32, q32.astype(np.float64)).dtype == np.float64
+    assert qk.rotate(q32, np.ones((3, 3), np.int16)).dtype == np.float32
+    assert qk.rotate(q32, np.ones((3, 3), np.int32)).dtype == np.float64
+    # Python scalars are weak (NEP 50): they do not promote a float32 array.
+    assert qk.power(q32, 0.5).dtype == np.float32
+    assert qk.from_axis_angle(np.ones(3, np.float32), 1.0).dtype == np.float32
+
+
+def test_lists_compute_in_float64():
+    got = qk.multiply([1, 0, 0, 0], [0, 1, 0, 0])
+    assert got.dtype == np.float64
+    np.testing.assert_array_equal(got, [0, 0, 1, 0])
+
+
+def test_dtype_keyword_selects_the_loop(rng):
+    q, v = quats(rng, 5), vectors(rng, 5)
+    got = qk.rotate(q, v, dtype=np.float32)
+    assert got.dtype == np.float32
+    assert_close(got, qk.rotate(q, v), np.float32, scale=5)
+    assert qk.normalize(q.astype(np.float32), dtype=np.float64).dtype == np.float64
+    assert qk.to_axis_angle(q, dtype=np.float32)[1].dtype == np.float32
+
+
+def test_casting_keyword(rng):
+    q = np.array([[1, 2, 3, 4]], dtype=np.int64)
+    with pytest.raises(TypeError):
+        qk.normalize(q, casting="no")
+    with pytest.raises(TypeError):
+        qk.normalize(q.astype(np.float64), out=np.empty((1, 4), np.float32), casting="safe")
+    out = np.empty((1, 4), np.float32)
+    qk.normalize(q.astype(np.float64), out=out, casting="same_kind")
+    assert_close(out, ref.normalize(q), np.float32)
+
+
+
+def _bad(dtype, shape):
+    if np.dtype(dtype).kind == "U":
+        return np.full(shape, "abc")
+    return np.zeros(shape, dtype=dtype)
+
+
+BAD_DTYPES = [
+    (np.complex128, "complex128"),
+    (np.complex64, "complex64"),
+    (object, "object"),
+    ("<U3", "<U3"),
+    ("datetime64[s]", "datetime64[s]"),
+    ("timedelta64[ms]", "timedelta64[ms]"),
+]
+
+
+DTYPE_CASES = [(name, arg) for name in FUNCTIONS for arg in SIGNATURES[name]]
+
+
+@pytest.mark.parametrize("bad_dtype, shown", BAD_DTYPES, ids=[s for _, s in BAD_DTYPES])
+@pytest.mark.parametrize("name, arg", DTYPE_CASES)
+def test_non_real_dtype_names_function_argument_and_dtype(name, arg, bad_dtype, shown, rng):
+    args = sample_args(rng, name, (2,))
+    index = list(SIGNATURES[name]).index(arg)
+    args[index] = _bad(bad_dtype, args[index].shape)
+    message = f"{name}: `{arg}` must be a real number array (computed in float32 or float64), got {shown}"
+    with pytest.raises(TypeError, match=re.escape(message) + "$"):
+        getattr(qk, name)(*args)
+
+
+def test_complex_input_names_argument_and_dtype():
+    message = "multiply: `q` must be a real number array (computed in float32 or float64), got complex128"
+    with pytest.raises(TypeError, match=re.escape(message)):
+        qk.multiply([0.0, 0, 0, 1], np.array([0, 0, 0, 1j]))
+
+
+def test_complex_python_scalar_and_list():
+    with pytest.raises(TypeError, match=re.escape("power: `t` must be a real number array")):
+        qk.power([0.0, 0, 0, 1], 1j)
+    with pytest.raises(TypeError, match=re.escape("got complex128")):
+        qk.normalize([1j, 0, 0, 0])
+
+
+@pytest.mark.skipif(np.dtype(np.longdouble) == np.dtype(np.float64), reason="longdouble is float64 here")
+@pytest.mark.parametrize("key, arg", [(key, arg) for key, row in REGISTRY.items() for arg in row.arguments])
+def test_longdouble_names_function_argument_and_dtype(key, arg, rng):
+    row = REGISTRY[key]
+    given = dict(zip(row.arguments, valid_args(rng, row, (2,))))
+    row(*given.values())  # the float64 arguments are fine
+    given[arg] = np.asarray(given[arg], np.longdouble)
+    message = (
+        f"{row.name}: `{arg}` must be float32 or float64 (or a type that casts safely to them), got longdouble"
+    )
+    with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
+        row(*given.values())
+
+
+def test_casting_error_names_the_function():
+    with pytest.raises(TypeError, match="^normalize: "):
+        qk.normalize(np.ones(4, dtype=np.int64), casting="no")
+
+
+def test_output_casting_error_names_the_function():
+    # numpy's casting errors are TypeError subclasses whose constructors take extra
+    # arguments; re-raising them must still give a readable message.
+    with pytest.raises(TypeError, match="^normalize: .*int64"):
+        qk.normalize(np.ones(4), out=np.empty(4, np.int64))
+    with pytest.raises(TypeError, match="^rotate: .*float32"):
+        qk.rotate(np.ones(4), np.ones(3), out=np.empty(3, np.float32), casting="safe")
+
+
+@pytest.mark.parametrize("function", [qk.random, qk.identity])
+@pytest.mark.parametrize(
+    "dtype, shown", [(np.int64, "int64"), (np.float16, "float16"), ("complex64", "complex64"), ("foo", "'foo'")]
+)
+def test_a_bad_dtype_is_a_type_error_in_random_and_identity_alike(function, dtype, shown):
+    message = f"{function.__name__}: `dtype` must be float32 or float64, got {shown}"
+    with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
+        function(3, dtype=dtype)
+

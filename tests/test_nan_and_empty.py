@@ -1,0 +1,76 @@
+"""The NaN and empty-input contract of every public function: empty batches give empty
+results of the right shapes and dtype, NaN in gives NaN out in its own row only, and
+quiet NaN input raises no floating-point warning."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import quatkit as qk
+from conftest import (
+    FUNCTIONS,
+    OUTPUTS,
+    SIGNATURES,
+    as_tuple,
+    assert_same_results,
+    call,
+    quats,
+    sample_args,
+)
+
+
+@pytest.mark.parametrize("name", FUNCTIONS)
+@pytest.mark.parametrize("lead", [(0,), (2, 0), (0, 3)])
+def test_empty_batches(name, lead, rng, dtype):
+    args = [a.astype(dtype) for a in sample_args(rng, name, lead)]
+    got = as_tuple(call(name, *args))
+    assert len(got) == len(OUTPUTS[name])
+    for g, c in zip(got, OUTPUTS[name]):
+        assert g.shape == lead + c and g.dtype == dtype
+
+
+def test_empty_broadcasts_against_one(rng):
+    assert qk.multiply(np.empty((0, 4)), quats(rng, 1)).shape == (0, 4)
+    assert qk.rotate(quats(rng, (1,)), np.empty((0, 3))).shape == (0, 3)
+
+
+def _with_nan_row(name, rng, dtype, index):
+    args = [a.astype(dtype) for a in sample_args(rng, name, 3)]
+    clean = as_tuple(call(name, *args))
+    args[index][1] = np.nan
+    return args, clean
+
+
+@pytest.mark.parametrize("name", FUNCTIONS)
+def test_nan_in_nan_out(name, rng, dtype):
+    # An all-NaN argument poisons every output component of its row; the other rows of
+    # the batch are unaffected. (Values only: the warning is the next test's business.)
+    for index in range(len(SIGNATURES[name])):
+        args, clean = _with_nan_row(name, rng, dtype, index)
+        with np.errstate(all="ignore"):
+            got = as_tuple(call(name, *args))
+        for g, c in zip(got, clean):
+            assert np.isnan(g[1]).all(), (name, index, g[1])
+            assert_same_results(g[[0, 2]], c[[0, 2]], dtype)
+
+
+@pytest.mark.parametrize("name", FUNCTIONS)
+def test_nan_input_raises_no_warning(name, rng, dtype):
+    # NaN in -> NaN out quietly, as for np.sin(np.nan): numpy's default errstate turns a
+    # floating-point "invalid" flag into a RuntimeWarning (an error under this suite's
+    # filterwarnings), so the kernels must not raise it for quiet NaN input.
+    for index in range(len(SIGNATURES[name])):
+        args, _ = _with_nan_row(name, rng, dtype, index)
+        call(name, *args)
+
+
+@pytest.mark.parametrize("name", ["multiply", "rotate", "to_matrix", "normalize", "to_rotvec", "from_matrix"])
+def test_single_nan_component_propagates(name, rng):
+    args = sample_args(rng, name, 4)
+    args[0].reshape(4, -1)[:, 0] = np.nan  # first component of the first argument only
+    with np.errstate(all="ignore"):
+        got = as_tuple(call(name, *args))
+    for g in got:
+        assert np.isnan(g.reshape(4, -1)).any(axis=-1).all()
+
