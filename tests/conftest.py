@@ -361,6 +361,10 @@ def _track(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
 #: below (increasing times, points in a disk, ...): ``name -> f(rng, lead) -> list``.
 SAMPLERS: dict = {"interpolate": _track}
 
+#: Arguments that are one value for the whole call, not a batch: a keyframe track is
+#: one track for all its queries, so only ``t`` carries the leading shape.
+UNBATCHED = {"interpolate": frozenset({"times", "keys"})}
+
 #: Arguments whose valid values are non-negative: the generic sampler's values of
 #: these names are taken in absolute value.
 NON_NEGATIVE = frozenset({"weights"})

@@ -9,9 +9,10 @@ import pytest
 
 import quatkit as qk
 from conftest import (
-    FUNCTIONS,
-    OUTPUTS,
-    SIGNATURES,
+    REGISTRY,
+    UNBATCHED,
+    concrete,
+    valid_args,
     as_tuple,
     assert_same_results,
     call,
@@ -20,14 +21,15 @@ from conftest import (
 )
 
 
-@pytest.mark.parametrize("name", FUNCTIONS)
+@pytest.mark.parametrize("key", list(REGISTRY))
 @pytest.mark.parametrize("lead", [(0,), (2, 0), (0, 3)])
-def test_empty_batches(name, lead, rng, dtype):
-    args = [a.astype(dtype) for a in sample_args(rng, name, lead)]
-    got = as_tuple(call(name, *args))
-    assert len(got) == len(OUTPUTS[name])
-    for g, c in zip(got, OUTPUTS[name]):
-        assert g.shape == lead + c and g.dtype == dtype
+def test_empty_batches(key, lead, rng, dtype):
+    row = REGISTRY[key]
+    args = valid_args(rng, row, lead, dtype)
+    got = as_tuple(row(*args))
+    assert len(got) == len(row.outputs)
+    for g, c in zip(got, row.outputs):
+        assert g.shape == lead + concrete(c) and g.dtype == dtype
 
 
 def test_empty_broadcasts_against_one(rng):
@@ -35,34 +37,42 @@ def test_empty_broadcasts_against_one(rng):
     assert qk.rotate(quats(rng, (1,)), np.empty((0, 3))).shape == (0, 3)
 
 
-def _with_nan_row(name, rng, dtype, index):
-    args = [a.astype(dtype) for a in sample_args(rng, name, 3)]
-    clean = as_tuple(call(name, *args))
+def _with_nan_row(row, rng, dtype, index):
+    args = valid_args(rng, row, (3,), dtype)
+    clean = as_tuple(row(*args))
     args[index][1] = np.nan
     return args, clean
 
 
-@pytest.mark.parametrize("name", FUNCTIONS)
-def test_nan_in_nan_out(name, rng, dtype):
+def batched(row):
+    """The indices of ``row``'s arguments that carry the batch (a row of NaN in one of
+    them is a row of the batch): all but the UNBATCHED ones."""
+    return [i for i, arg in enumerate(row.arguments) if arg not in UNBATCHED.get(row.name, ())]
+
+
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_nan_in_nan_out(key, rng, dtype):
     # An all-NaN argument poisons every output component of its row; the other rows of
     # the batch are unaffected. (Values only: the warning is the next test's business.)
-    for index in range(len(SIGNATURES[name])):
-        args, clean = _with_nan_row(name, rng, dtype, index)
+    row = REGISTRY[key]
+    for index in batched(row):
+        args, clean = _with_nan_row(row, rng, dtype, index)
         with np.errstate(all="ignore"):
-            got = as_tuple(call(name, *args))
+            got = as_tuple(row(*args))
         for g, c in zip(got, clean):
-            assert np.isnan(g[1]).all(), (name, index, g[1])
+            assert np.isnan(g[1]).all(), (key, index, g[1])
             assert_same_results(g[[0, 2]], c[[0, 2]], dtype)
 
 
-@pytest.mark.parametrize("name", FUNCTIONS)
-def test_nan_input_raises_no_warning(name, rng, dtype):
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_nan_input_raises_no_warning(key, rng, dtype):
     # NaN in -> NaN out quietly, as for np.sin(np.nan): numpy's default errstate turns a
     # floating-point "invalid" flag into a RuntimeWarning (an error under this suite's
     # filterwarnings), so the kernels must not raise it for quiet NaN input.
-    for index in range(len(SIGNATURES[name])):
-        args, _ = _with_nan_row(name, rng, dtype, index)
-        call(name, *args)
+    row = REGISTRY[key]
+    for index in batched(row):
+        args, _ = _with_nan_row(row, rng, dtype, index)
+        row(*args)
 
 
 @pytest.mark.parametrize("name", ["multiply", "rotate", "to_matrix", "normalize", "to_rotvec", "from_matrix"])
