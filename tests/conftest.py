@@ -365,6 +365,11 @@ SAMPLERS: dict = {"interpolate": _track}
 #: one track for all its queries, so only ``t`` carries the leading shape.
 UNBATCHED = {"interpolate": frozenset({"times", "keys"})}
 
+def batched(row: Public) -> list[int]:
+    """The indices of ``row``'s arguments that carry the batch: all but the UNBATCHED."""
+    return [i for i, arg in enumerate(row.arguments) if arg not in UNBATCHED.get(row.name, ())]
+
+
 #: Arguments whose valid values are non-negative: the generic sampler's values of
 #: these names are taken in absolute value.
 NON_NEGATIVE = frozenset({"weights"})

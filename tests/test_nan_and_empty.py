@@ -10,7 +10,7 @@ import pytest
 import quatkit as qk
 from conftest import (
     REGISTRY,
-    UNBATCHED,
+    batched,
     concrete,
     valid_args,
     as_tuple,
@@ -42,12 +42,6 @@ def _with_nan_row(row, rng, dtype, index):
     clean = as_tuple(row(*args))
     args[index][1] = np.nan
     return args, clean
-
-
-def batched(row):
-    """The indices of ``row``'s arguments that carry the batch (a row of NaN in one of
-    them is a row of the batch): all but the UNBATCHED ones."""
-    return [i for i, arg in enumerate(row.arguments) if arg not in UNBATCHED.get(row.name, ())]
 
 
 @pytest.mark.parametrize("key", list(REGISTRY))

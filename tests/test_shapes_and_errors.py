@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import quatkit as qk
-from conftest import FUNCTIONS, SIGNATURES, sample_args
+from conftest import REGISTRY, SEQUENCE_LENGTH, UNBATCHED, batched, valid_args
 
 
 def expected_core(core):
@@ -26,25 +26,58 @@ def _bad_shapes(core):
         return [(5, 4), (2, 2), (), (4,), (2,), (3, 1), (3, 4)]
     if core == (3, 3):
         return [(5, 3, 4), (5, 4, 3), (3,), (9,), (), (3, 1), (2, 2, 2)]
+    if core == (2,):
+        return [(5, 3), (), (3,), (2, 1), (2, 3)]
+    # Scalar cores: every shape is a batch of scalars. Cores with a sequence length
+    # (a string) are refused with a message naming the argument that fixed the
+    # length: test_a_sequence_length_that_differs_names_both_arguments.
     return []
 
 
 SHAPE_CASES = [
-    (name, arg, shape)
-    for name in FUNCTIONS
-    for arg, core in SIGNATURES[name].items()
+    (key, arg, shape)
+    for key, row in REGISTRY.items()
+    for arg, core in row.arguments.items()
     for shape in _bad_shapes(core)
 ]
 
 
-@pytest.mark.parametrize("name, arg, shape", SHAPE_CASES, ids=lambda x: str(x).replace(" ", ""))
-def test_wrong_core_shape_names_function_and_argument(name, arg, shape, rng):
-    args = sample_args(rng, name, ())  # valid single-element arguments
-    index = list(SIGNATURES[name]).index(arg)
+@pytest.mark.parametrize("key, arg, shape", SHAPE_CASES, ids=lambda x: str(x).replace(" ", ""))
+def test_wrong_core_shape_names_function_and_argument(key, arg, shape, rng):
+    row = REGISTRY[key]
+    args = valid_args(rng, row, ())  # valid single-element arguments
+    index = list(row.arguments).index(arg)
     args[index] = np.ones(shape)
-    message = f"{name}: `{arg}` must have shape {expected_core(SIGNATURES[name][arg])}, got {shape}"
+    message = f"{row.name}: `{arg}` must have shape {expected_core(row.arguments[arg])}, got {shape}"
     with pytest.raises(ValueError, match=re.escape(message) + "$"):
-        getattr(qk, name)(*args)
+        row(*args)
+
+
+#: (row, the argument that fixes the sequence length, an argument that must match it):
+#: every later argument with a sequence core against the first. The keyframe track
+#: (``interpolate``) is one track, not a batch: its messages name the length K, in
+#: test_interpolate.py.
+SEQUENCE_CASES = [
+    (key, sequence[0], arg)
+    for key, row in REGISTRY.items()
+    if row.name not in UNBATCHED
+    for sequence in [[a for a, core in row.arguments.items() if any(isinstance(d, str) for d in core)]]
+    for arg in sequence[1:]
+]
+
+
+@pytest.mark.parametrize("key, first, arg", SEQUENCE_CASES)
+def test_a_sequence_length_that_differs_names_both_arguments(key, first, arg, rng):
+    row = REGISTRY[key]
+    args = valid_args(rng, row, ())
+    index = list(row.arguments).index(arg)
+    args[index] = args[index][:-1]  # one element short of the length `first` gives
+    message = (
+        f"{row.name}: `{arg}` must have shape {expected_core(row.arguments[arg])} with n = {SEQUENCE_LENGTH} as in `{first}`,"
+        f" got {args[index].shape}"
+    )
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        row(*args)
 
 
 def test_wrong_core_shape_names_function_argument_and_shapes():
@@ -71,18 +104,23 @@ def test_wrong_shape_is_reported_for_keyword_arguments():
 # ------------------------------------------------------------- broadcasting
 
 
-TWO_ARGUMENTS = [name for name in FUNCTIONS if len(SIGNATURES[name]) == 2]
+#: Rows with two or more batched arguments: the first two are given loop shapes that
+#: do not broadcast, the others one element.
+MULTI_ARGUMENT = [key for key, row in REGISTRY.items() if len(batched(row)) >= 2]
 
 
-@pytest.mark.parametrize("name", TWO_ARGUMENTS)
+@pytest.mark.parametrize("key", MULTI_ARGUMENT)
 @pytest.mark.parametrize("loops", [((2,), (3,)), ((4, 2), (3,)), ((2, 1, 5), (2, 4))])
-def test_loop_dimensions_that_do_not_broadcast(name, loops, rng):
-    a_name, b_name = SIGNATURES[name]
-    a = sample_args(rng, name, loops[0])[0]
-    b = sample_args(rng, name, loops[1])[1]
-    message = f"{name}: cannot broadcast `{a_name}` with shape {a.shape} against `{b_name}` with shape {b.shape}"
+def test_loop_dimensions_that_do_not_broadcast(key, loops, rng):
+    row = REGISTRY[key]
+    i, j = batched(row)[:2]
+    a_name, b_name = list(row.arguments)[i], list(row.arguments)[j]
+    args = valid_args(rng, row, ())
+    a = args[i] = valid_args(rng, row, loops[0])[i]
+    b = args[j] = valid_args(rng, row, loops[1])[j]
+    message = f"{row.name}: cannot broadcast `{a_name}` with shape {a.shape} against `{b_name}` with shape {b.shape}"
     with pytest.raises(ValueError, match=re.escape(message) + "$"):
-        getattr(qk, name)(a, b)
+        row(*args)
 
 
 def test_broadcast_failure_names_both_arguments_and_shapes():
