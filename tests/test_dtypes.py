@@ -12,23 +12,12 @@ import pytest
 
 import quatkit as qk
 import reference as ref
-from conftest import (
-    FUNCTIONS,
-    REGISTRY,
-    SIGNATURES,
-    as_tuple,
-    assert_close,
-    call,
-    quats,
-    sample_args,
-    unit_quats,
-    valid_args,
-    vectors,
-)
+from conftest import REGISTRY, as_tuple, assert_close, quats, unit_quats, valid_args, vectors
 
 
-def integer_args(name, dtype):
-    """Small non-negative values representable in every integer dtype and bool."""
+def integer_args(row, dtype):
+    """Small non-negative values representable in every integer dtype and bool: by
+    argument name, else by core shape (a sequence of two; increasing key times)."""
     values = {
         "m": np.eye(3)[[1, 2, 0]],
         "v": [1, 0, 1],
@@ -37,13 +26,20 @@ def integer_args(name, dtype):
         "r": [1, 0, 0],
         "t": 1,
         "angle": 1,
+        "times": [0, 1],
+    }
+    by_core = {
+        (4,): [1, 0, 1, 1],
+        (3,): [1, 0, 1],
+        (2,): [1, 0],
+        (): 1,
+        ("n", 4): [[1, 0, 1, 1], [0, 1, 1, 1]],
+        ("n", 3): [[1, 0, 1], [0, 1, 1]],
+        ("n",): [1, 1],
     }
     args = []
-    for arg, c in SIGNATURES[name].items():
-        if arg in values:
-            args.append(np.array(values[arg]).astype(dtype))
-        else:
-            args.append(np.array([1, 0, 1, 1]).astype(dtype))
+    for arg, c in row.arguments.items():
+        args.append(np.array(values[arg] if arg in values else by_core[c]).astype(dtype))
     return args
 
 
@@ -65,11 +61,12 @@ def integer_args(name, dtype):
     ],
     ids=lambda d: np.dtype(d).name,
 )
-@pytest.mark.parametrize("name", FUNCTIONS)
-def test_loop_selection_follows_numpy_casting(name, in_dtype, loop_dtype):
-    args = integer_args(name, in_dtype)
-    got = as_tuple(call(name, *args))
-    expected = as_tuple(call(name, *(a.astype(loop_dtype) for a in args)))
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_loop_selection_follows_numpy_casting(key, in_dtype, loop_dtype):
+    row = REGISTRY[key]
+    args = integer_args(row, in_dtype)
+    got = as_tuple(row(*args))
+    expected = as_tuple(row(*(a.astype(loop_dtype) for a in args)))
     for g, e in zip(got, expected):
         assert g.dtype == loop_dtype
         np.testing.assert_array_equal(g, e)
@@ -128,18 +125,19 @@ BAD_DTYPES = [
 ]
 
 
-DTYPE_CASES = [(name, arg) for name in FUNCTIONS for arg in SIGNATURES[name]]
+DTYPE_CASES = [(key, arg) for key, row in REGISTRY.items() for arg in row.arguments]
 
 
 @pytest.mark.parametrize("bad_dtype, shown", BAD_DTYPES, ids=[s for _, s in BAD_DTYPES])
-@pytest.mark.parametrize("name, arg", DTYPE_CASES)
-def test_non_real_dtype_names_function_argument_and_dtype(name, arg, bad_dtype, shown, rng):
-    args = sample_args(rng, name, (2,))
-    index = list(SIGNATURES[name]).index(arg)
+@pytest.mark.parametrize("key, arg", DTYPE_CASES)
+def test_non_real_dtype_names_function_argument_and_dtype(key, arg, bad_dtype, shown, rng):
+    row = REGISTRY[key]
+    args = valid_args(rng, row, (2,))
+    index = list(row.arguments).index(arg)
     args[index] = _bad(bad_dtype, args[index].shape)
-    message = f"{name}: `{arg}` must be a real number array (computed in float32 or float64), got {shown}"
+    message = f"{row.name}: `{arg}` must be a real number array (computed in float32 or float64), got {shown}"
     with pytest.raises(TypeError, match=re.escape(message) + "$"):
-        getattr(qk, name)(*args)
+        row(*args)
 
 
 def test_complex_input_names_argument_and_dtype():
