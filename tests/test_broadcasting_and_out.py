@@ -11,7 +11,10 @@ import pytest
 import quatkit as qk
 import reference as ref
 from conftest import (
-    FUNCTIONS,
+    REGISTRY,
+    batched,
+    concrete,
+    valid_args,
     OUTPUTS,
     SIGNATURES,
     as_tuple,
@@ -54,23 +57,25 @@ def test_broadcasting_leading_shapes(name, loops, expected, rng, dtype):
     assert_same_results(call(name, *full), got, dtype)
 
 
-MULTI_INPUT = [name for name in FUNCTIONS if len(SIGNATURES[name]) > 1]
+#: Rows with two or more batched arguments (the others are one value for the call).
+MULTI_INPUT = [key for key, row in REGISTRY.items() if len(batched(row)) > 1]
 
 
-@pytest.mark.parametrize("name", MULTI_INPUT)
-def test_operands_broadcast_over_many_blocks_give_the_same_bits(name, rng, dtype):
+@pytest.mark.parametrize("key", MULTI_INPUT)
+def test_operands_broadcast_over_many_blocks_give_the_same_bits(key, rng, dtype):
     # Some operands with a zero stride over up to 1000 elements (one vector, a chunk and
     # one more, blocks and a short last one): their rows are replicated and transposed
     # once a block, not per chunk, and every element must come out bit for bit as from
     # contiguous copies.
-    cores = list(SIGNATURES[name].values())
+    row = REGISTRY[key]
+    cores = [concrete(c) for c in row.arguments.values()]
     count = len(cores)
     for n in (16, 65, 257, 1000):
         for subset in range(1, 2**count - 1):
-            args = [a.astype(dtype) for a in sample_args(rng, name, n)]
+            args = valid_args(rng, row, (n,), dtype)
             args = [a[0] if subset >> i & 1 else a for i, a in enumerate(args)]
             full = [np.ascontiguousarray(np.broadcast_to(a, (n,) + c)) for a, c in zip(args, cores)]
-            for g, e in zip(as_tuple(call(name, *args)), as_tuple(call(name, *full))):
+            for g, e in zip(as_tuple(row(*args)), as_tuple(row(*full))):
                 np.testing.assert_array_equal(g, e)
 
 
@@ -81,12 +86,13 @@ def test_broadcast_against_reference(rng):
     assert_close(got, ref.multiply(p, q), scale=10)
 
 
-@pytest.mark.parametrize("name", FUNCTIONS)
-def test_out_is_filled_and_returned(name, rng, dtype):
-    args = [a.astype(dtype) for a in sample_args(rng, name, (2, 3))]
-    expected = as_tuple(call(name, *args))
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_out_is_filled_and_returned(key, rng, dtype):
+    row = REGISTRY[key]
+    args = valid_args(rng, row, (2, 3), dtype)
+    expected = as_tuple(row(*args))
     outs = tuple(np.full(e.shape, np.nan, dtype) for e in expected)
-    result = call(name, *args, out=outs if len(outs) > 1 else outs[0])
+    result = row(*args, out=outs if len(outs) > 1 else outs[0])
     for r, o in zip(as_tuple(result), outs):
         assert r is o
     assert_same_results(outs, expected, dtype)
