@@ -11,18 +11,18 @@ import pytest
 import quatkit as qk
 import reference as ref
 from conftest import (
-    REGISTRY,
-    batched,
-    concrete,
-    valid_args,
     OUTPUTS,
+    REGISTRY,
     SIGNATURES,
     as_tuple,
     assert_close,
     assert_same_results,
+    batched,
     call,
+    concrete,
     quats,
     sample_args,
+    valid_args,
     vectors,
 )
 

@@ -10,14 +10,14 @@ import pytest
 import quatkit as qk
 from conftest import (
     REGISTRY,
-    batched,
-    concrete,
-    valid_args,
     as_tuple,
     assert_same_results,
+    batched,
     call,
+    concrete,
     quats,
     sample_args,
+    valid_args,
 )
 
 

@@ -20,17 +20,18 @@ from conftest import (
     DTYPES,
     FUNCTIONS,
     IDENTITY,
+    LARGE,
     NOT_ARRAY_FUNCTIONS,
     OUTPUTS,
     REGISTRY,
     SIGNATURES,
-    LARGE,
     assert_close,
     assert_same_results,
     call,
     quats,
     sample_args,
     unit_quats,
+    valid_args,
     vectors,
 )
 
@@ -84,11 +85,12 @@ def test_core_argument_names_match_the_facade():
         assert tuple(core.ARGUMENTS[name]) == tuple(arguments), name
 
 
-@pytest.mark.parametrize("name", FUNCTIONS)
-def test_facade_accepts_keyword_arguments(name, rng):
-    args = sample_args(rng, name, 3)
-    kwargs = dict(zip(SIGNATURES[name], args))
-    assert_same_results(call(name, **kwargs), call(name, *args))
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_facade_accepts_keyword_arguments(key, rng):
+    row = REGISTRY[key]
+    args = valid_args(rng, row, (3,))
+    kwargs = dict(zip(row.arguments, args))
+    assert_same_results(call(row.name, **kwargs, **row.options), row(*args))
 
 
 # --------------------------------------------------------------- strides
@@ -111,14 +113,15 @@ def layouts(a):
         yield "strided_core", wide[..., 1]
 
 
-@pytest.mark.parametrize("name", FUNCTIONS)
-def test_unusual_strides_give_the_same_values(name, rng, dtype):
-    args = [a.astype(dtype) for a in sample_args(rng, name, 11)]
-    expected = call(name, *args)
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_unusual_strides_give_the_same_values(key, rng, dtype):
+    row = REGISTRY[key]
+    args = valid_args(rng, row, (11,), dtype)
+    expected = row(*args)
     for i, a in enumerate(args):
         for label, view in layouts(a):
             assert np.array_equal(view, a)
-            got = call(name, *args[:i], view, *args[i + 1 :])
+            got = row(*args[:i], view, *args[i + 1 :])
             assert_same_results(got, expected, dtype)
 
 
