@@ -54,15 +54,11 @@ def ufunc_spec(name: str) -> tuple[dict, list]:
     return dict(zip(_core.ARGUMENTS[name], inputs)), list(outputs)
 
 
-#: The functions of the algebra, rotation and conversion modules that are one ufunc
-#: of their own name, in the modules' order. The fixtures and sweeps below are
-#: driven by them.
-FUNCTIONS = tuple(
-    name
-    for module in (quatkit.algebra, quatkit.rotation, quatkit.convert)
-    for name in module.__all__
-    if isinstance(getattr(_core, name, None), np.ufunc)
-)
+#: The public functions that are one ufunc of their own name (``quatkit.ufuncs.<name>``),
+#: in ``quatkit.__all__``'s order: the raw-ufunc tests are driven by them. The other
+#: public array functions (a name over several compiled variants, a track) have rows
+#: of their own in VARIANTS.
+FUNCTIONS = tuple(name for name in quatkit.__all__ if isinstance(getattr(_core, name, None), np.ufunc))
 
 #: Each function's façade argument names and their core shapes.
 SIGNATURES = {name: ufunc_spec(name)[0] for name in FUNCTIONS}
@@ -115,19 +111,10 @@ def near_half_turns(rng: np.random.Generator, n: int, eps: float = 1e-7) -> np.n
 
 
 def sample_args(rng: np.random.Generator, name: str, n: int | tuple[int, ...] = 8) -> list[np.ndarray]:
-    """Valid float64 arguments of the function ``name``, with leading shape ``n``."""
+    """Valid float64 arguments of the function ``name``, with leading shape ``n``:
+    ``valid_args`` of its REGISTRY row."""
     shape = (n,) if isinstance(n, int) else tuple(n)
-    args = []
-    for arg, core in SIGNATURES[name].items():
-        if name == "from_matrix":
-            args.append(to_matrix_np(unit_quats(rng, shape)))
-        elif core == (4,):
-            args.append(quats(rng, shape))
-        elif core == (3,):
-            args.append(vectors(rng, shape))
-        else:  # scalar t or angle
-            args.append(rng.uniform(-2.0, 2.0, size=shape))
-    return args
+    return valid_args(rng, REGISTRY[name], shape)
 
 
 def to_matrix_np(q: np.ndarray) -> np.ndarray:
@@ -279,8 +266,10 @@ def _keyword_only(function, name: str) -> bool:
     return parameter is not None and parameter.kind is inspect.Parameter.KEYWORD_ONLY
 
 
-#: Functions whose non-array options select among compiled variants: one row per
-#: variant the sweeps exercise, ``id -> (function, options, the ufunc it runs)``.
+#: The rows beyond FUNCTIONS': a function whose options (or a keyword-only argument)
+#: select among compiled variants gets one row per variant the sweeps exercise, and a
+#: function over another ufunc the row of that ufunc's spec:
+#: ``id -> (function, options, the ufunc it runs)``.
 VARIANTS = {
     "from_euler-xyz": ("from_euler", {"seq": "xyz"}, "from_euler_xyz_extrinsic"),
     "from_euler-ZXZ": ("from_euler", {"seq": "ZXZ"}, "from_euler_zxz_intrinsic"),
@@ -288,25 +277,10 @@ VARIANTS = {
     "to_euler-xyz": ("to_euler", {"seq": "xyz"}, "to_euler_xyz_extrinsic"),
     "to_euler-ZXZ": ("to_euler", {"seq": "ZXZ"}, "to_euler_zxz_intrinsic"),
     "to_euler-zyx-degrees": ("to_euler", {"seq": "zyx", "degrees": True}, "to_euler_zyx_extrinsic"),
-    # interpolation and motion: their own test modules check the math; the sweeps
-    # here check hostile input, memory and concurrency over them too.
-    "slerp": ("slerp", {}, "slerp"),
-    "nlerp": ("nlerp", {}, "nlerp"),
-    "squad": ("squad", {}, "squad"),
-    "squad_control": ("squad_control", {}, "squad_control"),
-    "integrate": ("integrate", {}, "integrate"),
-    "angular_velocity": ("angular_velocity", {}, "angular_velocity"),
     "slerp-spins": ("slerp", {}, "slerp_spins"),
     "integrate-body": ("integrate", {"frame": "body"}, "integrate_body"),
     "angular_velocity-body": ("angular_velocity", {"frame": "body"}, "angular_velocity_body"),
-    "integrate_path": ("integrate_path", {}, "integrate_path"),
     "integrate_path-body": ("integrate_path", {"frame": "body"}, "integrate_path_body"),
-    "from_two_vectors": ("from_two_vectors", {}, "from_two_vectors"),
-    "arcball": ("arcball", {}, "arcball"),
-    "arcball_point": ("arcball_point", {}, "arcball_point"),
-    "swing_twist": ("swing_twist", {}, "swing_twist"),
-    "mean": ("mean", {}, "mean"),
-    "align_vectors": ("align_vectors", {}, "align_vectors"),
     # a keyframe track: the track ufunc's spec (times (n), keys (n, 4), queries ())
     "interpolate": ("interpolate", {}, "track_slerp"),
 }
