@@ -2,6 +2,11 @@
 
 Test modules import the plain helpers (``from conftest import ...``) and take the
 fixtures (``rng``, ``dtype``, ``tol``) by name. Everything random is seeded.
+
+REGISTRY is the one registry of the public array functions (their argument names and
+core shapes read from the extension at import) and ``valid_args`` its one sampler of
+valid arguments; the contract files (test_shapes_and_errors, test_dtypes,
+test_broadcasting_and_out, test_nan_and_empty) sweep every row of it.
 """
 
 from __future__ import annotations
@@ -338,6 +343,7 @@ SAMPLERS: dict = {"interpolate": _track}
 #: Arguments that are one value for the whole call, not a batch: a keyframe track is
 #: one track for all its queries, so only ``t`` carries the leading shape.
 UNBATCHED = {"interpolate": frozenset({"times", "keys"})}
+
 
 def batched(row: Public) -> list[int]:
     """The indices of ``row``'s arguments that carry the batch: all but the UNBATCHED."""
