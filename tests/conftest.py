@@ -2,13 +2,18 @@
 
 Test modules import the plain helpers (``from conftest import ...``) and take the
 fixtures (``rng``, ``dtype``, ``tol``) by name. Everything random is seeded.
+
+REGISTRY is the one registry of the public array functions (their argument names and
+core shapes read from the extension at import) and ``valid_args`` its one sampler of
+valid arguments; the contract files (test_shapes_and_errors, test_dtypes,
+test_broadcasting_and_out, test_nan_and_empty) sweep every row of it.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
+import inspect
 import os
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -42,6 +47,9 @@ TOLERANCES = {
 
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
 
+#: A batch large enough to be split over the thread pool's workers.
+LARGE = 300_000
+
 def ufunc_spec(name: str) -> tuple[dict, list]:
     """The ufunc ``quatkit._core.<name>``'s argument names with their core shapes, and
     its outputs' core shapes, as the extension registers them (a length shared by
@@ -51,15 +59,11 @@ def ufunc_spec(name: str) -> tuple[dict, list]:
     return dict(zip(_core.ARGUMENTS[name], inputs)), list(outputs)
 
 
-#: The functions of the algebra, rotation and conversion modules that are one ufunc
-#: of their own name, in the modules' order. The fixtures and sweeps below are
-#: driven by them.
-FUNCTIONS = tuple(
-    name
-    for module in (quatkit.algebra, quatkit.rotation, quatkit.convert)
-    for name in module.__all__
-    if isinstance(getattr(_core, name, None), np.ufunc)
-)
+#: The public functions that are one ufunc of their own name (``quatkit.ufuncs.<name>``),
+#: in ``quatkit.__all__``'s order: the raw-ufunc tests are driven by them. The other
+#: public array functions (a name over several compiled variants, a track) have rows
+#: of their own in VARIANTS.
+FUNCTIONS = tuple(name for name in quatkit.__all__ if isinstance(getattr(_core, name, None), np.ufunc))
 
 #: Each function's façade argument names and their core shapes.
 SIGNATURES = {name: ufunc_spec(name)[0] for name in FUNCTIONS}
@@ -112,19 +116,10 @@ def near_half_turns(rng: np.random.Generator, n: int, eps: float = 1e-7) -> np.n
 
 
 def sample_args(rng: np.random.Generator, name: str, n: int | tuple[int, ...] = 8) -> list[np.ndarray]:
-    """Valid float64 arguments of the function ``name``, with leading shape ``n``."""
+    """Valid float64 arguments of the function ``name``, with leading shape ``n``:
+    ``valid_args`` of its REGISTRY row."""
     shape = (n,) if isinstance(n, int) else tuple(n)
-    args = []
-    for arg, core in SIGNATURES[name].items():
-        if name == "from_matrix":
-            args.append(to_matrix_np(unit_quats(rng, shape)))
-        elif core == (4,):
-            args.append(quats(rng, shape))
-        elif core == (3,):
-            args.append(vectors(rng, shape))
-        else:  # scalar t or angle
-            args.append(rng.uniform(-2.0, 2.0, size=shape))
-    return args
+    return valid_args(rng, REGISTRY[name], shape)
 
 
 def to_matrix_np(q: np.ndarray) -> np.ndarray:
@@ -162,6 +157,28 @@ def sign_aligned(q, reference) -> np.ndarray:
 def assert_same_quat_up_to_sign(actual, expected, dtype=np.float64, scale: float = 1.0) -> None:
     """``actual == ±expected`` element by element (the double cover)."""
     assert_close(sign_aligned(actual, expected), expected, dtype, scale)
+
+
+def call(name, *args, **kwargs):
+    """``quatkit.<name>(*args, **kwargs)``."""
+    return getattr(quatkit, name)(*args, **kwargs)
+
+
+def as_tuple(result):
+    """A function's outputs as a tuple (one output or several)."""
+    return result if isinstance(result, tuple) else (result,)
+
+
+def assert_same_results(a, b, dtype=np.float64):
+    """Equal up to a couple of rounding errors (a fast path may reorder nothing else)."""
+    a, b = as_tuple(a), as_tuple(b)
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        x, y = np.asarray(x), np.asarray(y)
+        assert x.shape == y.shape and x.dtype == y.dtype
+        e = np.finfo(dtype).eps
+        np.testing.assert_allclose(x, y, rtol=4 * e, atol=4 * e)
+
 
 
 def eps(dtype) -> float:
@@ -239,13 +256,25 @@ class Public(NamedTuple):
     options: dict
 
     def __call__(self, *args, **kwargs):
-        import quatkit
+        # Arguments in ``arguments``' order; those the façade takes by keyword only
+        # (``slerp``'s ``spins``) are passed by name.
+        function = getattr(quatkit, self.name)
+        names = list(self.arguments)[: len(args)]
+        keyword = {n for n in names if _keyword_only(function, n)}
+        positional = [a for n, a in zip(names, args) if n not in keyword]
+        named = {n: a for n, a in zip(names, args) if n in keyword}
+        return function(*positional, **named, **self.options, **kwargs)
 
-        return getattr(quatkit, self.name)(*args, **self.options, **kwargs)
+
+def _keyword_only(function, name: str) -> bool:
+    parameter = inspect.signature(function).parameters.get(name)
+    return parameter is not None and parameter.kind is inspect.Parameter.KEYWORD_ONLY
 
 
-#: Functions whose non-array options select among compiled variants: one row per
-#: variant the sweeps exercise, ``id -> (function, options, the ufunc it runs)``.
+#: The rows beyond FUNCTIONS': a function whose options (or a keyword-only argument)
+#: select among compiled variants gets one row per variant the sweeps exercise, and a
+#: function over another ufunc the row of that ufunc's spec:
+#: ``id -> (function, options, the ufunc it runs)``.
 VARIANTS = {
     "from_euler-xyz": ("from_euler", {"seq": "xyz"}, "from_euler_xyz_extrinsic"),
     "from_euler-ZXZ": ("from_euler", {"seq": "ZXZ"}, "from_euler_zxz_intrinsic"),
@@ -253,23 +282,43 @@ VARIANTS = {
     "to_euler-xyz": ("to_euler", {"seq": "xyz"}, "to_euler_xyz_extrinsic"),
     "to_euler-ZXZ": ("to_euler", {"seq": "ZXZ"}, "to_euler_zxz_intrinsic"),
     "to_euler-zyx-degrees": ("to_euler", {"seq": "zyx", "degrees": True}, "to_euler_zyx_extrinsic"),
-    # interpolation and motion: their own test modules check the math; the sweeps
-    # here check hostile input, memory and concurrency over them too.
-    "slerp": ("slerp", {}, "slerp"),
-    "nlerp": ("nlerp", {}, "nlerp"),
-    "squad": ("squad", {}, "squad"),
-    "squad_control": ("squad_control", {}, "squad_control"),
-    "integrate": ("integrate", {}, "integrate"),
+    "slerp-spins": ("slerp", {}, "slerp_spins"),
     "integrate-body": ("integrate", {"frame": "body"}, "integrate_body"),
-    "angular_velocity": ("angular_velocity", {}, "angular_velocity"),
-    "from_two_vectors": ("from_two_vectors", {}, "from_two_vectors"),
-    "arcball": ("arcball", {}, "arcball"),
-    "swing_twist": ("swing_twist", {}, "swing_twist"),
+    "angular_velocity-body": ("angular_velocity", {"frame": "body"}, "angular_velocity_body"),
+    "integrate_path-body": ("integrate_path", {"frame": "body"}, "integrate_path_body"),
+    # a keyframe track: the track ufunc's spec (times (n), keys (n, 4), queries ())
+    "interpolate": ("interpolate", {}, "track_slerp"),
 }
 
-#: Every public array function: SIGNATURES' rows (no options) and VARIANTS' rows.
-PUBLIC = {name: Public(name, SIGNATURES[name], OUTPUTS[name], {}) for name in SIGNATURES}
-PUBLIC.update({key: Public(fn, *ufunc_spec(ufunc), opts) for key, (fn, opts, ufunc) in VARIANTS.items()})
+#: The public names that are no array function of the registry, each for a reason:
+#: a constructor from a shape (``identity``, ``random``: their own tests), the thread
+#: pool's setters (the threads contract's own tests), the version and the raw ufuncs.
+NOT_ARRAY_FUNCTIONS = frozenset(
+    {"__version__", "ufuncs", "identity", "random", "set_num_threads", "get_num_threads"}
+)
+
+#: Every public array function: SIGNATURES' rows (no options) and VARIANTS' rows. The
+#: contract sweeps run over all of it; every name of ``quatkit.__all__`` is a row's
+#: function or in NOT_ARRAY_FUNCTIONS.
+REGISTRY = {name: Public(name, SIGNATURES[name], OUTPUTS[name], {}) for name in SIGNATURES}
+REGISTRY.update({key: Public(fn, *ufunc_spec(ufunc), opts) for key, (fn, opts, ufunc) in VARIANTS.items()})
+
+#: Rows that test_hostile.py's per-function tables (its expected shapes, special
+#: values and casts) have no entries for: sequence core dimensions, keyword-only
+#: arguments and the body-frame rate. Its sweeps run over PUBLIC, the rest.
+NOT_IN_HOSTILE_TABLES = frozenset(
+    {
+        "slerp-spins",
+        "angular_velocity-body",
+        "integrate_path",
+        "integrate_path-body",
+        "arcball_point",
+        "mean",
+        "align_vectors",
+        "interpolate",
+    }
+)
+PUBLIC = {key: row for key, row in REGISTRY.items() if key not in NOT_IN_HOSTILE_TABLES}
 
 #: Length given to a sequence core dimension (a string in a core shape) by default.
 SEQUENCE_LENGTH = 5
@@ -280,21 +329,43 @@ def concrete(core: tuple, length: int = SEQUENCE_LENGTH) -> tuple[int, ...]:
     return tuple(length if isinstance(d, str) else d for d in core)
 
 
+def _track(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
+    """A keyframe track: strictly increasing ``times`` (n), ``keys`` (n, 4), and
+    queries ``t`` of shape ``lead`` inside and outside [times[0], times[-1]]."""
+    times = np.cumsum(rng.uniform(0.5, 1.5, SEQUENCE_LENGTH))
+    return [times, quats(rng, SEQUENCE_LENGTH), rng.uniform(0.0, times[-1] + 1.0, size=lead)]
+
+
 #: Samplers of valid arguments for functions that need more than the generic ones
 #: below (increasing times, points in a disk, ...): ``name -> f(rng, lead) -> list``.
-SAMPLERS: dict = {}
+SAMPLERS: dict = {"interpolate": _track}
+
+#: Arguments that are one value for the whole call, not a batch: a keyframe track is
+#: one track for all its queries, so only ``t`` carries the leading shape.
+UNBATCHED = {"interpolate": frozenset({"times", "keys"})}
+
+
+def batched(row: Public) -> list[int]:
+    """The indices of ``row``'s arguments that carry the batch: all but the UNBATCHED."""
+    return [i for i, arg in enumerate(row.arguments) if arg not in UNBATCHED.get(row.name, ())]
+
+
+#: Arguments whose valid values are non-negative: the generic sampler's values of
+#: these names are taken in absolute value.
+NON_NEGATIVE = frozenset({"weights"})
 
 
 def valid_args(rng: np.random.Generator, public: Public, lead: tuple[int, ...] = (), dtype=np.float64) -> list:
     """Valid arguments of ``public`` with leading shape ``lead``, in ``dtype``.
 
     By core shape: (…, 4) non-unit quaternions, (3, 3) rotation matrices, (…, 3)
-    Gaussian vectors (angles for Euler rows), () scalars in [-2, 2].
+    Gaussian vectors (angles for Euler rows), other shapes (scalars, 2-D points)
+    uniform in [-2, 2] (in [0, 2] for NON_NEGATIVE names).
     """
     if public.name in SAMPLERS:
         return [np.asarray(a, dtype) for a in SAMPLERS[public.name](rng, lead)]
     args = []
-    for core in public.arguments.values():
+    for name, core in public.arguments.items():
         core = concrete(core)
         if core == (3, 3):
             a = to_matrix_np(unit_quats(rng, lead))
@@ -304,5 +375,7 @@ def valid_args(rng: np.random.Generator, public: Public, lead: tuple[int, ...] =
             a = vectors(rng, lead + core[:-1])
         else:
             a = rng.uniform(-2.0, 2.0, size=lead + core)
+        if name in NON_NEGATIVE:
+            a = np.abs(a)
         args.append(np.asarray(a, dtype))
     return args
