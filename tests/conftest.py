@@ -292,9 +292,10 @@ VARIANTS = {
 
 #: The public names that are no array function of the registry, each for a reason:
 #: a constructor from a shape (``identity``, ``random``: their own tests), the thread
-#: pool's setters (the threads contract's own tests), the version and the raw ufuncs.
+#: pool's setters and their bound (the threads contract's own tests), the version and
+#: the raw ufuncs.
 NOT_ARRAY_FUNCTIONS = frozenset(
-    {"__version__", "ufuncs", "identity", "random", "set_num_threads", "get_num_threads"}
+    {"__version__", "ufuncs", "identity", "random", "set_num_threads", "get_num_threads", "MAX_NUM_THREADS"}
 )
 
 #: Every public array function: SIGNATURES' rows (no options) and VARIANTS' rows. The
