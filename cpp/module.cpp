@@ -79,13 +79,14 @@ ufunc_row sequence_row(const char* name, const char* arguments, const char* doc)
 
 // A keyframe track "track_<segment>": times, keys (for squad also the control points)
 // and a query time, evaluated a block of queries at a time through the segment
-// kernel's vectorised loop (loops/track.hpp).
+// kernel's vectorised loop (loops/track.hpp); a query held at an end of the track gives
+// the normalized key it holds.
 template <auto SegmentF, auto SegmentD, bool Squad>
 ufunc_row track_row(const char* name, const char* arguments, const char* doc) {
   using quatkit::loops::function_kernel;
   using quatkit::loops::track_gufunc;
-  return row_of<track_gufunc<function_kernel<SegmentF>, Squad>, track_gufunc<function_kernel<SegmentD>, Squad>>(
-      name, arguments, doc);
+  return row_of<track_gufunc<function_kernel<SegmentF>, Squad, &quatkit::normalize<float>>,
+                track_gufunc<function_kernel<SegmentD>, Squad, &quatkit::normalize<double>>>(name, arguments, doc);
 }
 
 #define QK_TRACK_ROW(segment, squad, arguments, doc) \

@@ -134,9 +134,10 @@ using track_signature = std::conditional_t<Squad, quat<T> (*)(sequence<T>, seque
 
 // Segment: the interpolation kernel on the keys around a query and its local time, as
 // registered for its own ufunc; Squad: whether it takes key, control, control, key
-// (squad) or two keys (slerp, nlerp). The base gives the signature, the operand counts
-// and the scalar type.
-template <class Segment, bool Squad>
+// (squad) or two keys (slerp, nlerp); EndKey: the result of a query held at an end of
+// the track, from the key it holds (the unit rotation of that key). The base gives the
+// signature, the operand counts and the scalar type.
+template <class Segment, bool Squad, auto EndKey>
 struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment>::scalar, Squad>> {
   using Sequence = sequence_signature<track_signature<typename gufunc<Segment>::scalar, Squad>>;
   using T = typename Sequence::scalar;
@@ -172,6 +173,11 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
     parallel_for(dims[0], block, [&](index_t begin, index_t end) {
       for (index_t k0 = begin; k0 < end; k0 += block) run_block(args, k0, std::min(block, end - k0), n, steps, search);
     });
+  }
+
+  // The result of a query that falls on no segment: NaN, or the end key it holds.
+  static quat<T> off_segment(const sequence<quat<T>>& keys, const track_position<T>& at) {
+    return at.place == track_place::none ? nan_quat<T>() : EndKey(keys[at.i]);
   }
 
   static void put(T* rows, index_t j, const quat<T>& q) { layout<quat<T>>::store(rows + 4 * j, q); }

@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstddef>
 
-#include "quatkit/algebra.hpp"
 #include "quatkit/sequence_view.hpp"
 
 namespace quatkit {
@@ -92,11 +91,6 @@ inline track_position<T> locate(const sequence<T>& times, std::ptrdiff_t n, T t,
   const std::ptrdiff_t i = find(t);
   const T t0 = times[i];
   return {track_place::segment, i, (t - t0) / (times[i + 1] - t0)};
-}
-
-// The result of a query that falls on no segment: NaN, or the end key it holds.
-template <class T> inline quat<T> off_segment(const sequence<quat<T>>& keys, const track_position<T>& at) {
-  return at.place == track_place::none ? nan_quat<T>() : normalize(keys[at.i]);
 }
 
 }  // namespace quatkit
