@@ -63,7 +63,7 @@ if TYPE_CHECKING:
     from ._core import _TwoOutputs
     from ._typing import FloatArray
 
-__all__ = ["call", "raw_first", "explain", "holds_dask", "apply_gufunc"]
+__all__ = ["call", "raw_first", "variants", "explain", "holds_dask", "apply_gufunc"]
 
 # Kinds numpy would never cast to a float loop: complex, object, bytes, str, void,
 # datetime, timedelta.
@@ -88,6 +88,51 @@ def raw_first(ufunc: np.ufunc) -> Callable[[_Function], _Function]:
         return _core.entry_point_for(function, ufunc)
 
     return decorate
+
+
+class Variants(Mapping[Any, np.ufunc]):
+    """The compiled variants among which one option of a façade function chooses:
+    ``value -> ufunc``, with ``...`` for an option that is an array argument when given
+    (``slerp``'s ``spins``). Made by :func:`variants`."""
+
+    def __init__(self, function: str, option: str, table: Mapping[Any, np.ufunc], expected: str | None) -> None:
+        self.function, self.option = function, option
+        self._table: dict[Any, np.ufunc] = dict(table)
+        names = [repr(value) for value in self._table if value is not None and value is not ...]
+        self._expected = expected or (", ".join(names[:-1]) + " or " + names[-1] if len(names) > 1 else "".join(names))
+
+    def __getitem__(self, value: Any) -> np.ufunc:
+        return self._table[value]
+
+    def __iter__(self) -> Any:
+        return iter(self._table)
+
+    def __len__(self) -> int:
+        return len(self._table)
+
+    def pick(self, value: Any) -> np.ufunc:
+        """The ufunc of ``value``, or ``ValueError`` naming the function, the option and
+        the values it takes."""
+        ufunc: np.ufunc | None = self._table.get(value) if isinstance(value, str) else None
+        if ufunc is None:
+            raise ValueError(f"{self.function}: `{self.option}` must be {self._expected}, got {value!r}")
+        return ufunc
+
+
+#: Every option table of the façade, ``function -> Variants``, in definition order: the
+#: one place that says which compiled variant each option value runs (the tests'
+#: registry derives its rows from it).
+VARIANTS: dict[str, Variants] = {}
+
+
+def variants(function: str, option: str, table: Mapping[Any, np.ufunc], expected: str | None = None) -> Variants:
+    """Registers and returns the table by which ``option`` of the public function
+    ``function`` picks its ufunc. ``expected`` describes the valid values in the error
+    message (by default the table's string keys, quoted)."""
+    if function in VARIANTS:
+        raise RuntimeError(f"{function} has an option table already")
+    VARIANTS[function] = table = Variants(function, option, table, expected)
+    return table
 
 
 @overload

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call
+from ._dispatch import call, variants
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -43,15 +43,11 @@ def _raw_ufuncs(direction: str) -> dict[str, np.ufunc]:
 
 
 # One dict lookup per call picks the convention's own compiled loop.
-_FROM_EULER = _raw_ufuncs("from_euler")
-_TO_EULER = _raw_ufuncs("to_euler")
-
-
-def _bad_sequence(function: str, seq: object) -> ValueError:
-    return ValueError(
-        f"{function}: `seq` must be 3 letters from x, y, z (all lowercase: extrinsic, or all uppercase: "
-        f"intrinsic) with no letter twice in a row, got {seq!r}"
-    )
+_SEQUENCES = (
+    "3 letters from x, y, z (all lowercase: extrinsic, or all uppercase: intrinsic) with no letter twice in a row"
+)
+_FROM_EULER = variants("from_euler", "seq", _raw_ufuncs("from_euler"), _SEQUENCES)
+_TO_EULER = variants("to_euler", "seq", _raw_ufuncs("to_euler"), _SEQUENCES)
 
 
 @overload
@@ -115,9 +111,7 @@ def from_euler(angles: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: 
     >>> qk.from_euler(np.zeros((2, 5, 3)), "zxz").shape
     (2, 5, 4)
     """
-    ufunc = _FROM_EULER.get(seq) if isinstance(seq, str) else None
-    if ufunc is None:
-        raise _bad_sequence("from_euler", seq)
+    ufunc = _FROM_EULER.pick(seq)
     if degrees:
         try:
             if not hasattr(angles, "dtype"):  # a dask array stays one (and stays lazy)
@@ -205,9 +199,7 @@ def to_euler(q: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: Unpack[
     >>> qk.to_euler(q, "xyz", degrees=True).round(9)
     array([30., 90.,  0.])
     """
-    ufunc = _TO_EULER.get(seq) if isinstance(seq, str) else None
-    if ufunc is None:
-        raise _bad_sequence("to_euler", seq)
+    ufunc = _TO_EULER.pick(seq)
     if degrees:
         _check_degrees_out(kwargs.get("out"))
     angles: Any = call("to_euler", ufunc, q, **kwargs)

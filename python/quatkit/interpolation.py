@@ -15,7 +15,17 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import _loop_dtypes, _named, _no_lazy_out, apply_gufunc, call, dtype_problem, holds_dask, raw_first
+from ._dispatch import (
+    _loop_dtypes,
+    _named,
+    _no_lazy_out,
+    apply_gufunc,
+    call,
+    dtype_problem,
+    holds_dask,
+    raw_first,
+    variants,
+)
 from ._sequence import apart_from_out
 
 if TYPE_CHECKING:
@@ -25,6 +35,9 @@ if TYPE_CHECKING:
     from ._typing import FloatArray, FloatT, KeepDtype, UFuncKeywords
 
 __all__ = ["slerp", "nlerp", "squad", "squad_control", "interpolate"]
+
+# slerp without and with its array argument ``spins``.
+_SPINS = variants("slerp", "spins", {None: _core.slerp, ...: _core.slerp_spins})
 
 
 @overload
@@ -90,8 +103,8 @@ def slerp(
     3.14159265359
     """
     if spins is None:
-        return call("slerp", _core.slerp, p, q, t, **kwargs)
-    return call("slerp", _core.slerp_spins, p, q, t, spins, **kwargs)
+        return call("slerp", _SPINS[None], p, q, t, **kwargs)
+    return call("slerp", _SPINS[...], p, q, t, spins, **kwargs)
 
 
 @overload
@@ -218,7 +231,9 @@ def squad_control(prev: ArrayLike, cur: ArrayLike, next: ArrayLike, **kwargs: Un
     return call("squad_control", _core.squad_control, prev, cur, next, **kwargs)
 
 
-_TRACKS = {"slerp": _core.track_slerp, "nlerp": _core.track_nlerp, "squad": _core.track_squad}
+_TRACKS = variants(
+    "interpolate", "method", {"slerp": _core.track_slerp, "nlerp": _core.track_nlerp, "squad": _core.track_squad}
+)
 
 
 @overload
@@ -307,9 +322,7 @@ def interpolate(
     >>> qk.interpolate([0.0, 1.0, 2.0], keys, 1.0, method="squad").round(6)
     array([0.      , 0.      , 0.707107, 0.707107])
     """
-    track = _TRACKS.get(method) if isinstance(method, str) else None
-    if track is None:
-        raise ValueError(f"interpolate: `method` must be 'slerp', 'nlerp' or 'squad', got {method!r}")
+    track = _TRACKS.pick(method)
     times_array, keys_array = _track_arrays(times, keys)
     if holds_dask(times_array, keys_array):  # (a dask `t` alone goes lazy in the track's call)
         return _interpolate_lazily(track, method, times_array, keys_array, t, kwargs)

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
 from . import _core
-from ._dispatch import call, raw_first
+from ._dispatch import call, raw_first, variants
 from ._sequence import apart_from_out, steps_like, weights_like
 from .algebra import _float_dtype, _leading_shape
 
@@ -40,16 +40,11 @@ __all__ = [
 Frame = Literal["world", "body"]
 
 
-def _by_frame(function: str, table: Mapping[str, np.ufunc], frame: Any) -> np.ufunc:
-    ufunc = table.get(frame) if isinstance(frame, str) else None
-    if ufunc is None:
-        raise ValueError(f"{function}: `frame` must be 'world' or 'body', got {frame!r}")
-    return ufunc
-
-
-_INTEGRATE = {"world": _core.integrate, "body": _core.integrate_body}
-_ANGULAR_VELOCITY = {"world": _core.angular_velocity, "body": _core.angular_velocity_body}
-_INTEGRATE_PATH = {"world": _core.integrate_path, "body": _core.integrate_path_body}
+_INTEGRATE = variants("integrate", "frame", {"world": _core.integrate, "body": _core.integrate_body})
+_ANGULAR_VELOCITY = variants(
+    "angular_velocity", "frame", {"world": _core.angular_velocity, "body": _core.angular_velocity_body}
+)
+_INTEGRATE_PATH = variants("integrate_path", "frame", {"world": _core.integrate_path, "body": _core.integrate_path_body})
 
 
 @overload
@@ -98,7 +93,7 @@ def integrate(
     >>> qk.integrate(qk.identity(), [0.0, 0.0, np.pi], 0.5).round(12)  # a quarter turn about z
     array([0.        , 0.        , 0.70710678, 0.70710678])
     """
-    return call("integrate", _by_frame("integrate", _INTEGRATE, frame), q, omega, dt, **kwargs)
+    return call("integrate", _INTEGRATE.pick(frame), q, omega, dt, **kwargs)
 
 
 @overload
@@ -146,7 +141,7 @@ def angular_velocity(
     >>> qk.angular_velocity(qk.identity(), q, 0.5).round(12)
     array([0.        , 0.        , 3.14159265])
     """
-    return call("angular_velocity", _by_frame("angular_velocity", _ANGULAR_VELOCITY, frame), p, q, dt, **kwargs)
+    return call("angular_velocity", _ANGULAR_VELOCITY.pick(frame), p, q, dt, **kwargs)
 
 
 @overload
@@ -200,7 +195,7 @@ def integrate_path(
            [ 0.      ,  0.      ,  0.707107, -0.707107],
            [ 0.      ,  0.      ,  0.      , -1.      ]])
     """
-    ufunc = _by_frame("integrate_path", _INTEGRATE_PATH, frame)
+    ufunc = _INTEGRATE_PATH.pick(frame)
     args = apart_from_out((q0, omega, steps_like(dt, omega, (q0, omega), kwargs)), kwargs)
     return call("integrate_path", ufunc, *args, **kwargs)
 
