@@ -38,19 +38,40 @@ if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv --system-site-packages .venv 2>/dev/null || { apt_install python3-venv; "$PY" -m venv --system-site-packages .venv; }
 fi
 VPY=.venv/bin/python
-"$VPY" -m pip install -q --disable-pip-version-check --upgrade "pip>=23"
+pip_install() { "$VPY" -m pip install -q --disable-pip-version-check "$@"; }
 extras=test
 [ "$task" = bench ] && extras=test,bench
-"$VPY" -m pip install -q --disable-pip-version-check ".[$extras]"
+
+# quatkit is reinstalled only when what it is built from has changed: the sources, the
+# build configuration, the interpreter, the extras asked for. The build has no build
+# isolation, so CMake, pybind11 and the compiler keep their paths from one build to
+# the next, and CMake and Ninja in build/<wheel tag> recompile only what changed.
+built_from() {
+  {
+    "$VPY" -VV
+    echo "$extras"
+    find cpp python CMakeLists.txt pyproject.toml -type f ! -name '*.so' ! -path '*/__pycache__/*' -print0 |
+      LC_ALL=C sort -z | xargs -0 sha256sum
+  } | sha256sum | cut -d' ' -f1
+}
+stamp=.venv/quatkit-built-from
+if [ "$(cat "$stamp" 2>/dev/null)" != "$(built_from)" ]; then
+  pip_install --upgrade "pip>=23"
+  # the build requirements of pyproject.toml's [build-system], and CMake and Ninja
+  mapfile -t requires < <("$VPY" -c 'import ast, re, sys
+text = open("pyproject.toml").read().split("[build-system]", 1)[1]
+print(*ast.literal_eval(re.search(r"requires\s*=\s*(\[.*?\])", text, re.S).group(1)), sep="\n")')
+  pip_install "${requires[@]}" cmake ninja
+  pip_install --no-build-isolation ".[$extras]"
+  built_from > "$stamp"
+fi
 
 case "$task" in
   test)  exec "$VPY" -m pytest "$@" ;;
   bench) exec "$VPY" -m benchmarks.run "$@" ;;
   sanitize)  # the ASan + UBSan build and test run; it builds with CMake itself
-    "$VPY" -m pip install -q --disable-pip-version-check pybind11 cmake ninja
     PATH="$PWD/.venv/bin:$PATH" PYTHON="$VPY" exec bash scripts/sanitize.sh "$@" ;;
   avx2)  # the test run on the AVX2 and baseline code; it builds with CMake itself
-    "$VPY" -m pip install -q --disable-pip-version-check pybind11 cmake ninja
     PATH="$PWD/.venv/bin:$PATH" PYTHON="$VPY" exec bash scripts/avx2.sh "$@" ;;
   *) echo "usage: bash scripts/run.sh {test|bench|sanitize|avx2} [args...]" >&2; exit 2 ;;
 esac
