@@ -1,10 +1,16 @@
-"""Benchmark cases of motion: integrating angular velocities along paths."""
+"""Benchmark cases of motion: integrating angular velocities along paths.
+
+The case sits beside its pure-NumPy baseline, written for clarity, the way a careful
+NumPy user would write it from the formula (docs/conventions.md; 2 dq = ω q dt), not for
+speed (layout and shared pieces: benchmarks/numpy_helpers.py).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from benchmarks import motion_baseline as M
+from benchmarks.bench_algebra import multiply
+from benchmarks.numpy_helpers import exp_pure
 from benchmarks.suite import Case, Rotation, scipy_peer
 
 
@@ -19,10 +25,24 @@ def _scipy_integrate_path(q0, omega, dt):
     return states
 
 
+def integrate_path(q0, omega, dt, frame="world"):
+    """The n states of q ← exp(ω dt / 2) ⊗ q (world) or q ⊗ exp(ω dt / 2) (body):
+    a loop over the n steps, each one vectorised over the leading dimensions."""
+    omega = np.asarray(omega)
+    dt = np.broadcast_to(np.asarray(dt, dtype=float), omega.shape[:-1])
+    q = np.asarray(q0, dtype=float)
+    states = np.empty(np.broadcast_shapes(q.shape[:-1], omega.shape[:-2]) + omega.shape[-2:-1] + (4,))
+    for i in range(omega.shape[-2]):
+        step = exp_pure(omega[..., i, :] * dt[..., i, None] / 2)
+        q = multiply(step, q) if frame == "world" else multiply(q, step)
+        states[..., i, :] = q
+    return states
+
+
 class IntegratePath(Case):
     name = kernel = "integrate_path"
     rotation_valued = True
-    baseline = staticmethod(M.integrate_path)
+    baseline = staticmethod(integrate_path)
     peers = scipy_peer(_scipy_integrate_path)
 
     def inputs(self, s):

@@ -2,7 +2,7 @@
 
 A family is a module ``bench_<family>.py`` of Case classes (benchmarks/suite.py);
 CASES holds one instance of each class, in the order the module defines them.
-Adding a kernel is one class in its family's module.
+Adding a kernel is one class and its baseline function in its family's module.
 """
 
 from __future__ import annotations

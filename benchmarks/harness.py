@@ -19,7 +19,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from benchmarks import baseline
+from benchmarks import bench_algebra, bench_rotation
 from benchmarks.suite import Rotation, as_tuple, npq
 from benchmarks.targets import THREAD_SCALING_N
 
@@ -162,7 +162,7 @@ NUMPY_GUFUNC_CALL = "np.matmul(3x3, 3), floor"  # numpy's own gufunc on as littl
 def small_call(ufuncs, facade, timing: Timing) -> dict:
     """µs per call on one quaternion and one point (float64): the cost of a call itself."""
     rng = np.random.default_rng(0)
-    q = baseline.normalize(rng.standard_normal(4))
+    q = bench_algebra.normalize(rng.standard_normal(4))
     v = rng.standard_normal(3)
 
     def raw():
@@ -182,7 +182,7 @@ def small_call(ufuncs, facade, timing: Timing) -> dict:
     # on this machine and numpy (argument parsing, broadcasting, the iterator's set-up).
     m = np.eye(3)
     calls[NUMPY_GUFUNC_CALL] = lambda: np.matmul(m, v)
-    calls["numpy baseline"] = lambda: baseline.rotate(q, v)
+    calls["numpy baseline"] = lambda: bench_rotation.rotate(q, v)
     if Rotation is not None:
         calls["scipy"] = lambda: Rotation.from_quat(q).apply(v)
     if npq is not None:

@@ -22,8 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from benchmarks import baseline as B
-
 try:
     from scipy.spatial.transform import Rotation
 except ImportError:  # SciPy is optional: its peer calls are dropped
@@ -61,6 +59,10 @@ class Samples:
     above UNIQUE_DRAWS elements the first UNIQUE_DRAWS repeat: a period of 10⁶
     elements (tens of MB) is far beyond what caches or branch predictors could
     exploit, and drawing each element afresh would cost more than timing the kernels.
+
+    Inputs made with a family's baselines (rotation matrices, smooth track keys) are
+    drawn in that family's file through `array`: this module, which every family
+    imports, imports none of them.
     """
 
     UNIQUE_DRAWS = 10**6
@@ -69,7 +71,7 @@ class Samples:
         self.n, self.dtype = n, np.dtype(dtype)
         self.shared = {} if shared is None else shared
 
-    def _draw64(self, kind: str, slot: int, draw: Callable[[np.random.Generator, int], np.ndarray], batch=True):
+    def array64(self, kind: str, slot: int, draw: Callable[[np.random.Generator, int], np.ndarray], batch=True):
         """The float64 `kind` array of `slot`, drawn once by draw(rng, count) with
         count = min(N, UNIQUE_DRAWS). `batch=False` for a single element (its shape
         does not depend on N)."""
@@ -82,66 +84,49 @@ class Samples:
             self.shared[key] = array
         return self.shared[key]
 
-    def _get(self, kind: str, slot: int, draw, batch=True):
-        """_draw64's array cast to this dtype, once."""
+    def array(self, kind: str, slot: int, draw, batch=True):
+        """The `kind` array of `slot` in this dtype: array64's, cast once."""
         typed_key = (kind, slot, self.dtype.str)
         if typed_key not in self.shared:
-            self.shared[typed_key] = self._draw64(kind, slot, draw, batch).astype(self.dtype, copy=False)
+            self.shared[typed_key] = self.array64(kind, slot, draw, batch).astype(self.dtype, copy=False)
         return self.shared[typed_key]
 
     def quaternions(self, slot=0):
         """N unit quaternions, uniform over rotations (normalized Gaussians), either sign."""
-        return self._get("unit quaternions", slot, lambda rng, n: B.normalize(rng.standard_normal((n, 4))))
+        return self.array("unit quaternions", slot, lambda rng, n: _unit(rng.standard_normal((n, 4))))
 
     def one_quaternion(self, slot=0):
         """A single unit quaternion, shape (4,), broadcast against N points."""
-        return self._get("one quaternion", slot, lambda rng, n: B.normalize(rng.standard_normal(4)), batch=False)
+        return self.array("one quaternion", slot, lambda rng, n: _unit(rng.standard_normal(4)), batch=False)
 
     def general_quaternions(self, slot=0):
         """Non-unit quaternions (Gaussian components) for the algebra of exp and log."""
-        return self._get("general quaternions", slot, lambda rng, n: rng.standard_normal((n, 4)))
+        return self.array("general quaternions", slot, lambda rng, n: rng.standard_normal((n, 4)))
 
     def points(self, slot=0):
-        return self._get("points", slot, lambda rng, n: rng.standard_normal((n, 3)))
+        return self.array("points", slot, lambda rng, n: rng.standard_normal((n, 3)))
 
     def one_point(self, slot=0):
-        return self._get("one point", slot, lambda rng, n: rng.standard_normal(3), batch=False)
+        return self.array("one point", slot, lambda rng, n: rng.standard_normal(3), batch=False)
 
     def unit_vectors(self, slot=0):
-        return self._get("unit vectors", slot, lambda rng, n: _unit(rng.standard_normal((n, 3))))
+        return self.array("unit vectors", slot, lambda rng, n: _unit(rng.standard_normal((n, 3))))
 
     def uniform(self, low, high, slot=0):
-        return self._get(f"uniform {low} {high}", slot, lambda rng, n: rng.uniform(low, high, n))
+        return self.array(f"uniform {low} {high}", slot, lambda rng, n: rng.uniform(low, high, n))
 
     def rotation_vectors(self, slot=0):
         """Unit axis times an angle in (0, π): the rotation vectors both libraries agree on."""
         def draw(rng, n):
             return _unit(rng.standard_normal((n, 3))) * rng.uniform(0, np.pi, (n, 1))
-        return self._get("rotation vectors", slot, draw)
+        return self.array("rotation vectors", slot, draw)
 
     def euler_angles(self, slot=0):
         """(roll, pitch, yaw) in (−π, π) × (−π/2, π/2) × (−π, π): to_euler's own ranges."""
         def draw(rng, n):
             return np.stack([rng.uniform(-np.pi, np.pi, n), rng.uniform(-np.pi / 2, np.pi / 2, n),
                              rng.uniform(-np.pi, np.pi, n)], axis=-1)
-        return self._get("euler angles", slot, draw)
-
-    def keyframes(self, k):
-        """Key k of N smooth tracks: key 0 is a random unit quaternion, key k a random
-        rotation of about 0.35 rad after key k − 1, so that the keys of a track share a
-        hemisphere, as they do once a track is built (docs/conventions.md, squad)."""
-        return self._get("track keys", k, lambda rng, n: self._keyframes64(k, rng, n))
-
-    def _keyframes64(self, k, rng, n):
-        if k == 0:
-            return B.normalize(rng.standard_normal((n, 4)))
-        previous = self._draw64("track keys", k - 1, lambda r, m: self._keyframes64(k - 1, r, m))[:n]
-        return B.multiply(previous, B.from_rotvec(rng.normal(0, 0.2, (n, 3))))
-
-    def matrices(self, slot=0):
-        """Rotation matrices of unit quaternions (via the baseline, so quatkit is not
-        feeding itself)."""
-        return self._get("matrices", slot, lambda rng, n: B.to_matrix(B.normalize(rng.standard_normal((n, 4)))))
+        return self.array("euler angles", slot, draw)
 
 
 # --------------------------------------------------------------------------- peers

@@ -1,7 +1,7 @@
 """The benchmark's pure-NumPy baselines and peer calls compute what quatkit computes.
 
 Every case of benchmarks/cases.py times quatkit against a baseline written separately
-in NumPy (benchmarks/baseline.py, euler_baseline.py, motion_baseline.py) and against
+in NumPy (beside the case, in its benchmarks/bench_<family>.py) and against
 SciPy's and numpy-quaternion's calls; a speed-up means something only if they all
 compute the same thing. Here each one is compared with quatkit on the case's own seeded
 inputs, two independently written implementations that must agree. Also: the cases

@@ -337,7 +337,7 @@ def test_two_key_squad_track_is_slerp(rng):
 
 def test_a_large_track_is_one_fast_call():
     # 10⁵ keys and 10⁵ queries: O((K + M) log K), a few milliseconds (a full-size
-    # run, 10⁶ queries, is in benchmarks/motion_baseline.py)
+    # run, 10⁶ queries, is in benchmarks/bench_interpolate.py)
     rng = np.random.default_rng(5)
     times = np.cumsum(rng.uniform(0.5, 1.5, 100_000))
     keys = unit_quats(rng, 100_000)
