@@ -5,12 +5,16 @@ fixtures (``rng``, ``dtype``, ``tol``) by name. Everything random is seeded.
 
 REGISTRY is the one registry of the public array functions (their argument names and
 core shapes read from the extension at import) and ``valid_args`` its one sampler of
-valid arguments; the contract files (test_shapes_and_errors, test_dtypes,
-test_broadcasting_and_out, test_nan_and_empty) sweep every row of it.
+valid arguments. Every row is swept by each contract's owner file (test_shapes_and_errors,
+test_dtypes, test_broadcasting_and_out, test_nan_and_empty) and by test_ufunc_machinery
+and test_memory; what a sweep expects of a row (shapes, special values, casts) is read
+from the row, with the few facts about valid values in SAMPLERS, UNBATCHED,
+NON_NEGATIVE and SCALAR_ALONG_N, so that a new kernel needs no new table entry.
 """
 
 from __future__ import annotations
 
+import faulthandler
 import inspect
 import os
 from typing import NamedTuple
@@ -304,23 +308,6 @@ NOT_ARRAY_FUNCTIONS = frozenset(
 REGISTRY = {name: Public(name, SIGNATURES[name], OUTPUTS[name], {}) for name in SIGNATURES}
 REGISTRY.update({key: Public(fn, *ufunc_spec(ufunc), opts) for key, (fn, opts, ufunc) in VARIANTS.items()})
 
-#: Rows that test_hostile.py's per-function tables (its expected shapes, special
-#: values and casts) have no entries for: sequence core dimensions, keyword-only
-#: arguments and the body-frame rate. Its sweeps run over PUBLIC, the rest.
-NOT_IN_HOSTILE_TABLES = frozenset(
-    {
-        "slerp-spins",
-        "angular_velocity-body",
-        "integrate_path",
-        "integrate_path-body",
-        "arcball_point",
-        "mean",
-        "align_vectors",
-        "interpolate",
-    }
-)
-PUBLIC = {key: row for key, row in REGISTRY.items() if key not in NOT_IN_HOSTILE_TABLES}
-
 #: Length given to a sequence core dimension (a string in a core shape) by default.
 SEQUENCE_LENGTH = 5
 
@@ -355,6 +342,17 @@ def batched(row: Public) -> list[int]:
 #: these names are taken in absolute value.
 NON_NEGATIVE = frozenset({"weights"})
 
+#: Sequence arguments that may also be one scalar, the value of every item (one step
+#: length for all the steps of a path).
+SCALAR_ALONG_N = frozenset({"dt"})
+
+
+def defaults_to_none(public: Public, arg: str) -> bool:
+    """Whether ``arg`` is optional, ``None`` standing for its default (unit weights,
+    no extra spins)."""
+    parameter = inspect.signature(getattr(quatkit, public.name)).parameters.get(arg)
+    return parameter is not None and parameter.default is None
+
 
 def valid_args(rng: np.random.Generator, public: Public, lead: tuple[int, ...] = (), dtype=np.float64) -> list:
     """Valid arguments of ``public`` with leading shape ``lead``, in ``dtype``.
@@ -380,3 +378,93 @@ def valid_args(rng: np.random.Generator, public: Public, lead: tuple[int, ...] =
             a = np.abs(a)
         args.append(np.asarray(a, dtype))
     return args
+
+
+# ------------------------------------------------------- helpers of the sweeps
+
+
+def with_arg(args: list, index: int, value) -> list:
+    """``args`` with the argument at ``index`` replaced by ``value``."""
+    args = list(args)
+    args[index] = value
+    return args
+
+
+def out_shapes(public: Public, lead: tuple[int, ...]) -> list[tuple[int, ...]]:
+    """The shapes of ``public``'s outputs for a call with leading shape ``lead``."""
+    return [lead + concrete(c) for c in public.outputs]
+
+
+def one_or_tuple(outs: tuple):
+    """``out=`` as a function takes it: the array for one output, a tuple for several."""
+    return outs if len(outs) > 1 else outs[0]
+
+
+def sentinel_outs(public: Public, lead: tuple[int, ...], dtype, fill: float = 7.0) -> tuple:
+    """``out=`` arrays of the right shapes, filled with ``fill``."""
+    return tuple(np.full(s, fill, dtype) for s in out_shapes(public, lead))
+
+
+def assert_untouched(outs, fill: float = 7.0) -> None:
+    for o in outs:
+        assert (np.asarray(o) == fill).all(), o
+
+
+def spoiled(public: Public, args: list, index: int, value, mode: str) -> list:
+    """``args`` with components of argument ``index`` set to ``value``: all of them
+    (``mode="all"``), or the first of each element of the batch (``"one"``)."""
+    a = args[index].copy()
+    if mode == "all":
+        a[...] = value
+    else:
+        lead = a.ndim - len(list(public.arguments.values())[index])
+        a.reshape(a.shape[:lead] + (-1,))[..., 0] = value
+    return with_arg(args, index, a)
+
+
+def emptied(public: Public, args: list) -> list:
+    """``args`` with the sequence length 0 in every argument that has one (an empty
+    path, sequence or track)."""
+    empty = []
+    for a, core in zip(args, public.arguments.values()):
+        for axis, d in enumerate(core, start=a.ndim - len(core)):
+            if isinstance(d, str):
+                a = a[(slice(None),) * axis + (slice(0, 0),)]
+        empty.append(a)
+    return empty
+
+
+def overlapping_layouts(public: Public, index: int, k: int, n: int, dtype, rng: np.random.Generator):
+    """(label, args, out) with output ``k`` a view sharing memory with input ``index``
+    in a non-elementwise way, or exactly (in place, when the shapes allow): shifted by
+    one scalar, reversed, or either against a reversed input."""
+    args = valid_args(rng, public, (n,), dtype)
+    in_shape = args[index].shape
+    out_shape = out_shapes(public, (n,))[k]
+    in_size, out_size = args[index].size, int(np.prod(out_shape))
+    for label, shift, rev_in, rev_out in [
+        ("same start", 0, False, False),
+        ("shifted by one scalar", 1, False, False),
+        ("shifted back by one scalar", -1, False, False),
+        ("out reversed", 0, False, True),
+        ("input reversed", 0, True, False),
+        ("out reversed, shifted", 3, False, True),
+    ]:
+        buf = np.zeros(max(in_size, out_size) + 16, dtype)
+        region = buf[4 : 4 + in_size].reshape(in_shape)
+        if rev_in:  # the values stored back to front, read through a reversed view
+            region[...] = args[index][::-1]
+            inp = region[::-1]
+        else:
+            region[...] = args[index]
+            inp = region
+        out = buf[4 + shift : 4 + shift + out_size].reshape(out_shape)
+        yield label, with_arg(args, index, inp), out[::-1] if rev_out else out
+
+
+@pytest.fixture
+def watchdog():
+    """A hang fails the run (with every thread's traceback) instead of blocking CI."""
+    faulthandler.dump_traceback_later(180, exit=True)
+    yield
+    faulthandler.cancel_dump_traceback_later()

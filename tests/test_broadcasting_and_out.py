@@ -1,7 +1,8 @@
 """The broadcasting and ``out=`` contract of every public function: leading shapes
 broadcast as numpy's, operands broadcast by zero strides give the bits of contiguous
 copies, and ``out=`` (aliasing an input, overlapping it, strided, Fortran-ordered, of
-a lower precision) is filled and returned."""
+a lower precision) is filled and returned, or (read-only, or the call failing) refused
+and left untouched."""
 
 from __future__ import annotations
 
@@ -17,13 +18,18 @@ from conftest import (
     as_tuple,
     assert_close,
     assert_same_results,
+    assert_untouched,
     batched,
     call,
     concrete,
+    one_or_tuple,
+    overlapping_layouts,
     quats,
     sample_args,
+    sentinel_outs,
     valid_args,
     vectors,
+    with_arg,
 )
 
 
@@ -98,49 +104,11 @@ def test_out_is_filled_and_returned(key, rng, dtype):
     assert_same_results(outs, expected, dtype)
 
 
-@pytest.mark.parametrize(
-    "name, index",
-    [
-        ("multiply", 0),
-        ("multiply", 1),
-        ("conjugate", 0),
-        ("inverse", 0),
-        ("normalize", 0),
-        ("canonical", 0),
-        ("exp", 0),
-        ("log", 0),
-        ("power", 0),
-        ("rotate", 1),
-        ("to_rotvec", None),
-    ],
-)
-def test_out_aliasing_an_input(name, index, rng, dtype):
-    args = [a.astype(dtype) for a in sample_args(rng, name, 10)]
-    expected = call(name, *(a.copy() for a in args))
-    if index is None:  # to_rotvec: (4)->(3) writes into a view of its own input
-        buf = args[0]
-        out = buf[:, :3]
-    else:
-        out = args[index]
-    result = call(name, *args, out=out)
-    assert result is out
-    assert_same_results(out, expected, dtype)
-
-
 def test_multiply_out_aliasing_both_inputs(rng, dtype):
     q = quats(rng, 10).astype(dtype)
     expected = ref.multiply(q, q)
     qk.multiply(q, q, out=q)
     assert_close(q, expected, dtype, scale=10)
-
-
-def test_out_partially_overlapping_input(rng):
-    # out overlaps the input shifted by one element: numpy must buffer, not race.
-    a = quats(rng, 12)
-    p, q = a[:-1].copy(), a[1:].copy()
-    expected = ref.multiply(p, q)
-    qk.multiply(a[:-1], a[1:], out=a[1:])
-    assert_close(a[1:], expected, scale=10)
 
 
 def test_out_with_lower_precision(rng):
@@ -177,3 +145,65 @@ def test_fortran_order_out(rng):
     qk.to_matrix(q, out=out)
     assert_same_results(out, qk.to_matrix(q))
 
+
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_read_only_out_is_refused(key, dtype, rng):
+    row = REGISTRY[key]
+    args = valid_args(rng, row, (4,), dtype)
+    outs = sentinel_outs(row, (4,), dtype)
+    for o in outs:
+        o.flags.writeable = False
+    with pytest.raises(ValueError, match=f"^{row.name}: .*read-only"):
+        row(*args, out=one_or_tuple(outs))
+    assert_untouched(outs)
+    # a broadcast view is read-only too
+    views = tuple(np.broadcast_to(np.full(concrete(c), 7.0, dtype), (4,) + concrete(c)) for c in row.outputs)
+    with pytest.raises(ValueError, match=f"^{row.name}: .*read-only"):
+        row(*args, out=one_or_tuple(views))
+    assert_untouched(views)
+
+
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_out_untouched_when_the_call_fails(key, rng):
+    row = REGISTRY[key]
+    args = valid_args(rng, row, (5,))
+
+    def refused(bad_args, error=(ValueError, TypeError), **kwargs):
+        outs = sentinel_outs(row, (5,), np.float64)
+        with pytest.raises(error):
+            row(*bad_args, out=one_or_tuple(outs), **kwargs)
+        assert_untouched(outs)
+
+    for index, core in enumerate(row.arguments.values()):
+        core = concrete(core)
+        if core:
+            refused(with_arg(args, index, np.ones((5,) + core[:-1] + (core[-1] + 1,))), ValueError)
+        refused(with_arg(args, index, args[index].astype(complex)), TypeError)
+        refused(with_arg(args, index, args[index][:3]), ValueError)  # loop shape (3,) against out's (5,)
+    refused([a.astype(np.int64) for a in args], TypeError, casting="no")
+    refused(args, TypeError, dtype=np.complex128)
+
+
+OVERLAPS = [
+    (key, index, k)
+    for key, row in REGISTRY.items()
+    for index in range(len(row.arguments))
+    for k in range(len(row.outputs))
+]
+
+
+@pytest.mark.parametrize("key, index, k", OVERLAPS, ids=[f"{key}-{i}-{k}" for key, i, k in OVERLAPS])
+def test_out_overlapping_an_input(key, index, k, dtype, rng):
+    # numpy copies an input that overlaps out= other than element for element (and the
+    # façade one that a whole sequence or track is read from); the result must be
+    # exactly that of the call on copies, for small and large batches. The layouts
+    # include out= the input itself, in place.
+    row = REGISTRY[key]
+    for n in (7, 3000):
+        for label, args, out in overlapping_layouts(row, index, k, n, dtype, rng):
+            expected = as_tuple(row(*(np.array(a, copy=True) for a in args)))
+            outs = list(np.empty_like(e) for e in expected)
+            outs[k] = out
+            result = as_tuple(row(*args, out=one_or_tuple(tuple(outs))))
+            assert result[k] is out, label
+            np.testing.assert_array_equal(out, expected[k], err_msg=f"{label}, n={n}")

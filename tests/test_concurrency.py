@@ -11,7 +11,6 @@ from __future__ import annotations
 import _thread
 import ctypes
 import ctypes.util
-import faulthandler
 import multiprocessing
 import os
 import platform
@@ -25,7 +24,8 @@ import numpy as np
 import pytest
 
 import quatkit as qk
-from conftest import quats, unit_quats, vectors
+import reference as ref
+from conftest import LARGE, assert_close, assert_same_results, quats, unit_quats, vectors
 
 # Python 3.12+ warns that fork() in a process with threads (the pool's) may deadlock
 # the child; the pool is built for exactly that, and the tests below prove it.
@@ -33,11 +33,7 @@ FORK_WARNING = "ignore:This process .* is multi-threaded, use of fork:Deprecatio
 TIMEOUT = 60.0
 
 
-@pytest.fixture(autouse=True)
-def watchdog():
-    faulthandler.dump_traceback_later(180, exit=True)
-    yield
-    faulthandler.cancel_dump_traceback_later()
+pytestmark = pytest.mark.usefixtures("watchdog")
 
 
 @pytest.fixture(params=[1, 2], ids=lambda n: f"pool{n}")
@@ -129,6 +125,18 @@ def test_many_threads_on_shared_inputs(shared, pool_threads):
         return run
 
     run_threads([worker(i) for i in range(8)])
+
+
+def test_concurrent_calls_from_python_threads(rng):
+    from concurrent.futures import ThreadPoolExecutor
+
+    qs = [quats(rng, LARGE // 2) for _ in range(4)]
+    vs = [vectors(rng, LARGE // 2) for _ in range(4)]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        results = list(pool.map(qk.rotate, qs, vs))
+    for q, v, got in zip(qs, vs, results):
+        assert_same_results(got, qk.rotate(q, v))
+        assert_close(got[:100], ref.rotate(q[:100], v[:100]), scale=5)
 
 
 def test_threads_writing_disjoint_slices_of_one_out(shared, pool_threads):

@@ -1,18 +1,31 @@
 """The dtypes contract of every public function: which loop numpy's casting rules
 select for each input dtype, promotion, the ``dtype=`` and ``casting=`` keywords, and
 the TypeError naming the function, the argument and the dtype for inputs that have no
-real float loop (complex, object, strings, datetimes, longdouble)."""
+real float loop (complex, object, strings, bytes, voids, records, datetimes,
+longdouble), and ``out=`` of another dtype."""
 
 from __future__ import annotations
 
 import re
+from decimal import Decimal
 
 import numpy as np
 import pytest
 
 import quatkit as qk
 import reference as ref
-from conftest import REGISTRY, as_tuple, assert_close, quats, unit_quats, valid_args, vectors
+from conftest import (
+    REGISTRY,
+    as_tuple,
+    assert_close,
+    defaults_to_none,
+    one_or_tuple,
+    quats,
+    unit_quats,
+    valid_args,
+    vectors,
+    with_arg,
+)
 
 
 def integer_args(row, dtype):
@@ -109,35 +122,48 @@ def test_casting_keyword(rng):
 
 
 
-def _bad(dtype, shape):
-    if np.dtype(dtype).kind == "U":
-        return np.full(shape, "abc")
-    return np.zeros(shape, dtype=dtype)
-
-
+#: Arrays of every kind numpy would never cast to a float loop: (how the message shows
+#: the dtype, a maker of such an array of a shape).
 BAD_DTYPES = [
-    (np.complex128, "complex128"),
-    (np.complex64, "complex64"),
-    (object, "object"),
-    ("<U3", "<U3"),
-    ("datetime64[s]", "datetime64[s]"),
-    ("timedelta64[ms]", "timedelta64[ms]"),
+    ("complex128", lambda shape: np.zeros(shape, np.complex128)),
+    ("complex64", lambda shape: np.zeros(shape, np.complex64)),
+    ("object", lambda shape: np.zeros(shape, object)),
+    ("<U3", lambda shape: np.full(shape, "abc")),
+    ("|S3", lambda shape: np.full(shape, b"abc")),
+    ("|V8", lambda shape: np.zeros(shape, "V8")),
+    ("[('a', '<f8')]", lambda shape: np.zeros(shape, [("a", "<f8")])),
+    ("datetime64[s]", lambda shape: np.zeros(shape, "datetime64[s]")),
+    ("timedelta64[ms]", lambda shape: np.zeros(shape, "timedelta64[ms]")),
 ]
 
 
 DTYPE_CASES = [(key, arg) for key, row in REGISTRY.items() for arg in row.arguments]
 
 
-@pytest.mark.parametrize("bad_dtype, shown", BAD_DTYPES, ids=[s for _, s in BAD_DTYPES])
+@pytest.mark.parametrize("shown, bad", BAD_DTYPES, ids=[s for s, _ in BAD_DTYPES])
 @pytest.mark.parametrize("key, arg", DTYPE_CASES)
-def test_non_real_dtype_names_function_argument_and_dtype(key, arg, bad_dtype, shown, rng):
+def test_non_real_dtype_names_function_argument_and_dtype(key, arg, shown, bad, rng):
     row = REGISTRY[key]
     args = valid_args(rng, row, (2,))
     index = list(row.arguments).index(arg)
-    args[index] = _bad(bad_dtype, args[index].shape)
     message = f"{row.name}: `{arg}` must be a real number array (computed in float32 or float64), got {shown}"
     with pytest.raises(TypeError, match=re.escape(message) + "$"):
-        row(*args)
+        row(*with_arg(args, index, bad(args[index].shape)))
+
+
+@pytest.mark.parametrize("key, arg", DTYPE_CASES)
+def test_python_objects_that_are_no_numbers_raise_type_error_naming_the_argument(key, arg, rng):
+    # They become object arrays: the same TypeError. (None is valid where it stands for
+    # an optional argument's default.)
+    row = REGISTRY[key]
+    args = valid_args(rng, row, (2,))
+    index = list(row.arguments).index(arg)
+    values = [Decimal("1.5"), np.full(args[index].shape, Decimal("1.5"), object).tolist()]
+    if not defaults_to_none(row, arg):
+        values.append(None)
+    for value in values:
+        with pytest.raises(TypeError, match=re.escape(f"{row.name}: `{arg}` must be a real number array")):
+            row(*with_arg(args, index, value))
 
 
 def test_complex_input_names_argument_and_dtype():
@@ -154,7 +180,7 @@ def test_complex_python_scalar_and_list():
 
 
 @pytest.mark.skipif(np.dtype(np.longdouble) == np.dtype(np.float64), reason="longdouble is float64 here")
-@pytest.mark.parametrize("key, arg", [(key, arg) for key, row in REGISTRY.items() for arg in row.arguments])
+@pytest.mark.parametrize("key, arg", DTYPE_CASES)
 def test_longdouble_names_function_argument_and_dtype(key, arg, rng):
     row = REGISTRY[key]
     given = dict(zip(row.arguments, valid_args(rng, row, (2,))))
@@ -165,6 +191,17 @@ def test_longdouble_names_function_argument_and_dtype(key, arg, rng):
     )
     with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
         row(*given.values())
+
+
+def test_from_euler_degrees_of_float16_and_small_integers_keep_float32_precision():
+    # Degrees are converted to radians in the loop's precision (float32 for these
+    # dtypes), not in the input's float16.
+    for dtype in (np.float16, np.int8, np.int16, np.uint8):
+        angles = np.array([90, 45, 30], dtype=dtype)
+        got = qk.from_euler(angles, "xyz", degrees=True)
+        assert got.dtype == np.float32
+        expected = qk.from_euler(np.deg2rad(angles.astype(np.float64)), "xyz")
+        np.testing.assert_allclose(got, expected, rtol=0, atol=4e-7)
 
 
 def test_casting_error_names_the_function():
@@ -190,3 +227,31 @@ def test_a_bad_dtype_is_a_type_error_in_random_and_identity_alike(function, dtyp
     with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
         function(3, dtype=dtype)
 
+
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_out_of_another_dtype(key, dtype, rng):
+    # numpy's output casting (same_kind): a float, complex or object out= holds the
+    # result cast to it; an integer, bool or datetime one is refused, left as it was.
+    row = REGISTRY[key]
+    args = valid_args(rng, row, (4,), dtype)
+    expected = as_tuple(row(*args))
+    degrees = row.options.get("degrees", False) and row.name == "to_euler"
+    for out_dtype in (np.float16, np.float32, np.float64, np.complex128, object):
+        outs = tuple(np.zeros(e.shape, out_dtype) for e in expected)
+        result = as_tuple(row(*args, out=one_or_tuple(outs)))
+        for r, o, e in zip(result, outs, expected):
+            assert r is o
+            if degrees and np.dtype(out_dtype) != np.dtype(dtype):
+                # radians cast into out, then converted to degrees there, in out's precision
+                precision = {np.dtype(np.float16): np.float16, np.dtype(np.float32): np.float32}
+                eps = max(np.finfo(precision.get(np.dtype(out_dtype), np.float64)).eps, np.finfo(dtype).eps)
+                np.testing.assert_allclose(np.asarray(o, np.complex128).real, e, rtol=4 * eps)
+            else:  # computed in the loop's precision, then cast into out once
+                np.testing.assert_array_equal(o, e.astype(out_dtype))
+    for out_dtype in (np.int64, np.int32, np.bool_, "datetime64[s]"):
+        outs = tuple(np.full(e.shape, 7, out_dtype) for e in expected)
+        snapshot = [o.copy() for o in outs]
+        with pytest.raises(TypeError, match=f"^{row.name}: "):
+            row(*args, out=one_or_tuple(outs))
+        for o, s in zip(outs, snapshot):
+            np.testing.assert_array_equal(o, s)

@@ -1,8 +1,9 @@
 """The shapes-and-errors contract of every public function: the ValueError naming the
 function, the argument, the expected and the given shape for wrong core shapes and for
 loop shapes that do not broadcast, the refused out= and axes=, and the messages of
-the shape-taking constructors. The raw ufuncs keep numpy's own messages. (Dtype
-errors: test_dtypes.py.)"""
+the shape-taking constructors. The expected shapes and messages are read from each
+REGISTRY row's core shapes. The raw ufuncs keep numpy's own messages. (Dtype errors:
+test_dtypes.py.)"""
 
 from __future__ import annotations
 
@@ -12,45 +13,163 @@ import numpy as np
 import pytest
 
 import quatkit as qk
-from conftest import REGISTRY, SEQUENCE_LENGTH, UNBATCHED, batched, valid_args
+from conftest import (
+    REGISTRY,
+    SCALAR_ALONG_N,
+    SEQUENCE_LENGTH,
+    UNBATCHED,
+    as_tuple,
+    assert_untouched,
+    batched,
+    concrete,
+    emptied,
+    one_or_tuple,
+    sentinel_outs,
+    valid_args,
+    with_arg,
+)
 
 
 def expected_core(core):
     return "(" + ", ".join(["..."] + [str(d) for d in core]) + ")"
 
 
-def _bad_shapes(core):
-    if core == (4,):
-        return [(5, 3), (5, 5), (2, 7, 3), (), (5,), (3,), (4, 1), (4, 3)]
-    if core == (3,):
-        return [(5, 4), (2, 2), (), (4,), (2,), (3, 1), (3, 4)]
-    if core == (3, 3):
-        return [(5, 3, 4), (5, 4, 3), (3,), (9,), (), (3, 1), (2, 2, 2)]
-    if core == (2,):
-        return [(5, 3), (), (3,), (2, 1), (2, 3)]
-    # Scalar cores: every shape is a batch of scalars. Cores with a sequence length
-    # (a string) are refused with a message naming the argument that fixed the
-    # length: test_a_sequence_length_that_differs_names_both_arguments.
-    return []
+def unbatched(row, arg):
+    return arg in UNBATCHED.get(row.name, ())
+
+
+def shape_error(row, arg, shape):
+    """The ValueError's message for ``arg`` of ``shape``, as a pattern: in full for a
+    batched argument; its start for a track's, whose messages go on with the track's
+    length K (test_interpolate.py)."""
+    if unbatched(row, arg):
+        return "^" + re.escape(f"{row.name}: `{arg}` must have shape ")
+    expected = expected_core(row.arguments[arg])
+    return "^" + re.escape(f"{row.name}: `{arg}` must have shape {expected}, got {shape}") + "$"
+
+
+def wrong_shapes(row, arg):
+    """Shapes that are no ``(..., *core)`` of ``arg``, made from its core: a scalar, one
+    item where a sequence is wanted, the last axis missing, each fixed length one off
+    or 1 (alone and under leading axes), all of them one short, an axis too many, the
+    core flattened, and for a track's argument a leading axis. A sequence length (a
+    string dimension) is never changed: a length that differs between arguments is
+    test_a_sequence_length_that_differs_names_both_arguments's case."""
+    core = row.arguments[arg]
+    c = concrete(core)
+    if not c:
+        return []  # a scalar core takes any shape (it broadcasts)
+    fixed = [i for i, d in enumerate(core) if isinstance(d, int)]
+    shapes = [(), tuple(c[i] for i in fixed), c[:-1]]
+    for i in fixed:
+        for length in (c[i] - 1, c[i] + 1, 1):
+            bad = c[:i] + (length,) + c[i + 1 :]
+            shapes += [bad, (5,) + bad, (2, 7) + bad]
+    if fixed:
+        shapes.append((2,) + tuple(d - 1 if i in fixed else d for i, d in enumerate(c)))
+        shapes += [c + (1,), c + (c[-1] - 1,), c + (c[-1] + 1,)]
+    if len(c) > 1:
+        shapes.append((int(np.prod(c)),))
+    if unbatched(row, arg):
+        shapes.append((2,) + c)
+
+    def valid(s):
+        if arg in SCALAR_ALONG_N and s == ():
+            return True  # one value for every item
+        if unbatched(row, arg):
+            return s == c
+        return s[len(s) - len(c) :] == c and len(s) >= len(c)
+
+    return [s for s in dict.fromkeys(shapes) if not valid(s)]
 
 
 SHAPE_CASES = [
-    (key, arg, shape)
-    for key, row in REGISTRY.items()
-    for arg, core in row.arguments.items()
-    for shape in _bad_shapes(core)
+    (key, arg, shape) for key, row in REGISTRY.items() for arg in row.arguments for shape in wrong_shapes(row, arg)
 ]
 
 
-@pytest.mark.parametrize("key, arg, shape", SHAPE_CASES, ids=lambda x: str(x).replace(" ", ""))
+@pytest.mark.parametrize("key, arg, shape", SHAPE_CASES, ids=[f"{k}-{a}-{s}" for k, a, s in SHAPE_CASES])
 def test_wrong_core_shape_names_function_and_argument(key, arg, shape, rng):
     row = REGISTRY[key]
-    args = valid_args(rng, row, ())  # valid single-element arguments
-    index = list(row.arguments).index(arg)
-    args[index] = np.ones(shape)
-    message = f"{row.name}: `{arg}` must have shape {expected_core(row.arguments[arg])}, got {shape}"
-    with pytest.raises(ValueError, match=re.escape(message) + "$"):
+    args = with_arg(valid_args(rng, row, ()), list(row.arguments).index(arg), np.ones(shape))
+    with pytest.raises(ValueError, match=shape_error(row, arg, shape)):
         row(*args)
+
+
+def zero_size_cases():
+    """(row, argument, shape, sequence): each core dimension of each argument set to 0,
+    alone and under a leading axis (none for a track's argument). A fixed core length
+    of 0 is a wrong shape; a sequence length (a string dimension) of 0 is an empty
+    sequence, valid when every argument along it is empty."""
+    for key, row in REGISTRY.items():
+        for arg, core in row.arguments.items():
+            for i, d in enumerate(core):
+                zeroed = list(concrete(core))
+                zeroed[i] = 0
+                for lead in [()] if unbatched(row, arg) else [(), (5,), (0,)]:
+                    yield key, arg, lead + tuple(zeroed), isinstance(d, str)
+
+
+ZERO_SIZE = list(zero_size_cases())
+
+
+@pytest.mark.parametrize("key, arg, shape, sequence", ZERO_SIZE, ids=[f"{k}-{a}-{s}" for k, a, s, _ in ZERO_SIZE])
+def test_zero_size_core_dimensions(key, arg, shape, sequence, rng):
+    row = REGISTRY[key]
+    index = list(row.arguments).index(arg)
+    args = valid_args(rng, row, ())
+    if sequence:  # an empty sequence in every argument along it: results of n = 0
+        args = with_arg(emptied(row, args), index, np.ones(shape))
+        lead = shape[: len(shape) - len(row.arguments[arg])]
+        assert [g.shape for g in as_tuple(row(*args))] == [lead + concrete(c, 0) for c in row.outputs]
+        return
+    with pytest.raises(ValueError, match=shape_error(row, arg, shape)):
+        row(*with_arg(args, index, np.ones(shape)))
+
+
+ARGUMENTS = [(key, arg) for key, row in REGISTRY.items() for arg in row.arguments]
+
+#: Defects: ragged lists the façade converts itself (to check or broadcast them)
+#: before the call that names the function, so that numpy's "setting an array element
+#: with a sequence" ValueError comes out naming none. (function, argument) -> reason.
+RAGGED_UNNAMED = {
+    (name, arg): f"defect: a ragged `{arg}` list raises numpy's ValueError, which does not name {name}"
+    for name, arg in [
+        ("integrate_path", "dt"),
+        ("mean", "weights"),
+        ("align_vectors", "weights"),
+        ("interpolate", "times"),
+        ("interpolate", "keys"),
+    ]
+}
+
+
+@pytest.mark.parametrize(
+    "key, arg",
+    [
+        pytest.param(k, a, marks=pytest.mark.xfail(strict=True, reason=RAGGED_UNNAMED[REGISTRY[k].name, a]))
+        if (REGISTRY[k].name, a) in RAGGED_UNNAMED
+        else (k, a)
+        for k, a in ARGUMENTS
+    ],
+    ids=[f"{k}-{a}" for k, a in ARGUMENTS],
+)
+def test_python_scalars_and_ragged_lists(key, arg, rng):
+    row = REGISTRY[key]
+    index = list(row.arguments).index(arg)
+    core = concrete(row.arguments[arg])
+    args = valid_args(rng, row, ())
+    if core and arg not in SCALAR_ALONG_N:  # a Python number where an array of core shape is wanted
+        with pytest.raises(ValueError, match=shape_error(row, arg, ())):
+            row(*with_arg(args, index, 1.5))
+    else:  # a Python number is a valid scalar argument (or the value of every item), computed as an array of it
+        got, expected = row(*with_arg(args, index, 0.5)), row(*with_arg(args, index, np.full(core, 0.5)))
+        for g, e in zip(as_tuple(got), as_tuple(expected)):
+            assert g.dtype == e.dtype
+            np.testing.assert_array_equal(g, e)
+    last = core[-1] if core else 1
+    with pytest.raises(ValueError, match=f"^{row.name}: "):
+        row(*with_arg(args, index, [[1.0] * last, [1.0] * (last + 1)]))
 
 
 #: (row, the argument that fixes the sequence length, an argument that must match it):
@@ -145,10 +264,29 @@ def test_raw_ufuncs_keep_numpys_messages():
 # ---------------------------------------------------- other refused calls
 
 
-def test_out_of_the_wrong_shape_is_refused_naming_the_function():
-    with pytest.raises(ValueError, match="^normalize: ") as info:
-        qk.normalize(np.ones((5, 4)), out=np.empty((3, 4)))
-    assert "`out`" in str(info.value)
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_out_of_the_wrong_shape_is_refused_naming_out(key, rng):
+    row = REGISTRY[key]
+    args = valid_args(rng, row, (5,))
+    good = sentinel_outs(row, (5,), np.float64)
+    for k, core in enumerate(row.outputs):
+        core = concrete(core)
+        for shape in [(4,) + core, (5,) + core[:-1] + (core[-1] + 1,) if core else (5, 2), (5,) + core + (1,), core]:
+            if shape == (5,) + core:
+                continue
+            outs = list(good)
+            outs[k] = np.full(shape, 7.0)
+            label = "out" if len(outs) == 1 else f"out[{k}]"
+            message = f"{row.name}: `{label}` must have shape {(5,) + core}, got {shape}"
+            with pytest.raises(ValueError, match=re.escape(message) + "$"):
+                row(*args, out=one_or_tuple(tuple(outs)))
+            assert_untouched(outs)
+    if len(row.outputs) > 1:  # an out= tuple of the wrong length
+        with pytest.raises(ValueError, match=f"^{row.name}: "):
+            row(*args, out=good[:1])
+        assert_untouched(good)
+    with pytest.raises(TypeError, match=f"^{row.name}: "):  # not an array at all
+        row(*args, out=[0.0] * 4 if len(row.outputs) == 1 else ([0.0] * 4, [0.0]))
 
 
 def test_fallback_messages_name_the_function_once():

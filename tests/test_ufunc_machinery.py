@@ -15,17 +15,14 @@ import pytest
 
 import quatkit as qk
 import quatkit._core as core
-import reference as ref
 from conftest import (
     DTYPES,
     FUNCTIONS,
     IDENTITY,
-    LARGE,
     NOT_ARRAY_FUNCTIONS,
     OUTPUTS,
     REGISTRY,
     SIGNATURES,
-    assert_close,
     assert_same_results,
     call,
     quats,
@@ -224,18 +221,3 @@ def test_identity_defaults_and_int_shape(rng):
 def test_version():
     assert isinstance(qk.__version__, str)
     assert re.fullmatch(r"\d+\.\d+(\.\d+)?([.\-+].*)?", qk.__version__)
-
-
-# ------------------------------------------------------- Python threads
-
-
-def test_concurrent_calls_from_python_threads(rng):
-    from concurrent.futures import ThreadPoolExecutor
-
-    qs = [quats(rng, LARGE // 2) for _ in range(4)]
-    vs = [vectors(rng, LARGE // 2) for _ in range(4)]
-    with ThreadPoolExecutor(max_workers=4) as pool:
-        results = list(pool.map(qk.rotate, qs, vs))
-    for q, v, got in zip(qs, vs, results):
-        assert_same_results(got, qk.rotate(q, v))
-        assert_close(got[:100], ref.rotate(q[:100], v[:100]), scale=5)

@@ -13,10 +13,13 @@ import quatkit as qk
 import reference as ref
 from conftest import (
     LARGE,
+    REGISTRY,
     as_tuple,
     assert_close,
     assert_same_results,
     call,
+    concrete,
+    overlapping_layouts,
     quats,
     sample_args,
     unit_quats,
@@ -87,6 +90,25 @@ def test_unaligned_inputs(rng):
     assert_same_results(qk.multiply(unaligned, q), qk.multiply(q, q))
 
 
+#: Bytes of output above which a call writes with streaming stores.
+STREAMING = 16 << 20
+
+
+@pytest.mark.parametrize("key", ["multiply", "to_matrix", "rotate"])
+def test_large_out_overlapping_an_input_on_the_streaming_path(key, rng):
+    # Outputs over 16 MiB are written with streaming stores from a buffer; an out= that
+    # overlaps an input there (in place, or reversed) must still see the input as it was.
+    row = REGISTRY[key]
+    n = STREAMING * 5 // 4 // (8 * int(np.prod(concrete(row.outputs[0]))))  # a quarter over the threshold
+    for label, args, out in overlapping_layouts(row, 0, 0, n, np.float64, rng):
+        if label not in ("same start", "out reversed"):
+            continue
+        expected = row(*(np.array(a, copy=True) for a in args))
+        assert out.nbytes > STREAMING
+        row(*args, out=out)
+        np.testing.assert_array_equal(out, expected, err_msg=label)
+
+
 STREAMED = ["conjugate", "normalize", "to_matrix", "from_matrix", "to_rotvec", "to_axis_angle", "from_axis_angle", "rotate"]
 
 
@@ -105,7 +127,7 @@ def test_a_streamed_call_gives_the_bits_of_small_ones(name, rng):
                 a[[17, 256 * 1000]] = 0
                 a[[300_000]] = np.inf
         whole = as_tuple(call(name, *args))
-        assert sum(x.nbytes for x in whole) > 16 << 20
+        assert sum(x.nbytes for x in whole) > STREAMING
         pieces = [as_tuple(call(name, *(a[i : i + 50_000] for a in args))) for i in range(0, n, 50_000)]
     for k, got in enumerate(whole):
         np.testing.assert_array_equal(got, np.concatenate([p[k] for p in pieces]))

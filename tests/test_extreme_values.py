@@ -1,324 +1,39 @@
-"""Hostile and odd input to every public array function (conftest.PUBLIC): shapes,
-dtypes, special values, out= in every bad way, and identities over wide float ranges.
+"""Extreme floating-point values: what every public array function gives for inputs
+at the ends of the float range, exactly or within a few eps. Power-of-two scaling is
+exact (``f(2^k x) = 2^(d k) f(x)``, down into the subnormals and up to the maximum);
+huge and subnormal quaternions, axes and directions give the rotation of their
+direction; an infinite component leaves no direction (NaN); and the contract's
+identities hold over inputs whose components span the whole float range.
 
-Each sweep runs over a table, so a new function is a row there (conftest.SIGNATURES,
-VARIANTS, SAMPLERS) and, where it has one, a row in HOMOGENEOUS or IDENTITIES below.
-test_errors.py and test_ufunc_machinery.py hold the foundation's cases (wrong core
-shapes of SIGNATURES' rows, non-real dtypes, empty batches, out= aliasing); this module
-adds what they leave out and the rows they do not sweep.
-
-The contract: a ValueError naming the argument and its expected shape, a TypeError
-for what is not a real number; NaN where the math is undefined and no overflow where a
-scaled formula avoids it; out= refused clearly or filled correctly, and untouched when
-the call fails.
+HOMOGENEOUS, IDENTITIES and DIRECTION_ARGUMENTS are mathematical facts of each
+function (its degree of homogeneity, its identities, the arguments only whose
+direction counts), rows of REGISTRY's. NaN, infinities and subnormals as hostile
+input to every function (no crash, no hang, NaN in its own row): test_nan_and_empty.
 """
 
 from __future__ import annotations
 
-import faulthandler
 import functools
 import itertools
-import re
 import warnings
-from decimal import Decimal
 from typing import Callable, NamedTuple
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import given
 from hypothesis import strategies as st
 
 import quatkit as qk
-from conftest import DTYPES, PUBLIC, concrete, valid_args
+from conftest import DTYPES, REGISTRY, as_tuple, spoiled, valid_args, with_arg
 
-PUBLIC_IDS = list(PUBLIC)
-ARGUMENTS = [(key, arg) for key, pub in PUBLIC.items() for arg in pub.arguments]
-
-
-@pytest.fixture(autouse=True)
-def watchdog():
-    """A hang fails the run (with every thread's traceback) instead of blocking CI."""
-    faulthandler.dump_traceback_later(120, exit=True)
-    yield
-    faulthandler.cancel_dump_traceback_later()
-
-
-def as_tuple(result):
-    return result if isinstance(result, tuple) else (result,)
-
-
-def expected_core(core) -> str:
-    return "(" + ", ".join(["..."] + [str(d) for d in core]) + ")"
-
-
-def out_shapes(pub, lead):
-    return [lead + concrete(c) for c in pub.outputs]
-
-
-def with_arg(args, index, value):
-    args = list(args)
-    args[index] = value
-    return args
-
-
-def assert_bitwise_equal(got, expected):
-    """Same shape, dtype and bits (NaN where NaN): what a layout or overlap must not change."""
-    for g, e in zip(as_tuple(got), as_tuple(expected)):
-        g, e = np.asarray(g), np.asarray(e)
-        assert g.shape == e.shape and g.dtype == e.dtype
-        np.testing.assert_array_equal(g, e)
-
-
-# ===================================================================== shapes
-
-
-def zero_size_cases():
-    """(row, argument, shape, zero_is_valid): each core dimension of each argument set to
-    0, alone and with a leading axis. A fixed core length of 0 is a wrong shape; a
-    sequence length (a string dimension) of 0 is a valid, empty sequence."""
-    for key, arg in ARGUMENTS:
-        core = PUBLIC[key].arguments[arg]
-        for i, d in enumerate(core):
-            zeroed = list(concrete(core))
-            zeroed[i] = 0
-            for lead in ((), (5,), (0,)):
-                yield key, arg, lead + tuple(zeroed), isinstance(d, str)
-
-
-ZERO_SIZE = list(zero_size_cases())
-
-
-@pytest.mark.parametrize("key, arg, shape, valid", ZERO_SIZE, ids=[f"{k}-{a}-{s}" for k, a, s, _ in ZERO_SIZE])
-def test_zero_size_core_dimensions(key, arg, shape, valid, rng):
-    pub = PUBLIC[key]
-    index = list(pub.arguments).index(arg)
-    args = with_arg(valid_args(rng, pub, ()), index, np.ones(shape))
-    if valid:  # an empty sequence: an empty result, no error
-        for got in as_tuple(pub(*args)):
-            assert got.size == 0
-        return
-    core = pub.arguments[arg]
-    with pytest.raises(ValueError) as info:
-        pub(*args)
-    message = str(info.value)
-    if all(isinstance(d, int) for d in core):
-        assert message == f"{pub.name}: `{arg}` must have shape {expected_core(core)}, got {shape}"
-    else:
-        assert message.startswith(f"{pub.name}: ") and f"`{arg}`" in message, message
-
-
-# test_errors.py sweeps wrong shapes of SIGNATURES' rows with these cores; rows with
-# options, or with other cores, get the generic shapes below.
-CORES_SWEPT_BY_TEST_ERRORS = {(4,), (3,), (3, 3), ()}
-
-
-def wrong_shapes(core):
-    c = concrete(core)
-    if not c:
-        return []  # a scalar core takes any shape (it broadcasts)
-    shapes = [(), c[:-1], (2,) + c[:-1] + (c[-1] + 1,), (2,) + c + (2,), (c[-1] + 1,)]
-    if len(c) > 1:
-        shapes.append((2, c[0] + 1) + c[1:])
-    return [s for s in dict.fromkeys(shapes) if s[len(s) - len(c) :] != c or len(s) < len(c)]
-
-
-GENERIC_SHAPE_CASES = [
-    (key, arg, shape)
-    for key, arg in ARGUMENTS
-    if PUBLIC[key].options or any(c not in CORES_SWEPT_BY_TEST_ERRORS for c in PUBLIC[key].arguments.values())
-    for shape in wrong_shapes(PUBLIC[key].arguments[arg])
-]
-
-
-@pytest.mark.parametrize(
-    "key, arg, shape", GENERIC_SHAPE_CASES, ids=[f"{k}-{a}-{s}" for k, a, s in GENERIC_SHAPE_CASES]
-)
-def test_wrong_shapes_name_the_argument(key, arg, shape, rng):
-    pub = PUBLIC[key]
-    index = list(pub.arguments).index(arg)
-    args = with_arg(valid_args(rng, pub, ()), index, np.ones(shape))
-    core = pub.arguments[arg]
-    with pytest.raises(ValueError) as info:
-        pub(*args)
-    message = str(info.value)
-    if all(isinstance(d, int) for d in core):
-        assert message == f"{pub.name}: `{arg}` must have shape {expected_core(core)}, got {shape}"
-    else:
-        assert message.startswith(f"{pub.name}: ") and f"`{arg}`" in message, message
-
-
-@pytest.mark.parametrize("key, arg", ARGUMENTS, ids=[f"{k}-{a}" for k, a in ARGUMENTS])
-def test_python_scalars_and_ragged_lists(key, arg, rng):
-    pub = PUBLIC[key]
-    index = list(pub.arguments).index(arg)
-    core = concrete(pub.arguments[arg])
-    args = valid_args(rng, pub, ())
-    if core:  # a Python number where an array of core shape is wanted
-        with pytest.raises(ValueError, match=re.escape(f"`{arg}` must have shape")):
-            pub(*with_arg(args, index, 1.5))
-    else:  # a Python number is a valid scalar argument, computed like a 0-d array
-        assert_bitwise_equal(pub(*with_arg(args, index, 0.5)), pub(*with_arg(args, index, np.float64(0.5))))
-    ragged = [[1.0] * max(1, core[-1] if core else 1), [1.0, 2.0]]
-    with pytest.raises(ValueError, match=f"^{pub.name}: "):
-        pub(*with_arg(args, index, ragged))
-
-
-@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
-@pytest.mark.parametrize("key", PUBLIC_IDS)
-def test_empty_in_empty_out(key, dtype, rng):
-    pub = PUBLIC[key]
-    for lead in [(0,), (3, 0), (0, 1)]:
-        args = valid_args(rng, pub, lead, dtype)
-        got = as_tuple(pub(*args))
-        assert [g.shape for g in got] == out_shapes(pub, lead)
-        assert all(g.dtype == dtype for g in got)
-        # into empty out= arrays, which come back as given
-        outs = tuple(np.empty(s, dtype) for s in out_shapes(pub, lead))
-        result = as_tuple(pub(*args, out=outs if len(outs) > 1 else outs[0]))
-        assert all(r is o for r, o in zip(result, outs))
-    if len(pub.arguments) > 1:  # an empty batch broadcast against single elements
-        args = valid_args(rng, pub, (), dtype)
-        args[0] = valid_args(rng, pub, (0,), dtype)[0]
-        assert [g.shape for g in as_tuple(pub(*args))] == out_shapes(pub, (0,))
-        # ... but not against a batch of two
-        args[1] = valid_args(rng, pub, (2,), dtype)[1]
-        with pytest.raises(ValueError, match=f"^{pub.name}: cannot broadcast"):
-            pub(*args)
-
-
-# ===================================================================== dtypes
-
-
-def bad_arrays(shape):
-    """Arrays of every kind numpy would never cast to a float loop."""
-    yield "complex128", np.zeros(shape, np.complex128)
-    yield "complex64", np.zeros(shape, np.complex64)
-    yield "object", np.zeros(shape, object)
-    yield "<U3", np.full(shape, "abc")
-    yield "|S3", np.full(shape, b"abc")
-    yield "|V8", np.zeros(shape, "V8")
-    yield "[('a', '<f8')]", np.zeros(shape, [("a", "<f8")])
-    yield "datetime64[s]", np.zeros(shape, "datetime64[s]")
-    yield "timedelta64[ms]", np.zeros(shape, "timedelta64[ms]")
-
-
-@pytest.mark.parametrize("key, arg", ARGUMENTS, ids=[f"{k}-{a}" for k, a in ARGUMENTS])
-def test_non_real_dtypes_raise_type_error_naming_the_argument(key, arg, rng):
-    pub = PUBLIC[key]
-    index = list(pub.arguments).index(arg)
-    args = valid_args(rng, pub, (2,))
-    for shown, bad in bad_arrays(args[index].shape):
-        message = f"{pub.name}: `{arg}` must be a real number array (computed in float32 or float64), got {shown}"
-        with pytest.raises(TypeError, match=re.escape(message) + "$"):
-            pub(*with_arg(args, index, bad))
-    # Python objects that are not numbers become object arrays: the same TypeError
-    for value in (None, Decimal("1.5"), np.full(args[index].shape, Decimal("1.5"), object).tolist()):
-        with pytest.raises(TypeError, match=re.escape(f"{pub.name}: `{arg}` must be a real number array")):
-            pub(*with_arg(args, index, value))
-
-
-CASTS = [
-    (np.bool_, np.float32),
-    (np.int8, np.float32),
-    (np.uint8, np.float32),
-    (np.int16, np.float32),
-    (np.uint16, np.float32),
-    (np.float16, np.float32),
-    (np.int32, np.float64),
-    (np.int64, np.float64),
-    (np.uint64, np.float64),
-]
-
-
-@pytest.mark.parametrize("key", [k for k, p in PUBLIC.items() if p.options])
-def test_bool_integer_and_float16_cast_as_numpy_does(key, rng):
-    # (test_ufunc_machinery sweeps SIGNATURES' rows; these are the rows with options,
-    # whose Python code, e.g. degrees=True, runs before the ufunc picks its loop.)
-    pub = PUBLIC[key]
-    base = [np.clip(np.round(a * 2), 0, 1) for a in valid_args(rng, pub, (4,))]  # 0s and 1s: exact in every dtype
-    for in_dtype, loop_dtype in CASTS:
-        args = [a.astype(in_dtype) for a in base]
-        got = as_tuple(pub(*args))
-        expected = as_tuple(pub(*(a.astype(loop_dtype) for a in args)))
-        for g, e in zip(got, expected):
-            assert g.dtype == loop_dtype, (in_dtype, g.dtype)
-            np.testing.assert_array_equal(g, e)
-
-
-def test_from_euler_degrees_of_float16_and_small_integers_keep_float32_precision():
-    # Regression: np.deg2rad computed these in float16 before the float32 loop.
-    for dtype in (np.float16, np.int8, np.int16, np.uint8):
-        angles = np.array([90, 45, 30], dtype=dtype)
-        got = qk.from_euler(angles, "xyz", degrees=True)
-        assert got.dtype == np.float32
-        expected = qk.from_euler(np.deg2rad(angles.astype(np.float64)), "xyz")
-        np.testing.assert_allclose(got, expected, rtol=0, atol=4e-7)
-
-
-# ============================================================= special values
-
-
-def special_values(dtype):
-    fi = np.finfo(dtype)
-    return {
-        "nan": np.nan,
-        "inf": np.inf,
-        "-inf": -np.inf,
-        "zero": 0.0,
-        "-zero": -0.0,
-        "subnormal": float(fi.smallest_subnormal) * 3,
-        "tiny": float(fi.tiny),
-        "very small": 1e-300 if dtype == np.float64 else 1e-38,
-        "very large": 1e300 if dtype == np.float64 else 1e38,
-        "max": float(fi.max),
-    }
-
-
-def spoiled(args, index, value, mode):
-    """args with one argument's components set to ``value``: all of them, or the first."""
-    a = args[index].copy()
-    if mode == "all":
-        a[...] = value
-    else:
-        a.reshape(a.shape[0], -1)[:, 0] = value
-    return with_arg(args, index, a)
-
-
-@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
-@pytest.mark.parametrize("key", PUBLIC_IDS)
-def test_special_values_neither_crash_nor_hang(key, dtype, rng):
-    # NaN, ±inf, ±0, subnormals and huge numbers in each argument, in all components
-    # or in one: a result of the right shape and dtype, NaN in every output of a row
-    # with a NaN input. (The values' correctness: the tests below and test_accuracy.)
-    pub = PUBLIC[key]
-    args = valid_args(rng, pub, (3,), dtype)
-    for index, (label, value), mode in itertools.product(
-        range(len(args)), special_values(dtype).items(), ("all", "one")
-    ):
-        with np.errstate(all="ignore"):
-            got = as_tuple(pub(*spoiled(args, index, value, mode)))
-        assert [g.shape for g in got] == out_shapes(pub, (3,)) and all(g.dtype == dtype for g in got)
-        if label == "nan":
-            for g in got:
-                assert np.isnan(g.reshape(3, -1)).any(axis=-1).all(), (label, mode, index, g)
-
-
-@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
-@pytest.mark.parametrize("key", PUBLIC_IDS)
-def test_a_single_nan_component_raises_no_warning(key, dtype, rng):
-    # Quiet NaN in, NaN out, quietly, as np.sin(np.nan): the kernels' comparisons and
-    # rescaling must not raise "invalid" (this suite turns warnings into errors).
-    pub = PUBLIC[key]
-    args = valid_args(rng, pub, (3,), dtype)
-    for index in range(len(args)):
-        pub(*spoiled(args, index, np.nan, "one"))
+pytestmark = pytest.mark.usefixtures("watchdog")
 
 
 #: Exact power-of-two homogeneity, argument by argument: f(2^k x) = 2^(d k) f(x) for
 #: every output, where nothing overflows or underflows. d = 0 (a rotation is blind to
 #: the scale of q, a direction to that of its axis) holds for every finite k, even for
 #: inputs made subnormal or pushed to the float maximum: the kernels rescale by powers
-#: of two before forming sums of squares. Rows: (PUBLIC row, argument, d).
+#: of two before forming sums of squares. Rows: (REGISTRY row, argument, d).
 HOMOGENEOUS = [
     ("multiply", "p", 1),
     ("multiply", "q", 1),
@@ -365,16 +80,16 @@ def scalings(dtype, degree):
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 @pytest.mark.parametrize("key, arg, degree", HOMOGENEOUS, ids=[f"{k}-{a}" for k, a, _ in HOMOGENEOUS])
 def test_power_of_two_scaling_is_exact(key, arg, degree, dtype, rng):
-    pub = PUBLIC[key]
-    index = list(pub.arguments).index(arg)
-    args = valid_args(rng, pub, (64,), dtype)
+    row = REGISTRY[key]
+    index = list(row.arguments).index(arg)
+    args = valid_args(rng, row, (64,), dtype)
     x = args[index]
     for k in scalings(dtype, degree):
         k = top_binade_exponents(x, dtype) if k == "top" else k
         scaled = np.ldexp(x, k).astype(dtype)  # subnormal for the most negative k: bits drop out...
         unscaled = np.ldexp(scaled, -k).astype(dtype)  # ...so compare with what is left of x, exactly
-        got = as_tuple(pub(*with_arg(args, index, scaled)))
-        base = as_tuple(pub(*with_arg(args, index, unscaled)))
+        got = as_tuple(row(*with_arg(args, index, scaled)))
+        base = as_tuple(row(*with_arg(args, index, unscaled)))
         for g, b in zip(got, base):
             assert np.isfinite(g).all(), (k, g)
             expected = b if degree == 0 else np.ldexp(b, degree * k).astype(dtype)
@@ -397,8 +112,8 @@ def test_huge_quaternions_are_finite_and_right():
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 def test_from_axis_angle_of_subnormal_and_huge_axes(dtype):
-    # Regression: sin(θ/2) / |axis| overflowed for a subnormal axis, and |axis| itself
-    # near the float maximum, giving [inf, inf, inf, w] or [0, 0, 0, w].
+    # sin(θ/2) / |axis| must neither overflow for a subnormal axis ([inf, inf, inf, w])
+    # nor underflow for |axis| near the float maximum ([0, 0, 0, w]).
     fi = np.finfo(dtype)
     expected = qk.from_axis_angle(np.ones(3, dtype), dtype(0.7))
     for value in (fi.smallest_subnormal, fi.smallest_subnormal * 5, fi.tiny, fi.max, fi.max / 2):
@@ -408,8 +123,8 @@ def test_from_axis_angle_of_subnormal_and_huge_axes(dtype):
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 def test_to_axis_angle_of_a_subnormal_vector_part(dtype):
-    # Regression: the axis was v / |v|, and a subnormal |v| had lost the bits the axis
-    # needs (5e-7 off unit length in float32, found by the identities below).
+    # A subnormal |v| has lost the bits a unit axis needs: v / |v| would be 5e-7 off
+    # unit length in float32, so v is scaled up by a power of two first.
     x, z = (1.469368e-39, 1.203701e-40) if dtype == np.float32 else (3.1e-310, 2.3e-311)
     q = np.array([x, 0.0, z, -1.0], dtype)
     axis, angle = qk.to_axis_angle(q)
@@ -427,245 +142,14 @@ def test_no_direction_no_rotation(dtype, rng):
     for key, arg, degree in HOMOGENEOUS + [("from_matrix", "m", None)]:
         if degree not in (0, None):
             continue
-        pub = PUBLIC[key]
-        index = list(pub.arguments).index(arg)
-        args = valid_args(rng, pub, (2,), dtype)
+        row = REGISTRY[key]
+        index = list(row.arguments).index(arg)
+        args = valid_args(rng, row, (2,), dtype)
         for value, mode in itertools.product((np.inf, -np.inf), ("all", "one")):
             with np.errstate(invalid="ignore", over="ignore"):
-                got = as_tuple(pub(*spoiled(args, index, value, mode)))
+                got = as_tuple(row(*spoiled(row, args, index, value, mode)))
             for g in got:
                 assert np.isnan(g).all(), (key, value, mode, g)
-
-
-def spoilt_large_batch(pub, dtype, rng, n=20_000):
-    """A batch split over blocks and threads, and a copy with NaN, inf and extreme values
-    scattered through it: (clean args, spoilt args, spoilt rows)."""
-    args = valid_args(rng, pub, (n,), dtype)
-    rows = np.sort(rng.choice(n, 60, replace=False))
-    values = list(special_values(dtype).values())
-    spoilt = [a.copy() for a in args]
-    for j, row in enumerate(rows):
-        a = spoilt[j % len(spoilt)].reshape(n, -1)
-        a[row, j % a.shape[1]] = values[j % len(values)]
-    return args, spoilt, rows
-
-
-@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
-@pytest.mark.parametrize("key", PUBLIC_IDS)
-def test_special_values_in_a_large_batch_stay_in_their_rows(key, dtype, rng):
-    # Each special row equals the same row computed alone, bit for bit; the other rows
-    # keep their values (and test_rows_keep_their_bits_beside_special_values checks
-    # the clean rows bit for bit: only the elements that raise a flag are recomputed).
-    pub = PUBLIC[key]
-    args, spoilt, rows = spoilt_large_batch(pub, dtype, rng)
-    with np.errstate(all="ignore"):
-        clean, got = as_tuple(pub(*args)), as_tuple(pub(*spoilt))
-        alone = as_tuple(pub(*(a[rows] for a in spoilt)))
-    keep = np.ones(len(args[0]), bool)
-    keep[rows] = False
-    for g, c, s in zip(got, clean, alone):
-        assert_within_ulps(g[rows], s, dtype, 8)
-        assert_within_ulps(g[keep], c[keep], dtype, 8)
-
-
-def assert_within_ulps(got, expected, dtype, ulps):
-    """NaN and inf where expected has them; elsewhere within ``ulps`` units of eps of
-    each row's largest component (or of 1)."""
-    got, expected = np.asarray(got, np.float64), np.asarray(expected, np.float64)
-    np.testing.assert_array_equal(np.isnan(got), np.isnan(expected))
-    np.testing.assert_array_equal(got[np.isinf(expected)], expected[np.isinf(expected)])
-    finite = np.isfinite(expected)
-    rows = expected.reshape(len(expected), -1)
-    scale = np.maximum(np.max(np.abs(np.where(np.isfinite(rows), rows, 0)), axis=-1), 1.0)
-    scale = np.broadcast_to(scale.reshape((-1,) + (1,) * (expected.ndim - 1)), expected.shape)
-    error = np.abs(got[finite] - expected[finite]) / scale[finite]
-    assert error.size == 0 or np.max(error) <= ulps * np.finfo(dtype).eps, np.max(error) / np.finfo(dtype).eps
-
-
-def test_rows_keep_their_bits_beside_special_values():
-    rng = np.random.default_rng(5)
-    differing = []
-    for key, pub in PUBLIC.items():
-        for dtype in DTYPES:
-            args, spoilt, rows = spoilt_large_batch(pub, dtype, rng)
-            with np.errstate(all="ignore"):
-                clean, got = as_tuple(pub(*args)), as_tuple(pub(*spoilt))
-            keep = np.ones(len(args[0]), bool)
-            keep[rows] = False
-            if any(not np.array_equal(g[keep], c[keep]) for g, c in zip(got, clean)):
-                differing.append(f"{key}-{np.dtype(dtype).name}")
-    assert not differing, differing
-
-
-# ======================================================================= out=
-
-
-def sentinel_outs(pub, lead, dtype, fill=7.0):
-    return tuple(np.full(s, fill, dtype) for s in out_shapes(pub, lead))
-
-
-def one_or_tuple(outs):
-    return outs if len(outs) > 1 else outs[0]
-
-
-def assert_untouched(outs, fill=7.0):
-    for o in outs:
-        assert (np.asarray(o) == fill).all(), o
-
-
-@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
-@pytest.mark.parametrize("key", PUBLIC_IDS)
-def test_read_only_out_is_refused(key, dtype, rng):
-    pub = PUBLIC[key]
-    args = valid_args(rng, pub, (4,), dtype)
-    outs = sentinel_outs(pub, (4,), dtype)
-    for o in outs:
-        o.flags.writeable = False
-    with pytest.raises(ValueError, match=f"^{pub.name}: .*read-only"):
-        pub(*args, out=one_or_tuple(outs))
-    assert_untouched(outs)
-    # a broadcast view is read-only too
-    views = tuple(np.broadcast_to(np.full(concrete(c), 7.0, dtype), (4,) + concrete(c)) for c in pub.outputs)
-    with pytest.raises(ValueError, match=f"^{pub.name}: .*read-only"):
-        pub(*args, out=one_or_tuple(views))
-    assert_untouched(views)
-
-
-@pytest.mark.parametrize("key", PUBLIC_IDS)
-def test_out_of_the_wrong_shape_is_refused_naming_out(key, rng):
-    pub = PUBLIC[key]
-    args = valid_args(rng, pub, (5,))
-    good = sentinel_outs(pub, (5,), np.float64)
-    for k, core in enumerate(pub.outputs):
-        core = concrete(core)
-        for shape in [(4,) + core, (5,) + core[:-1] + (core[-1] + 1,) if core else (5, 2), (5,) + core + (1,), core]:
-            if shape == (5,) + core:
-                continue
-            outs = list(good)
-            outs[k] = np.full(shape, 7.0)
-            label = "out" if len(outs) == 1 else f"out[{k}]"
-            message = f"{pub.name}: `{label}` must have shape {(5,) + core}, got {shape}"
-            with pytest.raises(ValueError, match=re.escape(message) + "$"):
-                pub(*args, out=one_or_tuple(tuple(outs)))
-            assert_untouched(outs)
-    if len(pub.outputs) > 1:  # an out= tuple of the wrong length
-        with pytest.raises(ValueError, match=f"^{pub.name}: "):
-            pub(*args, out=good[:1])
-        assert_untouched(good)
-    with pytest.raises(TypeError, match=f"^{pub.name}: "):  # not an array at all
-        pub(*args, out=[0.0] * 4 if len(pub.outputs) == 1 else ([0.0] * 4, [0.0]))
-
-
-@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
-@pytest.mark.parametrize("key", PUBLIC_IDS)
-def test_out_of_another_dtype(key, dtype, rng):
-    # numpy's output casting (same_kind): a float, complex or object out= holds the
-    # result cast to it; an integer, bool or datetime one is refused, left as it was.
-    pub = PUBLIC[key]
-    args = valid_args(rng, pub, (4,), dtype)
-    expected = as_tuple(pub(*args))
-    degrees = pub.options.get("degrees", False) and pub.name == "to_euler"
-    for out_dtype in (np.float16, np.float32, np.float64, np.complex128, object):
-        outs = tuple(np.zeros(e.shape, out_dtype) for e in expected)
-        result = as_tuple(pub(*args, out=one_or_tuple(outs)))
-        for r, o, e in zip(result, outs, expected):
-            assert r is o
-            if degrees and np.dtype(out_dtype) != np.dtype(dtype):
-                # radians cast into out, then converted to degrees there, in out's precision
-                precision = {np.dtype(np.float16): np.float16, np.dtype(np.float32): np.float32}
-                eps = max(np.finfo(precision.get(np.dtype(out_dtype), np.float64)).eps, np.finfo(dtype).eps)
-                np.testing.assert_allclose(np.asarray(o, np.complex128).real, e, rtol=4 * eps)
-            else:  # computed in the loop's precision, then cast into out once
-                np.testing.assert_array_equal(o, e.astype(out_dtype))
-    for out_dtype in (np.int64, np.int32, np.bool_, "datetime64[s]"):
-        outs = tuple(np.full(e.shape, 7, out_dtype) for e in expected)
-        snapshot = [o.copy() for o in outs]
-        with pytest.raises(TypeError, match=f"^{pub.name}: "):
-            pub(*args, out=one_or_tuple(outs))
-        for o, s in zip(outs, snapshot):
-            np.testing.assert_array_equal(o, s)
-
-
-@pytest.mark.parametrize("key", PUBLIC_IDS)
-def test_out_untouched_when_the_call_fails(key, rng):
-    pub = PUBLIC[key]
-    args = valid_args(rng, pub, (5,))
-
-    def refused(bad_args, error=(ValueError, TypeError), **kwargs):
-        outs = sentinel_outs(pub, (5,), np.float64)
-        with pytest.raises(error):
-            pub(*bad_args, out=one_or_tuple(outs), **kwargs)
-        assert_untouched(outs)
-
-    for index, core in enumerate(pub.arguments.values()):
-        core = concrete(core)
-        if core:
-            refused(with_arg(args, index, np.ones((5,) + core[:-1] + (core[-1] + 1,))), ValueError)
-        refused(with_arg(args, index, args[index].astype(complex)), TypeError)
-        refused(with_arg(args, index, args[index][:3]), ValueError)  # loop shape (3,) against out's (5,)
-    refused([a.astype(np.int64) for a in args], TypeError, casting="no")
-    refused(args, TypeError, dtype=np.complex128)
-
-
-def overlapping_layouts(pub, index, k, n, dtype, rng):
-    """(label, args, out) with output k a view sharing memory with input ``index`` in a
-    non-elementwise way, or exactly (in place, when the shapes allow): shifted by one
-    scalar, reversed, or either against a reversed input."""
-    args = valid_args(rng, pub, (n,), dtype)
-    in_shape = args[index].shape
-    out_shape = out_shapes(pub, (n,))[k]
-    in_size, out_size = args[index].size, int(np.prod(out_shape))
-    for label, shift, rev_in, rev_out in [
-        ("same start", 0, False, False),
-        ("shifted by one scalar", 1, False, False),
-        ("shifted back by one scalar", -1, False, False),
-        ("out reversed", 0, False, True),
-        ("input reversed", 0, True, False),
-        ("out reversed, shifted", 3, False, True),
-    ]:
-        buf = np.zeros(max(in_size, out_size) + 16, dtype)
-        region = buf[4 : 4 + in_size].reshape(in_shape)
-        if rev_in:  # the values stored back to front, read through a reversed view
-            region[...] = args[index][::-1]
-            inp = region[::-1]
-        else:
-            region[...] = args[index]
-            inp = region
-        out = buf[4 + shift : 4 + shift + out_size].reshape(out_shape)
-        yield label, with_arg(args, index, inp), out[::-1] if rev_out else out
-
-
-OVERLAPS = [(key, index, k) for key, pub in PUBLIC.items() for index in range(len(pub.arguments)) for k in range(len(pub.outputs))]
-
-
-@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
-@pytest.mark.parametrize("key, index, k", OVERLAPS, ids=[f"{key}-{i}-{k}" for key, i, k in OVERLAPS])
-def test_out_overlapping_an_input(key, index, k, dtype, rng):
-    # numpy copies an input that overlaps out= other than element for element; the
-    # result must be exactly that of the call on copies, for small and large batches.
-    pub = PUBLIC[key]
-    for n in (7, 3000):
-        for label, args, out in overlapping_layouts(pub, index, k, n, dtype, rng):
-            expected = as_tuple(pub(*(np.array(a, copy=True) for a in args)))
-            outs = list(np.empty_like(e) for e in expected)
-            outs[k] = out
-            result = as_tuple(pub(*args, out=one_or_tuple(tuple(outs))))
-            assert result[k] is out, label
-            np.testing.assert_array_equal(out, expected[k], err_msg=f"{label}, n={n}")
-
-
-@pytest.mark.parametrize("name", ["multiply", "to_matrix", "rotate"])
-def test_large_out_overlapping_an_input_on_the_streaming_path(name, rng):
-    # Outputs over 16 MB are written with streaming stores from a buffer; an out= that
-    # overlaps an input there must still see the input as it was.
-    pub = PUBLIC[name]
-    n = {"multiply": 600_000, "to_matrix": 300_000, "rotate": 750_000}[name]  # > 16 MB out
-    for label, args, out in overlapping_layouts(pub, 0, 0, n, np.float64, rng):
-        if label not in ("same start", "out reversed"):
-            continue
-        expected = pub(*(np.array(a, copy=True) for a in args))
-        pub(*args, out=out)
-        np.testing.assert_array_equal(out, expected, err_msg=label)
 
 
 # ============================================== identities over wide float ranges
@@ -862,8 +346,8 @@ def _distance(dtype, eps, p, q):
 
 def _canonical(dtype, eps, q):
     c = qk.canonical(q)
-    assert_bitwise_equal(qk.canonical(c), c)
-    assert_bitwise_equal(qk.canonical(-q), c)
+    np.testing.assert_array_equal(qk.canonical(c), c)
+    np.testing.assert_array_equal(qk.canonical(-q), c)
     assert np.array_equal(c, q) or np.array_equal(c, -q)
     lead = c[[3, 0, 1, 2]][c[[3, 0, 1, 2]] != 0][0]
     assert lead > 0
@@ -950,7 +434,7 @@ IDENTITIES = {
         lambda d: [_q_products(d), _q_products(d)], _multiply_magnitude
     ),
     "power 0, 1 and 2 of a unit quaternion": Identity(lambda d: [_q(d)], _power),
-    # interpolation and motion (issue 4)
+    # interpolation and motion
     "slerp starts at p and ends at q": Identity(lambda d: [_q(d), _q(d)], _slerp_ends),
     "squad with equal controls is slerp": Identity(
         lambda d: [_q(d), _q(d), st.floats(0, 1, allow_nan=False)], _squad_of_equal_controls
@@ -990,7 +474,7 @@ def unit_top(x):
     return np.ldexp(x, 1 - e)
 
 
-#: (PUBLIC row, argument) whose direction alone counts, so that scaling it to a
+#: (REGISTRY row, argument) whose direction alone counts, so that scaling it to a
 #: subnormal and back (exactly) must leave the result within a few eps.
 DIRECTION_ARGUMENTS = [
     ("from_two_vectors", "u"),
@@ -1009,17 +493,17 @@ DIRECTION_ARGUMENTS = [
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 @pytest.mark.parametrize("key, arg", DIRECTION_ARGUMENTS, ids=lambda a: a if isinstance(a, str) else None)
 def test_directions_of_subnormal_arguments_are_those_scaled_up(key, arg, dtype, rng):
-    pub = PUBLIC[key]
-    index = list(pub.arguments).index(arg)
-    args = valid_args(rng, pub, (256,), dtype)
+    row = REGISTRY[key]
+    index = list(row.arguments).index(arg)
+    args = valid_args(rng, row, (256,), dtype)
     x = unit_top(args[index].astype(np.float64))
     eps = float(np.finfo(dtype).eps)
     for k in subnormal_exponents(dtype):
         scaled = np.ldexp(x, k).astype(dtype)  # rounded to the few bits a subnormal holds
         assert np.all(np.abs(scaled) < np.finfo(dtype).tiny)
         unscaled = np.ldexp(scaled, -k).astype(dtype)  # exactly what is left of x
-        got = as_tuple(pub(*with_arg(args, index, scaled)))
-        expected = as_tuple(pub(*with_arg(args, index, unscaled)))
+        got = as_tuple(row(*with_arg(args, index, scaled)))
+        expected = as_tuple(row(*with_arg(args, index, unscaled)))
         for g, e in zip(got, expected):
             np.testing.assert_allclose(g, e, rtol=0, atol=4 * eps, err_msg=f"k={k}")
 
