@@ -34,13 +34,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = Path("python/quatkit")
-FACADE = ("algebra", "convert", "euler", "interpolation", "motion", "rotation")
 WIDTH = 120  # the longest line the formatter writes, as the rest of the code keeps
 
-# The ufunc whose core shapes type a façade function's parameters is the one of the
-# same name or, failing that, its first variant (from_euler_xyx_extrinsic); these are
-# the exceptions.
-UFUNC_OF = {"interpolate": "track_slerp"}
 # Parameters the façade broadcasts along n itself, so that a scalar stands for one
 # value per step (steps_like): typed as a scalar core is.
 SCALAR_TOO = {"integrate_path": {"dt"}}
@@ -211,11 +206,26 @@ __all__ = [
 
 
 def ufunc_of(function: str) -> np.ufunc | None:
+    """The ufunc whose core shapes type a façade function's parameters: the one of the
+    same name or, failing that, the first of its option's table (``from_euler``'s
+    ``xyx``, ``interpolate``'s ``slerp``: the façade's ``_dispatch.variants``)."""
     table = ufuncs()
-    name = UFUNC_OF.get(function, function)
-    if name in table:
-        return table[name]
-    return next((u for n, u in table.items() if n.startswith(function + "_")), None)
+    if function in table:
+        return table[function]
+    _core()
+    from quatkit._dispatch import VARIANTS
+
+    variants = VARIANTS.get(function)
+    return next(iter(variants.values()), None) if variants else None
+
+
+def facade_modules() -> list[str]:
+    """The family modules of the façade: those defining quatkit's public functions."""
+    import quatkit
+
+    _core()
+    modules = {getattr(quatkit, name).__module__ for name in quatkit.__all__ if callable(getattr(quatkit, name))}
+    return sorted(module.removeprefix("quatkit.") for module in modules)
 
 
 def scalar_parameters(function: str) -> set[str]:
@@ -309,7 +319,7 @@ def generated(root: Path = ROOT) -> dict[Path, str]:
     """Every generated file under ``root``, as this script writes it now."""
     package = root / PACKAGE
     files = {package / "_core.pyi": core_stub(), package / "ufuncs.py": ufuncs_module()}
-    for module in FACADE:
+    for module in facade_modules():
         path = package / f"{module}.py"
         files[path] = facade_module(path.read_text())
     return files

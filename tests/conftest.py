@@ -15,8 +15,10 @@ NON_NEGATIVE and SCALAR_ALONG_N, so that a new kernel needs no new table entry.
 from __future__ import annotations
 
 import faulthandler
+import importlib.util
 import inspect
 import os
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -24,7 +26,7 @@ import pytest
 from hypothesis import HealthCheck, settings
 
 import quatkit
-from quatkit import _core
+from quatkit import _core, _dispatch
 from quatkit._dispatch import _core_shapes
 
 # Modest, deterministic-enough hypothesis runs: the whole suite stays well under a
@@ -275,24 +277,41 @@ def _keyword_only(function, name: str) -> bool:
     return parameter is not None and parameter.kind is inspect.Parameter.KEYWORD_ONLY
 
 
+def _row(function: str, ufunc: str, options: dict) -> Public:
+    """The row of ``quatkit.<function>`` running ``_core.<ufunc>``: that ufunc's spec,
+    restricted to the arguments the façade function takes (a track's control points
+    are the façade's own work)."""
+    arguments, outputs = ufunc_spec(ufunc)
+    parameters = inspect.signature(getattr(quatkit, function)).parameters
+    return Public(function, {a: core for a, core in arguments.items() if a in parameters}, outputs, options)
+
+
+def _variant_rows() -> dict[str, Public]:
+    """The rows beyond FUNCTIONS', from the façade's option tables
+    (``quatkit._dispatch.VARIANTS``): a row for each value whose ufunc is not the
+    function's own (of a table over more than four values, Euler's 24 sequences, the
+    first, the middle and the last value), then for each keyword-only flag that is False by default
+    (``degrees``) a row with it set, on the function's first row. ``...`` in a table is
+    an array argument (``slerp``'s ``spins``), passed with the others."""
+    rows: dict[str, Public] = {}
+    for function, table in _dispatch.VARIANTS.items():
+        values = list(table)
+        for value in values if len(values) <= 4 else [values[0], values[len(values) // 2], values[-1]]:
+            ufunc = table[value].__name__
+            if ufunc != function:
+                options = {} if value is ... else {table.option: value}
+                rows[f"{function}-{table.option if value is ... else value}"] = _row(function, ufunc, options)
+    for key, row in list(rows.items()):
+        for name, parameter in inspect.signature(getattr(quatkit, row.name)).parameters.items():
+            flag = parameter.kind is inspect.Parameter.KEYWORD_ONLY and parameter.default is False
+            if flag and not name.startswith("return_") and not any(r.name == row.name and name in r.options for r in rows.values()):
+                rows[f"{key}-{name}"] = row._replace(options={**row.options, name: True})
+    return rows
+
+
 #: The rows beyond FUNCTIONS': a function whose options (or a keyword-only argument)
-#: select among compiled variants gets one row per variant the sweeps exercise, and a
-#: function over another ufunc the row of that ufunc's spec:
-#: ``id -> (function, options, the ufunc it runs)``.
-VARIANTS = {
-    "from_euler-xyz": ("from_euler", {"seq": "xyz"}, "from_euler_xyz_extrinsic"),
-    "from_euler-ZXZ": ("from_euler", {"seq": "ZXZ"}, "from_euler_zxz_intrinsic"),
-    "from_euler-YXZ-degrees": ("from_euler", {"seq": "YXZ", "degrees": True}, "from_euler_yxz_intrinsic"),
-    "to_euler-xyz": ("to_euler", {"seq": "xyz"}, "to_euler_xyz_extrinsic"),
-    "to_euler-ZXZ": ("to_euler", {"seq": "ZXZ"}, "to_euler_zxz_intrinsic"),
-    "to_euler-zyx-degrees": ("to_euler", {"seq": "zyx", "degrees": True}, "to_euler_zyx_extrinsic"),
-    "slerp-spins": ("slerp", {}, "slerp_spins"),
-    "integrate-body": ("integrate", {"frame": "body"}, "integrate_body"),
-    "angular_velocity-body": ("angular_velocity", {"frame": "body"}, "angular_velocity_body"),
-    "integrate_path-body": ("integrate_path", {"frame": "body"}, "integrate_path_body"),
-    # a keyframe track: the track ufunc's spec (times (n), keys (n, 4), queries ())
-    "interpolate": ("interpolate", {}, "track_slerp"),
-}
+#: select among compiled variants gets rows of those variants, read from the façade.
+VARIANTS = _variant_rows()
 
 #: The public names that are no array function of the registry, each for a reason:
 #: a constructor from a shape (``identity``, ``random``: their own tests), the thread
@@ -306,7 +325,7 @@ NOT_ARRAY_FUNCTIONS = frozenset(
 #: contract sweeps run over all of it; every name of ``quatkit.__all__`` is a row's
 #: function or in NOT_ARRAY_FUNCTIONS.
 REGISTRY = {name: Public(name, SIGNATURES[name], OUTPUTS[name], {}) for name in SIGNATURES}
-REGISTRY.update({key: Public(fn, *ufunc_spec(ufunc), opts) for key, (fn, opts, ufunc) in VARIANTS.items()})
+REGISTRY.update(VARIANTS)
 
 #: Length given to a sequence core dimension (a string in a core shape) by default.
 SEQUENCE_LENGTH = 5
@@ -342,9 +361,18 @@ def batched(row: Public) -> list[int]:
 #: these names are taken in absolute value.
 NON_NEGATIVE = frozenset({"weights"})
 
+def load_generator():
+    """scripts/generate.py as a module: the generated files and the façade facts they
+    are generated from."""
+    spec = importlib.util.spec_from_file_location("generate", Path(__file__).parents[1] / "scripts" / "generate.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 #: Sequence arguments that may also be one scalar, the value of every item (one step
-#: length for all the steps of a path).
-SCALAR_ALONG_N = frozenset({"dt"})
+#: length for all the steps of a path): the façade's, as the stubs type them.
+SCALAR_ALONG_N = frozenset().union(*load_generator().SCALAR_TOO.values())
 
 
 def defaults_to_none(public: Public, arg: str) -> bool:

@@ -56,9 +56,7 @@ HOMOGENEOUS = [
     ("from_axis_angle", "axis", 0),
     ("to_axis_angle", "q", 0),
     ("to_rotvec", "q", 0),
-    ("to_euler-xyz", "q", 0),
-    ("to_euler-ZXZ", "q", 0),
-    ("to_euler-zyx-degrees", "q", 0),
+    *[(key, "q", 0) for key, row in REGISTRY.items() if row.name == "to_euler"],
 ]
 
 

@@ -129,29 +129,9 @@ def test_zero_size_core_dimensions(key, arg, shape, sequence, rng):
 
 ARGUMENTS = [(key, arg) for key, row in REGISTRY.items() for arg in row.arguments]
 
-#: Defects: ragged lists the façade converts itself (to check or broadcast them)
-#: before the call that names the function, so that numpy's "setting an array element
-#: with a sequence" ValueError comes out naming none. (function, argument) -> reason.
-RAGGED_UNNAMED = {
-    (name, arg): f"defect: a ragged `{arg}` list raises numpy's ValueError, which does not name {name}"
-    for name, arg in [
-        ("integrate_path", "dt"),
-        ("mean", "weights"),
-        ("align_vectors", "weights"),
-        ("interpolate", "times"),
-        ("interpolate", "keys"),
-    ]
-}
-
-
 @pytest.mark.parametrize(
     "key, arg",
-    [
-        pytest.param(k, a, marks=pytest.mark.xfail(strict=True, reason=RAGGED_UNNAMED[REGISTRY[k].name, a]))
-        if (REGISTRY[k].name, a) in RAGGED_UNNAMED
-        else (k, a)
-        for k, a in ARGUMENTS
-    ],
+    ARGUMENTS,
     ids=[f"{k}-{a}" for k, a in ARGUMENTS],
 )
 def test_python_scalars_and_ragged_lists(key, arg, rng):

@@ -63,7 +63,20 @@ if TYPE_CHECKING:
     from ._core import _TwoOutputs
     from ._typing import FloatArray
 
-__all__ = ["call", "raw_first", "variants", "explain", "holds_dask", "apply_gufunc"]
+__all__ = [
+    "call",
+    "raw_first",
+    "variants",
+    "explain",
+    "named",
+    "as_array",
+    "dtype_problem",
+    "dtype_of",
+    "loop_dtypes",
+    "holds_dask",
+    "apply_gufunc",
+    "no_lazy_out",
+]
 
 # Kinds numpy would never cast to a float loop: complex, object, bytes, str, void,
 # datetime, timedelta.
@@ -155,7 +168,7 @@ def call(function: str, ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> Any:
             # Never let numpy see a dask `out`: dask's dtype inference would call the
             # ufunc with it again, and again, each error message quoting the last,
             # until memory runs out.
-            raise _no_lazy_out(function)
+            raise no_lazy_out(function)
     try:
         if _extobj_contextvar is None:
             return _call_in_errstate(function, ufunc, args, kwargs)
@@ -293,7 +306,7 @@ def _call_lazily(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: di
     """The ufunc call as a dask graph: checked now, computed chunk by chunk later."""
     options = dict(kwargs)
     if options.pop("out", None) is not None:
-        raise _no_lazy_out(function)
+        raise no_lazy_out(function)
     if "where" in options:  # as numpy says it for numpy arrays (gufuncs take no `where`)
         raise TypeError(f"{function}: {function}() got an unexpected keyword argument 'where'")
 
@@ -301,7 +314,7 @@ def _call_lazily(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: di
     if problem is not None:
         raise problem
     try:
-        loop = _loop_dtypes(ufunc, args, options)
+        loop = loop_dtypes(ufunc, args, options)
     except TypeError as exc:
         raise explain(function, ufunc, args, kwargs, exc) from None
 
@@ -312,7 +325,7 @@ def _call_lazily(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: di
     return apply_gufunc(ufunc, ufunc.signature or "->", operands, options, outputs, name=function)
 
 
-def _no_lazy_out(function: str) -> TypeError:
+def no_lazy_out(function: str) -> TypeError:
     return TypeError(
         f"{function}: `out` cannot be given with dask arrays (they are immutable); assign the result instead"
     )
@@ -357,7 +370,7 @@ def apply_gufunc(
             **placement,
         )
     except (ValueError, TypeError) as exc:
-        raise _named(name, exc) from None
+        raise named(name, exc) from None
 
 
 def _axes_given(ufunc: np.ufunc, options: dict[str, Any]) -> Any:
@@ -368,7 +381,7 @@ def _axes_given(ufunc: np.ufunc, options: dict[str, Any]) -> Any:
     return [(options["axis"],) if core else () for core in in_cores]
 
 
-def _loop_dtypes(ufunc: np.ufunc, args: Sequence[Any], options: dict[str, Any]) -> tuple[np.dtype[Any], ...]:
+def loop_dtypes(ufunc: np.ufunc, args: Sequence[Any], options: dict[str, Any]) -> tuple[np.dtype[Any], ...]:
     """The dtypes of the loop numpy would pick for ``args`` (inputs then outputs)."""
     given = tuple(_operand_dtype(a) for a in args) + (None,) * ufunc.nout
     signature = options.get("signature")
@@ -383,7 +396,7 @@ def _loop_dtypes(ufunc: np.ufunc, args: Sequence[Any], options: dict[str, Any]) 
 def _operand_dtype(value: Any) -> Any:
     if type(value) in (int, float, complex):
         return type(value)  # a weak Python scalar, as in the real call
-    return _dtype_of(value)
+    return dtype_of(value)
 
 
 # ------------------------------------------------------------ pickling ufuncs
@@ -464,7 +477,7 @@ def _shape_of(value: Any) -> tuple[int, ...] | None:
         return None
 
 
-def _dtype_of(value: Any) -> np.dtype[Any] | None:
+def dtype_of(value: Any) -> np.dtype[Any] | None:
     dtype = getattr(value, "dtype", None)
     if isinstance(dtype, np.dtype):
         return dtype
@@ -496,12 +509,12 @@ def explain(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[st
     loop shapes that do not broadcast, an ``out`` of the wrong shape."""
     names = _argument_names(ufunc, len(args))
     if isinstance(exc, TypeError):
-        return dtype_problem(function, names, args) or _named(function, exc, ufunc)
+        return dtype_problem(function, names, args) or named(function, exc, ufunc)
     axes = _axes_given(ufunc, kwargs)
     if axes is not None and _has_named_lengths(ufunc):
-        return _named(function, exc, ufunc)  # core axes moved over a length n: numpy's message says it best
+        return named(function, exc, ufunc)  # core axes moved over a length n: numpy's message says it best
     problem = _shape_problem(function, ufunc, args, axes, out=kwargs.get("out"))
-    return problem if problem is not None else _named(function, exc, ufunc)
+    return problem if problem is not None else named(function, exc, ufunc)
 
 
 def dtype_problem(function: str, names: Sequence[str], args: Sequence[Any]) -> TypeError | None:
@@ -509,7 +522,7 @@ def dtype_problem(function: str, names: Sequence[str], args: Sequence[Any]) -> T
     kind, or a real one that does not cast safely to float64 (``longdouble``); None
     when every dtype is fine (the refusal was a ``casting=`` or ``dtype=`` choice)."""
     for arg_name, value in zip(names, args):
-        dtype = _dtype_of(value)
+        dtype = dtype_of(value)
         if dtype is None:
             continue
         if dtype.kind in _NON_REAL_KINDS:
@@ -590,7 +603,17 @@ def _shape_problem(
     return None
 
 
-def _named(function: str, exc: Exception, ufunc: np.ufunc | None = None) -> Exception:
+def as_array(function: str, name: str, value: Any, dtype: Any = None) -> np.ndarray[Any, Any]:
+    """``np.asarray(value, dtype)`` for a façade that looks at an argument itself
+    before its ufunc call; what numpy refuses (a ragged list) is named by function
+    and argument, as the ufunc call would name it."""
+    try:
+        return np.asarray(value, dtype=dtype)
+    except (ValueError, TypeError) as exc:
+        raise named(function, type(exc)(f"`{name}` must be an array of numbers: {exc}")) from None
+
+
+def named(function: str, exc: Exception, ufunc: np.ufunc | None = None) -> Exception:
     """``exc``'s message (numpy's or dask's) led once by ``function``, in place of the
     ufunc's own name where numpy put that first."""
     text = str(exc)

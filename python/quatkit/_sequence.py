@@ -14,7 +14,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ._dispatch import _dtype_of, holds_dask
+from ._dispatch import as_array, dtype_of, holds_dask
 
 __all__ = ["apart_from_out", "steps_like", "weights_like"]
 
@@ -26,7 +26,7 @@ def _loop_dtype(*values: Any) -> np.dtype[Any]:
     """The dtype numpy's type resolution gives these arguments' float loop
     (float32 for float16/bool/small integers, float64 for wider ones). Read from
     ``.dtype`` where there is one, so a dask array is not computed for it."""
-    dtypes = [_dtype_of(v) for v in values]
+    dtypes = [dtype_of(v) for v in values]
     try:
         return np.result_type(*(d for d in dtypes if d is not None), np.float32)
     except TypeError:  # a non-real argument: the ufunc call will say which
@@ -46,18 +46,20 @@ def _length(value: Any, core_ndim: int, kwargs: Mapping[str, Any], position: int
     return int(shape[-core_ndim]) if len(shape) >= core_ndim else None
 
 
-def steps_like(dt: Any, omega: Any, dtype_of: Sequence[Any], kwargs: Mapping[str, Any]) -> Any:
+def steps_like(function: str, dt: Any, omega: Any, dtype_of: Sequence[Any], kwargs: Mapping[str, Any]) -> Any:
     """``dt`` as given when it has a step axis; a scalar step repeated along omega's
     ``n`` steps (a stride-0 view, nothing copied). A Python number takes the dtype of
     the other arguments' loop, as it would in any ufunc call."""
-    if np.ndim(dt) != 0:
+    if type(dt) in (int, float):
+        dt = np.asarray(dt, dtype=_loop_dtype(*dtype_of))
+    elif not holds_dask(dt):
+        dt = as_array(function, "dt", dt)
+    if dt.ndim != 0:
         return dt
     n = _length(omega, 2, kwargs, 1)
     if n is None:
         return dt  # omega has no step axis: the ufunc's error will name it
-    if type(dt) in (int, float):
-        dt = np.asarray(dt, dtype=_loop_dtype(*dtype_of))
-    return np.broadcast_to(dt if holds_dask(dt) else np.asarray(dt), (n,))  # dask's broadcast_to for a dask dt
+    return np.broadcast_to(dt, (n,))  # dask's broadcast_to for a dask dt
 
 
 def weights_like(
@@ -75,7 +77,7 @@ def weights_like(
         if weights.dtype.kind not in "fiub":
             return weights  # the ufunc call names the dtype
         return weights.map_blocks(functools.partial(_non_negative, function), dtype=weights.dtype)
-    return _non_negative(function, np.asarray(weights))
+    return _non_negative(function, as_array(function, "weights", weights))
 
 
 def _non_negative(function: str, w: np.ndarray[Any, Any]) -> np.ndarray[Any, Any]:

@@ -16,10 +16,11 @@ from numpy.typing import ArrayLike
 
 from . import _core
 from ._dispatch import (
-    _loop_dtypes,
-    _named,
-    _no_lazy_out,
+    loop_dtypes,
+    named,
+    no_lazy_out,
     apply_gufunc,
+    as_array,
     call,
     dtype_problem,
     holds_dask,
@@ -329,6 +330,11 @@ def interpolate(
     times_array = _increasing_times(track, times_array, keys_array, t, kwargs)
     consistent = _consistent_hemispheres(keys_array)
     if track is _core.track_squad:
+        # The control points are computed first: a dtype no loop takes is named as the
+        # track's call would name it, not as squad_control's arguments.
+        problem = dtype_problem("interpolate", ("times", "keys", "t"), (times_array, consistent, t))
+        if problem is not None:
+            raise problem
         controls = consistent.copy()  # the end keys are their own control points
         if len(consistent) >= 3:
             inner = consistent[:-2], consistent[1:-1], consistent[2:]
@@ -340,8 +346,8 @@ def interpolate(
 def _track_arrays(times: Any, keys: Any) -> tuple[Any, Any]:
     """times (K,) and keys (K, 4), their kinds and shapes checked: numpy arrays, keys
     of a float dtype, or the dask arrays as given (checked from their metadata)."""
-    times_array = times if holds_dask(times) else np.asarray(times)
-    keys_array = keys if holds_dask(keys) else np.asarray(keys)
+    times_array = times if holds_dask(times) else as_array("interpolate", "times", times)
+    keys_array = keys if holds_dask(keys) else as_array("interpolate", "keys", keys)
     for arg, value in (("times", times_array), ("keys", keys_array)):
         if value.dtype.kind not in "fiub":
             raise TypeError(
@@ -363,7 +369,7 @@ def _track_loop(track: np.ufunc, times: Any, keys: Any, t: Any, kwargs: Mapping[
     """The dtype of the loop numpy picks for the track's call (``dtype=`` and
     ``casting=`` included); numpy's TypeError when it picks none."""
     operands = (times, keys, keys, t) if track.nin == 4 else (times, keys, t)  # squad's controls: keys' dtype
-    return _loop_dtypes(track, operands, dict(kwargs))[-1]
+    return loop_dtypes(track, operands, dict(kwargs))[-1]
 
 
 def _increasing_times(
@@ -411,12 +417,12 @@ def _interpolate_lazily(
     """:func:`interpolate` as a dask graph over the chunks of ``t``, each chunk given
     the whole track: shapes and dtypes are checked now, times when a chunk is computed."""
     if kwargs.get("out") is not None:
-        raise _no_lazy_out("interpolate")
+        raise no_lazy_out("interpolate")
     try:
         loop = _track_loop(track, times, keys, t, kwargs)
     except TypeError as exc:
         problem = dtype_problem("interpolate", ("times", "keys", "t"), (times, keys, t))
-        raise problem or _named("interpolate", exc, track) from None
+        raise problem or named("interpolate", exc, track) from None
     query = np.asarray(t, dtype=loop) if type(t) in (int, float) else t  # a weak scalar, as in _dispatch
     function = functools.partial(interpolate, method=method)
     lazy = apply_gufunc(function, "(n),(n,4),()->(4)", [times, keys, query], dict(kwargs), [loop], name="interpolate")

@@ -196,7 +196,7 @@ def integrate_path(
            [ 0.      ,  0.      ,  0.      , -1.      ]])
     """
     ufunc = _INTEGRATE_PATH.pick(frame)
-    args = apart_from_out((q0, omega, steps_like(dt, omega, (q0, omega), kwargs)), kwargs)
+    args = apart_from_out((q0, omega, steps_like("integrate_path", dt, omega, (q0, omega), kwargs)), kwargs)
     return call("integrate_path", ufunc, *args, **kwargs)
 
 

@@ -7,7 +7,6 @@ committed copy that differs from what the script writes now fails here: rerun
 ``PYTHONPATH=python python3 scripts/generate.py``.
 """
 
-import importlib.util
 import inspect
 import shutil
 from pathlib import Path
@@ -17,17 +16,9 @@ import pytest
 
 import quatkit
 import quatkit._core as core
+from conftest import load_generator
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def load_generator():
-    spec = importlib.util.spec_from_file_location("generate", ROOT / "scripts" / "generate.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 generate = load_generator()
 PACKAGE = Path(quatkit.__file__).parent
 pytestmark = pytest.mark.skipif(
@@ -88,7 +79,7 @@ def facade_functions():
 def test_facade_parameters_begin_with_the_registered_argument_names(name, ufunc):
     # The façade's signature is written by hand (it carries the docs); the names the
     # error messages use come from the registration row. They must be the same.
-    assert ufunc is not None, f"{name}: no ufunc of its name or a variant's (generate.UFUNC_OF)"
+    assert ufunc is not None, f"{name}: no ufunc of its name or of its option's table (_dispatch.variants)"
     arguments = core.ARGUMENTS[ufunc.__name__]
     parameters = [
         p.name for p in inspect.signature(getattr(quatkit, name)).parameters.values()
