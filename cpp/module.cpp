@@ -18,6 +18,7 @@
 #include "quatkit/algebra.hpp"
 #include "quatkit/convert.hpp"
 #include "quatkit/euler.hpp"
+#include "quatkit/pose.hpp"
 #include "quatkit/rotation.hpp"
 // interpolation and motion: per-element kernels, and kernels over a core dimension n
 #include "loops/sequence.hpp"
@@ -171,6 +172,15 @@ std::deque<ufunc_row>& table() {
       QK_KERNEL_ROW(to_axis_angle, "q", "Unit axis and angle in [0, π] of quaternions."),
       QK_KERNEL_ROW(from_rotvec, "r", "Unit quaternions (w >= 0) of rotation vectors."),
       QK_KERNEL_ROW(to_rotvec, "q", "Rotation vectors (|r| <= π) of quaternions."),
+      // pose.hpp: poses (q, t) act as rotate(q, x) + t
+      QK_ROW(compose_poses, "q1, t1, q2, t2", "Pose 2, then pose 1: (q1 ⊗ q2, rotate(q1, t2) + t1)."),
+      QK_ROW(invert_pose, "q, t", "Inverse poses (q⁻¹, −rotate(q⁻¹, t)), q⁻¹ of unit norm."),
+      QK_KERNEL_ROW(inverse_transform, "q, t, v", "Points back through poses: rotate(q⁻¹, v − t)."),
+      QK_ROW(pose_to_matrix, "q, t", "Homogeneous matrices (4, 4) [R t; 0 1] of poses."),
+      QK_KERNEL_ROW(pose_from_matrix, "m", "Poses (w >= 0) of homogeneous matrices (4, 4); last row not read."),
+      QK_ROW(to_dual_quaternion, "q, t", "Unit dual quaternions [q̂ | ½ [t, 0] ⊗ q̂] (8) of poses."),
+      QK_ROW(from_dual_quaternion, "dq", "Poses (w >= 0) of dual quaternions (8), any non-zero real part."),
+      QK_ROW(normalize_dual_quaternion, "dq", "Dual quaternions with a unit real part and a dual part orthogonal to it."),
       // euler.hpp: 6 Tait–Bryan, then 6 proper sequences, each extrinsic and intrinsic
       QK_EULER(x, y, z, X, Y, Z), QK_EULER(x, z, y, X, Z, Y), QK_EULER(y, x, z, Y, X, Z),
       QK_EULER(y, z, x, Y, Z, X), QK_EULER(z, x, y, Z, X, Y), QK_EULER(z, y, x, Z, Y, X),

@@ -34,7 +34,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = Path("python/quatkit")
-FACADE = ("algebra", "convert", "euler", "interpolation", "motion", "rotation")
+FACADE = ("algebra", "convert", "euler", "interpolation", "motion", "pose", "rotation")
 WIDTH = 120  # the longest line the formatter writes, as the rest of the code keeps
 
 # The ufunc whose core shapes type a façade function's parameters is the one of the

@@ -356,12 +356,23 @@ def batched(row: Public) -> list[int]:
 NON_NEGATIVE = frozenset({"weights"})
 
 
+def homogeneous_matrices(rng: np.random.Generator, lead: tuple[int, ...]) -> np.ndarray:
+    """Homogeneous matrices [R t; 0 1] of random rotations (SciPy's matrices) and
+    Gaussian translations."""
+    m = np.zeros(lead + (4, 4))
+    m[..., :3, :3] = to_matrix_np(unit_quats(rng, lead))
+    m[..., :3, 3] = vectors(rng, lead)
+    m[..., 3, 3] = 1.0
+    return m
+
+
 def valid_args(rng: np.random.Generator, public: Public, lead: tuple[int, ...] = (), dtype=np.float64) -> list:
     """Valid arguments of ``public`` with leading shape ``lead``, in ``dtype``.
 
-    By core shape: (…, 4) non-unit quaternions, (3, 3) rotation matrices, (…, 3)
-    Gaussian vectors (angles for Euler rows), other shapes (scalars, 2-D points)
-    uniform in [-2, 2] (in [0, 2] for NON_NEGATIVE names).
+    By core shape: (…, 4) non-unit quaternions, (3, 3) rotation matrices, (4, 4)
+    homogeneous matrices of poses, (8) dual quaternions (a non-unit real part, a
+    Gaussian dual part), (…, 3) Gaussian vectors (angles for Euler rows), other shapes
+    (scalars, 2-D points) uniform in [-2, 2] (in [0, 2] for NON_NEGATIVE names).
     """
     if public.name in SAMPLERS:
         return [np.asarray(a, dtype) for a in SAMPLERS[public.name](rng, lead)]
@@ -370,6 +381,10 @@ def valid_args(rng: np.random.Generator, public: Public, lead: tuple[int, ...] =
         core = concrete(core)
         if core == (3, 3):
             a = to_matrix_np(unit_quats(rng, lead))
+        elif core == (4, 4):
+            a = homogeneous_matrices(rng, lead)
+        elif core == (8,):
+            a = np.concatenate([quats(rng, lead), rng.standard_normal(lead + (4,))], axis=-1)
         elif core and core[-1] == 4:
             a = quats(rng, lead + core[:-1])
         elif core and core[-1] == 3:
@@ -380,3 +395,35 @@ def valid_args(rng: np.random.Generator, public: Public, lead: tuple[int, ...] =
             a = np.abs(a)
         args.append(np.asarray(a, dtype))
     return args
+
+
+#: Parts of arguments that their function checks rather than computes with, as an
+#: index into one element (its core): a homogeneous matrix's last row must be exactly
+#: [0, 0, 0, 1], any other value there being refused with a ValueError (test_pose.py).
+#: The sweeps that spoil arguments with NaN, infinities and extreme values leave these
+#: parts as valid_args made them (``keep_checked``).
+CHECKED = {("pose_from_matrix", "m"): (3, slice(None))}
+
+#: Parts of outputs that are the same for every input, NaN included (the last row of a
+#: homogeneous matrix): ``(function, output index) -> index into one element``.
+CONSTANT = {("pose_to_matrix", 0): (3, slice(None))}
+
+
+def keep_checked(public: Public, index: int, spoilt: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """``spoilt``, argument ``index`` of ``public``, with its CHECKED part (if it has one)
+    set back to ``valid``'s."""
+    part = CHECKED.get((public.name, list(public.arguments)[index]))
+    if part is not None:
+        spoilt[(Ellipsis,) + part] = valid[(Ellipsis,) + part]
+    return spoilt
+
+
+def varying(public: Public, k: int, element: np.ndarray) -> np.ndarray:
+    """The components of one element of output ``k`` of ``public`` that depend on the
+    input: all but its CONSTANT part."""
+    part = CONSTANT.get((public.name, k))
+    if part is None:
+        return element
+    keep = np.ones(np.shape(element), bool)
+    keep[part] = False
+    return np.asarray(element)[keep]

@@ -33,6 +33,13 @@ __all__ = [
     "to_axis_angle",
     "from_rotvec",
     "to_rotvec",
+    "compose_poses",
+    "invert_pose",
+    "inverse_transform",
+    "pose_to_matrix",
+    "to_dual_quaternion",
+    "from_dual_quaternion",
+    "normalize_dual_quaternion",
 ]
 
 
@@ -230,3 +237,62 @@ def from_rotvec(r):
 def to_rotvec(q):
     axis, angle = to_axis_angle(q)
     return axis * angle[..., None]
+
+
+# ----------------------------------------------------------------------- poses
+# A pose (q, t) acts as rotate(q, x) + t; a dual quaternion is [real | dual], the
+# dual part ½ [t, 0] ⊗ q̂ (docs/conventions.md, "Poses").
+
+
+def _real_or_identity(q):
+    q = _f64(q)
+    return np.where(np.all(q == 0, axis=-1)[..., None], [0.0, 0.0, 0.0, 1.0], q)
+
+
+def compose_poses(q1, t1, q2, t2):
+    """Pose 2, then pose 1: ``(q1 q2, rotate(q1, t2) + t1)``."""
+    return multiply(q1, q2), rotate(q1, t2) + _f64(t1)
+
+
+def invert_pose(q, t):
+    """``(q̂*, −rotate(q̂*, t))``; the zero quaternion is the identity."""
+    inverse_q = conjugate(normalize(_real_or_identity(q)))
+    return inverse_q, -rotate(inverse_q, t)
+
+
+def inverse_transform(q, t, v):
+    """``rotate(q*, v − t)``."""
+    return rotate(conjugate(q), _f64(v) - _f64(t))
+
+
+def pose_to_matrix(q, t):
+    """``[R t; 0 1]``."""
+    r, t = to_matrix(q), _f64(t)
+    lead = np.broadcast_shapes(r.shape[:-2], t.shape[:-1])
+    m = np.zeros(lead + (4, 4))
+    m[..., :3, :3], m[..., :3, 3], m[..., 3, 3] = r, t, 1.0
+    return m
+
+
+def to_dual_quaternion(q, t):
+    """``[q̂ | ½ [t, 0] q̂]``; the zero quaternion is the identity."""
+    r = normalize(_real_or_identity(q))
+    t = _f64(t)
+    return np.concatenate(np.broadcast_arrays(r, multiply(_join(t, np.zeros(t.shape[:-1])), r) / 2), axis=-1)
+
+
+def normalize_dual_quaternion(dq):
+    """SciPy's normalization: ``r = a / |a|``, ``d = b / |a| − (r · b / |a|) r``; a zero
+    real part becomes the identity."""
+    dq = _f64(dq)
+    a, b = _real_or_identity(dq[..., :4]), dq[..., 4:]
+    length = magnitude(a)[..., None]
+    r, d = a / length, b / length
+    return np.concatenate([r, d - dot(r, d)[..., None] * r], axis=-1)
+
+
+def from_dual_quaternion(dq):
+    """``(±r, 2 vec(d r*))`` of the normalized ``[r | d]``, ``w >= 0``."""
+    n = normalize_dual_quaternion(dq)
+    r, d = n[..., :4], n[..., 4:]
+    return _nonnegative_w(r), 2 * multiply(d, conjugate(r))[..., :3]

@@ -507,6 +507,76 @@ def mp_align_vectors(flat_a, flat_b, weights):
     return [q + [kappa]]
 
 
+# Poses (docs/conventions.md, "Poses"): (q, t) acts as rotate(q, x) + t; a dual
+# quaternion is [real | dual], the dual part ½ [t, 0] ⊗ q̂.
+
+
+def mp_length(v):
+    return mpmath.sqrt(sum(c * c for c in v))
+
+
+def mp_compose_poses(q1, t1, q2, t2):
+    """(q1 ⊗ q2, rotate(q1, t2) + t1), in units of |q1| |q2| and |t1| + |t2|."""
+    return [
+        mp_multiply(q1, q2) + [mp_magnitude(q1) * mp_magnitude(q2)],
+        mp_transform(q1, t1, t2) + [mp_length(t1) + mp_length(t2)],
+    ]
+
+
+def mp_invert_pose(q, t):
+    """(q̂*, −rotate(q*, t)), in units of 1 and |t|."""
+    return [mp_conjugate(mp_normalize(q)) + [ONE], [-c for c in mp_rotate(mp_conjugate(q), t)] + [mp_length(t)]]
+
+
+def mp_inverse_transform(q, t, v):
+    """rotate(q*, v − t), in units of |v| + |t|."""
+    return [mp_rotate(mp_conjugate(q), [a - b for a, b in zip(v, t)]) + [mp_length(v) + mp_length(t)]]
+
+
+def mp_pose_to_matrix(q, t):
+    """The blocks of [R t; 0 1]: R, t and the last row."""
+    return [mp_to_matrix(q), list(t), [ZERO, ZERO, ZERO, ONE]]
+
+
+def mp_pose_from_matrix(m):
+    """from_matrix of the rotation block (rows of four), and the last column."""
+    return [mp_from_matrix(m[0:3] + m[4:7] + m[8:11]), [m[3], m[7], m[11]]]
+
+
+def mp_dual_part(r, t):
+    return [c / 2 for c in mp_multiply(list(t) + [ZERO], r)]
+
+
+def mp_to_dual_quaternion(q, t):
+    """[q̂ | ½ [t, 0] ⊗ q̂], the halves in units of 1 and |t|."""
+    r = mp_normalize(q)
+    return [r + [ONE], mp_dual_part(r, t) + [mp_length(t)]]
+
+
+def mp_normalized_dual(dq):
+    """SciPy's normalization: r = a / |a|, d = b / |a| − (r · b / |a|) r, and the scale
+    |b| / |a| of d."""
+    a, b = dq[:4], dq[4:]
+    length = mp_magnitude(a)
+    r, d = [c / length for c in a], [c / length for c in b]
+    along = mp_dot(r, d)
+    return r, [x - along * y for x, y in zip(d, r)], mp_magnitude(b) / length
+
+
+def mp_from_dual_quaternion(dq):
+    """The rotation ±r with w >= 0 and t = 2 vec(d ⊗ r*) of the normalized [r | d], in
+    units of 1 and 2 |b| / |a| (the bound on |t|: the condition of t in the dual part)."""
+    r, d, scale = mp_normalized_dual(dq)
+    return [nonnegative_w(r) + [ONE], [2 * c for c in mp_multiply(d, mp_conjugate(r))[:3]] + [2 * scale]]
+
+
+def mp_normalize_dual_quaternion(dq):
+    """[r | d] of mp_normalized_dual, the halves in units of 1 and |b| / |a|."""
+    r, d, scale = mp_normalized_dual(dq)
+    return [r + [ONE], d + [scale]]
+
+
+
 # -------------------------------------------------------------- samplers
 
 
@@ -858,6 +928,76 @@ def wahba_edges(rng, dtype):
     weights[128:] = 10.0 ** rng.uniform(-5, 5, (64, MEAN_ITEMS))
     groups = (exact, collinear, spanning)
     return [np.concatenate([a for a, _ in groups]), np.concatenate([b for _, b in groups]), weights]
+
+
+def homogeneous(blocks, t):
+    """Homogeneous matrices [R t; 0 1] of 3 x 3 blocks and translations."""
+    m = np.zeros(blocks.shape[:-2] + (4, 4))
+    m[..., :3, :3], m[..., :3, 3], m[..., 3, 3] = blocks, t, 1.0
+    return m
+
+
+def scaled_vectors(rng, dtype, per_scale=16, fraction=0.5):
+    return np.concatenate([vectors(rng, per_scale) * s for s in scales(dtype, fraction)])
+
+
+def homogeneous_edges(rng, dtype):
+    """from_matrix's edge cases (matrix_edges) as the blocks, translations of extreme scales."""
+    blocks = matrix_edges(rng)
+    return [homogeneous(blocks, scaled_vectors(rng, dtype, len(blocks) // 4 + 1)[: len(blocks)])]
+
+
+def pose_edges(rng, dtype):
+    """Rotations of extreme scales, near the identity and near half turns, with
+    translations of extreme scales."""
+    (q,) = quats_and_edges()(rng, dtype)
+    t = scaled_vectors(rng, dtype, len(q) // 4 + 1)[: len(q)]
+    return [q, rng.permutation(t)]
+
+
+def compose_edges(rng, dtype):
+    q, t = pose_edges(rng, dtype)
+    n = len(q)
+    q2 = np.concatenate([near_half_turns(rng, n // 2), quats(rng, n - n // 2)])
+    return [q, t, rng.permutation(q2), rng.permutation(t)]
+
+
+def inverse_transform_edges(rng, dtype):
+    """pose_edges, with points next to the pose's origin (v − t small) and ordinary ones."""
+    q, t = pose_edges(rng, dtype)
+    n = len(q) // 2
+    return [q, t, np.concatenate([t[:n] * (1 + 1e-6 * rng.standard_normal((n, 3))), vectors(rng, len(q) - n)])]
+
+
+def pure(v):
+    """The quaternions [v, 0]."""
+    return np.concatenate([v, np.zeros(v.shape[:-1] + (1,))], axis=-1)
+
+
+def dual_quaternions(rng, n):
+    """[a | b] for poses of non-unit a: b = ½ [t, 0] ⊗ a plus a part λa along a and
+    noise, as a dual quaternion off unit norm (blended, rounded) would be."""
+    a, t = quats(rng, n, 0.5, 2.0), vectors(rng, n)
+    b = np_multiply(pure(t), a) / 2
+    b += rng.uniform(-1, 1, (n, 1)) * a + 0.1 * rng.standard_normal((n, 4))
+    return np.concatenate([a, b], axis=-1)
+
+
+def dual_edges(rng, dtype):
+    """Real parts of extreme scales with dual parts to scale (moderate t) and not (t
+    from tiny to huge), real parts near half turns (w ≈ 0 but not 0), dual parts mostly
+    along the real part (t small beside |b| / |a|) and pure translations."""
+    base = dual_quaternions(rng, 64)
+    k = np.array(scales(dtype, 0.5))[rng.integers(0, 4, 64)][:, None]
+    to_scale = base * k
+    unscaled = np.concatenate([base[:, :4] * k, base[:, 4:]], axis=-1)
+    half = near_half_turns(rng, 64)
+    half = half[half[:, 3] != 0]
+    near_half = np.concatenate([half, pure(vectors(rng, len(half)))], axis=-1)
+    along = dual_quaternions(rng, 64)
+    along[:, 4:] = along[:, :4] * rng.uniform(-10, 10, (64, 1)) + 1e-6 * rng.standard_normal((64, 4))
+    translations = np.concatenate([np.tile([0.0, 0, 0, 2], (32, 1)), pure(vectors(rng, 32))], axis=-1)
+    return [np.concatenate([to_scale, unscaled, near_half, along, translations])]
 
 
 # ------------------------------------------------------------- the table
@@ -1221,14 +1361,75 @@ ACCURACY = {
         True,
         n_random=200,
     ),
+    # ---- poses: each output in its own units (the references say which)
+    "compose_poses": Row(
+        lambda a: qk.compose_poses(*a),
+        lambda rng, n, d: [quats(rng, n, 0.5, 2.0), vectors(rng, n), quats(rng, n, 0.5, 2.0), vectors(rng, n)],
+        compose_edges,
+        mp_compose_poses,
+        (5, 5),
+    ),
+    "invert_pose": Row(
+        lambda a: qk.invert_pose(*a),
+        lambda rng, n, d: [quats(rng, n), vectors(rng, n)],
+        pose_edges,
+        mp_invert_pose,
+        (5, 5),
+    ),
+    "inverse_transform": Row(
+        lambda a: (qk.inverse_transform(*a),),
+        lambda rng, n, d: [quats(rng, n, 0.5, 2.0), vectors(rng, n), vectors(rng, n)],
+        inverse_transform_edges,
+        mp_inverse_transform,
+        (5, 5),
+    ),
+    "pose_to_matrix": Row(
+        lambda a: (lambda m: (m[..., :3, :3], m[..., :3, 3], m[..., 3, :]))(qk.pose_to_matrix(*a)),
+        lambda rng, n, d: [quats(rng, n), vectors(rng, n)],
+        pose_edges,
+        mp_pose_to_matrix,
+        (5, 5),
+        1.0,
+    ),
+    "pose_from_matrix": Row(
+        lambda a: qk.pose_from_matrix(*a),
+        lambda rng, n, d: [homogeneous(rounded_matrices(unit_quats(rng, n)), vectors(rng, n))],
+        homogeneous_edges,
+        mp_pose_from_matrix,
+        (4, 4),
+        1.0,
+        True,
+    ),
+    "to_dual_quaternion": Row(
+        lambda a: tuple(np.split(qk.to_dual_quaternion(*a), 2, axis=-1)),
+        lambda rng, n, d: [quats(rng, n), vectors(rng, n)],
+        pose_edges,
+        mp_to_dual_quaternion,
+        (4, 4),
+    ),
+    "from_dual_quaternion": Row(
+        lambda a: qk.from_dual_quaternion(*a),
+        lambda rng, n, d: [dual_quaternions(rng, n)],
+        dual_edges,
+        mp_from_dual_quaternion,
+        (4, 4),
+    ),
+    "normalize_dual_quaternion": Row(
+        lambda a: tuple(np.split(qk.normalize_dual_quaternion(*a), 2, axis=-1)),
+        lambda rng, n, d: [dual_quaternions(rng, n)],
+        dual_edges,
+        mp_normalize_dual_quaternion,
+        (4, 4),
+    ),
 }
 
 #: Rows whose reference output carries its own scale as an extra, last component
 #: (dot: |p||q|, the condition of a sum of products; rotate: |v|; transform: |t| + |v|;
-#: from_rotvec: max(1, |r|/2); the motion and statistics rows: see their references).
+#: from_rotvec: max(1, |r|/2); the motion, statistics and pose rows: see their references).
 SCALED_BY_LAST = {"dot", "rotate", "transform", "from_rotvec"} | {
     "integrate", "angular_velocity", "integrate_path (per step)", "from_two_vectors", "arcball_point", "swing_twist",
-    "mean", "align_vectors",
+    "mean", "align_vectors", "compose_poses", "invert_pose", "inverse_transform", "to_dual_quaternion",
+    "from_dual_quaternion", "normalize_dual_quaternion",
 }  # fmt: skip
 
 
@@ -1613,6 +1814,8 @@ SECTIONS = {
                "integrate_path (10⁵ steps at constant ω, per step)", "from_two_vectors",
                "from_two_vectors (opposite, backward)", "arcball", "arcball_point", "swing_twist"],
     "Statistics of rotations": ["mean", "align_vectors", "random (distance from unit length)"],
+    "Poses": ["compose_poses", "invert_pose", "inverse_transform", "pose_to_matrix", "pose_from_matrix",
+              "to_dual_quaternion", "from_dual_quaternion", "normalize_dual_quaternion"],
 }  # fmt: skip
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "accuracy.md"

@@ -17,7 +17,8 @@ from conftest import REGISTRY, as_tuple, assert_close, quats, unit_quats, valid_
 
 def integer_args(row, dtype):
     """Small non-negative values representable in every integer dtype and bool: by
-    argument name, else by core shape (a sequence of two; increasing key times)."""
+    argument name where the value has the argument's core shape, else by core shape (a
+    sequence of two; increasing key times; a homogeneous matrix, a dual quaternion)."""
     values = {
         "m": np.eye(3)[[1, 2, 0]],
         "v": [1, 0, 1],
@@ -36,10 +37,17 @@ def integer_args(row, dtype):
         ("n", 4): [[1, 0, 1, 1], [0, 1, 1, 1]],
         ("n", 3): [[1, 0, 1], [0, 1, 1]],
         ("n",): [1, 1],
+        (4, 4): [[0, 1, 0, 0], [0, 0, 1, 1], [1, 0, 0, 1], [0, 0, 0, 1]],
+        (8,): [1, 0, 1, 1, 0, 1, 1, 0],
     }
+
+    def fits(value, core):
+        shape = np.shape(value)
+        return len(shape) == len(core) and all(isinstance(d, str) or d == s for d, s in zip(core, shape))
+
     args = []
     for arg, c in row.arguments.items():
-        args.append(np.array(values[arg] if arg in values else by_core[c]).astype(dtype))
+        args.append(np.array(values[arg] if arg in values and fits(values[arg], c) else by_core[c]).astype(dtype))
     return args
 
 

@@ -29,7 +29,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import quatkit as qk
-from conftest import DTYPES, PUBLIC, concrete, valid_args
+from conftest import DTYPES, PUBLIC, concrete, keep_checked, valid_args
 
 PUBLIC_IDS = list(PUBLIC)
 ARGUMENTS = [(key, arg) for key, pub in PUBLIC.items() for arg in pub.arguments]
@@ -274,14 +274,15 @@ def special_values(dtype):
     }
 
 
-def spoiled(args, index, value, mode):
-    """args with one argument's components set to ``value``: all of them, or the first."""
+def spoiled(pub, args, index, value, mode):
+    """args with one argument's components set to ``value``: all of them, or the first
+    (but the parts of it that ``pub`` checks, conftest.CHECKED)."""
     a = args[index].copy()
     if mode == "all":
         a[...] = value
     else:
         a.reshape(a.shape[0], -1)[:, 0] = value
-    return with_arg(args, index, a)
+    return with_arg(args, index, keep_checked(pub, index, a, args[index]))
 
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
@@ -296,7 +297,7 @@ def test_special_values_neither_crash_nor_hang(key, dtype, rng):
         range(len(args)), special_values(dtype).items(), ("all", "one")
     ):
         with np.errstate(all="ignore"):
-            got = as_tuple(pub(*spoiled(args, index, value, mode)))
+            got = as_tuple(pub(*spoiled(pub, args, index, value, mode)))
         assert [g.shape for g in got] == out_shapes(pub, (3,)) and all(g.dtype == dtype for g in got)
         if label == "nan":
             for g in got:
@@ -311,7 +312,7 @@ def test_a_single_nan_component_raises_no_warning(key, dtype, rng):
     pub = PUBLIC[key]
     args = valid_args(rng, pub, (3,), dtype)
     for index in range(len(args)):
-        pub(*spoiled(args, index, np.nan, "one"))
+        pub(*spoiled(pub, args, index, np.nan, "one"))
 
 
 #: Exact power-of-two homogeneity, argument by argument: f(2^k x) = 2^(d k) f(x) for
@@ -344,6 +345,11 @@ HOMOGENEOUS = [
     ("to_euler-xyz", "q", 0),
     ("to_euler-ZXZ", "q", 0),
     ("to_euler-zyx-degrees", "q", 0),
+    ("invert_pose", "q", 0),
+    ("inverse_transform", "q", 0),
+    ("to_dual_quaternion", "q", 0),
+    ("from_dual_quaternion", "dq", 0),
+    ("normalize_dual_quaternion", "dq", 0),
 ]
 
 
@@ -432,14 +438,15 @@ def test_no_direction_no_rotation(dtype, rng):
         args = valid_args(rng, pub, (2,), dtype)
         for value, mode in itertools.product((np.inf, -np.inf), ("all", "one")):
             with np.errstate(invalid="ignore", over="ignore"):
-                got = as_tuple(pub(*spoiled(args, index, value, mode)))
+                got = as_tuple(pub(*spoiled(pub, args, index, value, mode)))
             for g in got:
                 assert np.isnan(g).all(), (key, value, mode, g)
 
 
 def spoilt_large_batch(pub, dtype, rng, n=20_000):
     """A batch split over blocks and threads, and a copy with NaN, inf and extreme values
-    scattered through it: (clean args, spoilt args, spoilt rows)."""
+    scattered through it (but its checked parts, conftest.CHECKED): (clean args, spoilt
+    args, spoilt rows)."""
     args = valid_args(rng, pub, (n,), dtype)
     rows = np.sort(rng.choice(n, 60, replace=False))
     values = list(special_values(dtype).values())
@@ -447,7 +454,7 @@ def spoilt_large_batch(pub, dtype, rng, n=20_000):
     for j, row in enumerate(rows):
         a = spoilt[j % len(spoilt)].reshape(n, -1)
         a[row, j % a.shape[1]] = values[j % len(values)]
-    return args, spoilt, rows
+    return args, [keep_checked(pub, i, s, a) for i, (s, a) in enumerate(zip(spoilt, args))], rows
 
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
@@ -913,6 +920,22 @@ def _swing_twist(dtype, eps, q, axis):
     close_up_to_sign(qk.multiply(swing, twist), qk.normalize(q), 64 * eps)
 
 
+def _pose_through_dual_quaternion(dtype, eps, q, t):
+    back_q, back_t = qk.from_dual_quaternion(qk.to_dual_quaternion(q, t))
+    assert back_q[3] >= 0
+    close_up_to_sign(back_q, unit64(q), 8 * eps)
+    scale = max(scaled_norm(t), np.finfo(dtype).smallest_subnormal / eps)
+    assert scaled_norm(back_t.astype(np.float64) - t) <= 16 * eps * scale
+
+
+def _pose_and_inverse(dtype, eps, q, t):
+    inverse_q, inverse_t = qk.invert_pose(q, t)
+    scale = max(scaled_norm(t), np.finfo(dtype).smallest_subnormal / eps)
+    for p, s in (qk.compose_poses(q, t, inverse_q, inverse_t), qk.compose_poses(inverse_q, inverse_t, q, t)):
+        close_up_to_sign(unit64(p), [0, 0, 0, 1], 8 * eps)
+        assert scaled_norm(s) <= 16 * eps * scale
+
+
 def _q(dtype):
     return wide_quaternion(dtype)
 
@@ -923,6 +946,11 @@ def _q_products(dtype):  # kept away from the ends of the range: their products 
 
 def _v(dtype):
     return wide_vector(dtype, None)
+
+
+def _t(dtype):
+    lo, hi = exponent_range(dtype)
+    return wide_vector(dtype, (lo + 2, hi - 4))
 
 
 #: The foundation's identities (and those implied by the conventions), each over
@@ -957,6 +985,9 @@ IDENTITIES = {
     ),
     "integrate undoes angular_velocity, both frames": Identity(lambda d: [_q(d), _q(d)], _integrate_angular_velocity),
     "swing times twist recomposes q": Identity(lambda d: [_q(d), wide_vector(d, (-20, 20))], _swing_twist),
+    # poses: translations of any magnitude short of the top binades (their sums must not overflow)
+    "a pose comes back from its dual quaternion": Identity(lambda d: [_q(d), _t(d)], _pose_through_dual_quaternion),
+    "a pose and its inverse compose to the identity": Identity(lambda d: [_q(d), _t(d)], _pose_and_inverse),
 }
 
 
@@ -1003,6 +1034,9 @@ DIRECTION_ARGUMENTS = [
     ("from_axis_angle", "axis"),
     ("to_axis_angle", "q"),
     ("swing_twist", "axis"),
+    ("invert_pose", "q"),
+    ("inverse_transform", "q"),
+    ("to_dual_quaternion", "q"),
 ]
 
 

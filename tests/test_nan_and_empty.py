@@ -15,9 +15,11 @@ from conftest import (
     batched,
     call,
     concrete,
+    keep_checked,
     quats,
     sample_args,
     valid_args,
+    varying,
 )
 
 
@@ -40,21 +42,25 @@ def test_empty_broadcasts_against_one(rng):
 def _with_nan_row(row, rng, dtype, index):
     args = valid_args(rng, row, (3,), dtype)
     clean = as_tuple(row(*args))
+    valid = args[index].copy()
     args[index][1] = np.nan
+    keep_checked(row, index, args[index], valid)
     return args, clean
 
 
 @pytest.mark.parametrize("key", list(REGISTRY))
 def test_nan_in_nan_out(key, rng, dtype):
-    # An all-NaN argument poisons every output component of its row; the other rows of
-    # the batch are unaffected. (Values only: the warning is the next test's business.)
+    # An all-NaN argument poisons every output component of its row (but an output's
+    # constant parts, conftest.CONSTANT; an argument's checked parts stay valid,
+    # conftest.CHECKED); the other rows of the batch are unaffected. (Values only: the
+    # warning is the next test's business.)
     row = REGISTRY[key]
     for index in batched(row):
         args, clean = _with_nan_row(row, rng, dtype, index)
         with np.errstate(all="ignore"):
             got = as_tuple(row(*args))
-        for g, c in zip(got, clean):
-            assert np.isnan(g[1]).all(), (key, index, g[1])
+        for k, (g, c) in enumerate(zip(got, clean)):
+            assert np.isnan(varying(row, k, g[1])).all(), (key, index, g[1])
             assert_same_results(g[[0, 2]], c[[0, 2]], dtype)
 
 

@@ -92,6 +92,23 @@ r32 = qk.random(3, rng=1, dtype=np.float32)
 assert_type(r32, NDArray[np.float32])
 assert r32.dtype == np.float32
 
+# Poses: pairs (q, t) keep the dtype too; matrices and dual quaternions are arrays.
+pose_q, pose_t = qk.compose_poses(q32, v32, q32, v32)
+assert_type(pose_q, NDArray[np.float32])
+assert_type(pose_t, NDArray[np.float32])
+assert pose_t.dtype == np.float32
+assert_type(qk.invert_pose(q64, v64), tuple[NDArray[np.float64], NDArray[np.float64]])
+assert_type(qk.inverse_transform(q32, v32, v32), NDArray[np.float32])
+h32 = qk.pose_to_matrix(q32, v32)
+assert_type(h32, NDArray[np.float32])
+assert_type(qk.pose_from_matrix(h32), tuple[NDArray[np.float32], NDArray[np.float32]])
+dq32 = qk.to_dual_quaternion(q32, v32)
+assert_type(dq32, NDArray[np.float32])
+assert_type(qk.from_dual_quaternion(dq32), tuple[NDArray[np.float32], NDArray[np.float32]])
+assert_type(qk.normalize_dual_quaternion(dq32), NDArray[np.float32])
+assert_type(qk.pose_from_matrix(np.eye(4).tolist()), tuple[Float, Float])
+assert_type(ufuncs.pose_to_matrix.signature, Literal["(4),(3)->(4,4)"])
+
 # identity: float64 by default, the dtype given otherwise.
 assert_type(qk.identity(), NDArray[np.float64])
 assert_type(qk.identity(3, np.float32), NDArray[np.float32])

@@ -2,7 +2,8 @@
 // and write one element, packed (the fast path) or through the ufunc's core strides.
 //
 // The mapping is by type, so a kernel's C++ signature alone says its gufunc signature:
-//   T -> ()    vec2 -> (2)    vec3 -> (3)    quat -> (4)    mat3 -> (3,3)
+//   T -> ()    vec2 -> (2)    vec3 -> (3)    quat -> (4)    dual_quat -> (8)
+//   mat3 -> (3,3)    mat4 -> (4,4)
 #pragma once
 
 #include <array>
@@ -29,7 +30,7 @@ template <class T> inline void set(char* p, T v) { std::memcpy(p, &v, sizeof(T))
 // load/store of one packed element (scalars contiguous in C order: [x, y, z, w], or
 // row-major for matrices). Strided access goes through gather/scatter below.
 template <class V> struct layout {
-  static_assert(std::is_floating_point_v<V>, "kernel arguments are T, vec2, vec3, quat or mat3");
+  static_assert(std::is_floating_point_v<V>, "kernel arguments are T, vec2, vec3, quat, dual_quat, mat3 or mat4");
   using scalar = V;
   static constexpr std::array<int, 0> shape{};
   static constexpr const char* signature = "()";
@@ -63,21 +64,34 @@ template <class T> struct layout<quatkit::vec2<T>> {
   static void store(T* p, quatkit::vec2<T> v) { p[0] = v.x, p[1] = v.y; }
 };
 
-// A (3, 3) core is rows then columns (numpy's m[..., r, c]); GLM keeps columns, m[c][r].
-template <class T> struct layout<quatkit::mat3<T>> {
+// A square matrix core, (3, 3) or (4, 4), is rows then columns (numpy's m[..., r, c]);
+// GLM keeps columns, m[c][r].
+template <glm::length_t N, class T> struct layout<glm::mat<N, N, T, glm::defaultp>> {
+  static_assert(N == 3 || N == 4, "matrix arguments are mat3 or mat4");
+  using M = glm::mat<N, N, T, glm::defaultp>;
   using scalar = T;
-  static constexpr std::array<int, 2> shape{3, 3};
-  static constexpr const char* signature = "(3,3)";
-  static quatkit::mat3<T> load(const T* p) {
-    quatkit::mat3<T> m;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) m[c][r] = p[3 * r + c];
+  static constexpr std::array<int, 2> shape{N, N};
+  static constexpr const char* signature = N == 3 ? "(3,3)" : "(4,4)";
+  static M load(const T* p) {
+    M m;
+    for (int r = 0; r < N; ++r)
+      for (int c = 0; c < N; ++c) m[c][r] = p[N * r + c];
     return m;
   }
-  static void store(T* p, const quatkit::mat3<T>& m) {
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) p[3 * r + c] = m[c][r];
+  static void store(T* p, const M& m) {
+    for (int r = 0; r < N; ++r)
+      for (int c = 0; c < N; ++c) p[N * r + c] = m[c][r];
   }
+};
+
+// A dual quaternion core is (8): the real part's [x, y, z, w], then the dual part's.
+template <class T> struct layout<quatkit::dual_quat<T>> {
+  using Q = layout<quatkit::quat<T>>;
+  using scalar = T;
+  static constexpr std::array<int, 1> shape{8};
+  static constexpr const char* signature = "(8)";
+  static quatkit::dual_quat<T> load(const T* p) { return {Q::load(p), Q::load(p + 4)}; }
+  static void store(T* p, const quatkit::dual_quat<T>& d) { Q::store(p, d.real), Q::store(p + 4, d.dual); }
 };
 
 template <class V> struct element {

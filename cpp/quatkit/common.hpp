@@ -22,16 +22,26 @@
 #include <glm/ext/quaternion_geometric.hpp>
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 namespace quatkit {
 
 template <class T> using quat = glm::qua<T, glm::defaultp>;
 template <class T> using vec3 = glm::vec<3, T, glm::defaultp>;
 template <class T> using vec2 = glm::vec<2, T, glm::defaultp>;
+template <class T> using vec4 = glm::vec<4, T, glm::defaultp>;
 // GLM matrices are column-major: m[c][r] is row r, column c.
 template <class T> using mat3 = glm::mat<3, 3, T, glm::defaultp>;
+template <class T> using mat4 = glm::mat<4, 4, T, glm::defaultp>;
+
+// A dual quaternion real + ε dual (ε² = 0): 8 scalars, the real part's [x, y, z, w]
+// and then the dual part's, both scalar last.
+template <class T> struct dual_quat {
+  quat<T> real, dual;
+};
 
 // GLM trap: the constructor qua(w, x, y, z) takes the scalar first while memory holds
 // x, y, z, w. Every quaternion is built here, by name, so the order lives in one place.
@@ -54,6 +64,8 @@ template <class T> inline quat<T> nan_quat() {
   const T n = std::numeric_limits<T>::quiet_NaN();
   return make_quat(n, n, n, n);
 }
+
+template <class T> inline vec3<T> nan_vec3() { return vec3<T>(std::numeric_limits<T>::quiet_NaN()); }
 
 // The reference text's norm: the sum of squares, not its root.
 template <class T> inline T norm_of(quat<T> q) { return q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w; }
@@ -127,10 +139,12 @@ template <class T> inline typename float_bits<T>::uint max_abs_bits(vec3<T> v) {
 
 // Whether a component is NaN: its magnitude bits above infinity's (no flag, and no sum
 // of the components to overflow).
-template <class T> inline bool any_nan(vec3<T> v) {
+template <class T> inline bool nan_bits(typename float_bits<T>::uint magnitude) {
   using B = float_bits<T>;
-  return max_abs_bits(v) > (B::exponent_mask << B::mantissa);
+  return magnitude > (B::exponent_mask << B::mantissa);
 }
+template <class T> inline bool any_nan(vec3<T> v) { return nan_bits<T>(max_abs_bits(v)); }
+template <class T> inline bool any_nan(quat<T> q) { return nan_bits<T>(max_abs_bits(q)); }
 
 // The power of two 2^-e that brings a value with these magnitude bits to [1, 4) (e
 // its exponent, clamped so that 2^-e stays a normal number); 1 for infinite or NaN,

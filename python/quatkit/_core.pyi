@@ -181,6 +181,29 @@ class _GUFunc2to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
         self, x1: ArrayLike, x2: ArrayLike, /, **kwargs: Unpack[UFuncKeywords]
     ) -> tuple[FloatArray, FloatArray]: ...
 
+@type_check_only
+class _GUFunc4to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
+    @property
+    def nin(self) -> Literal[4]: ...
+    @property
+    def nout(self) -> Literal[2]: ...
+    @property
+    def nargs(self) -> Literal[6]: ...
+    @overload
+    def __call__(
+        self,
+        x1: NDArray[FloatT],
+        x2: NDArray[FloatT],
+        x3: NDArray[FloatT],
+        x4: NDArray[FloatT],
+        /,
+        **kwargs: Unpack[KeepDtype],
+    ) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+    @overload
+    def __call__(
+        self, x1: ArrayLike, x2: ArrayLike, x3: ArrayLike, x4: ArrayLike, /, **kwargs: Unpack[UFuncKeywords]
+    ) -> tuple[FloatArray, FloatArray]: ...
+
 align_vectors: _GUFunc3to1[Literal["align_vectors"], Literal["(n,3),(n,3),(n)->(4)"]]
 angular_distance: _GUFunc2to1[Literal["angular_distance"], Literal["(4),(4)->()"]]
 angular_velocity: _GUFunc3to1[Literal["angular_velocity"], Literal["(4),(4),()->(3)"]]
@@ -188,10 +211,12 @@ angular_velocity_body: _GUFunc3to1[Literal["angular_velocity_body"], Literal["(4
 arcball: _GUFunc2to1[Literal["arcball"], Literal["(3),(3)->(4)"]]
 arcball_point: _GUFunc1to1[Literal["arcball_point"], Literal["(2)->(3)"]]
 canonical: _GUFunc1to1[Literal["canonical"], Literal["(4)->(4)"]]
+compose_poses: _GUFunc4to2[Literal["compose_poses"], Literal["(4),(3),(4),(3)->(4),(3)"]]
 conjugate: _GUFunc1to1[Literal["conjugate"], Literal["(4)->(4)"]]
 dot: _GUFunc2to1[Literal["dot"], Literal["(4),(4)->()"]]
 exp: _GUFunc1to1[Literal["exp"], Literal["(4)->(4)"]]
 from_axis_angle: _GUFunc2to1[Literal["from_axis_angle"], Literal["(3),()->(4)"]]
+from_dual_quaternion: _GUFunc1to2[Literal["from_dual_quaternion"], Literal["(8)->(4),(3)"]]
 from_euler_xyx_extrinsic: _GUFunc1to1[Literal["from_euler_xyx_extrinsic"], Literal["(3)->(4)"]]
 from_euler_xyx_intrinsic: _GUFunc1to1[Literal["from_euler_xyx_intrinsic"], Literal["(3)->(4)"]]
 from_euler_xyz_extrinsic: _GUFunc1to1[Literal["from_euler_xyz_extrinsic"], Literal["(3)->(4)"]]
@@ -224,6 +249,8 @@ integrate_body: _GUFunc3to1[Literal["integrate_body"], Literal["(4),(3),()->(4)"
 integrate_path: _GUFunc3to1[Literal["integrate_path"], Literal["(4),(n,3),(n)->(n,4)"]]
 integrate_path_body: _GUFunc3to1[Literal["integrate_path_body"], Literal["(4),(n,3),(n)->(n,4)"]]
 inverse: _GUFunc1to1[Literal["inverse"], Literal["(4)->(4)"]]
+inverse_transform: _GUFunc3to1[Literal["inverse_transform"], Literal["(4),(3),(3)->(3)"]]
+invert_pose: _GUFunc2to2[Literal["invert_pose"], Literal["(4),(3)->(4),(3)"]]
 log: _GUFunc1to1[Literal["log"], Literal["(4)->(4)"]]
 magnitude: _GUFunc1to1[Literal["magnitude"], Literal["(4)->()"]]
 mean: _GUFunc2to1[Literal["mean"], Literal["(n,4),(n)->(4)"]]
@@ -231,6 +258,9 @@ multiply: _GUFunc2to1[Literal["multiply"], Literal["(4),(4)->(4)"]]
 nlerp: _GUFunc3to1[Literal["nlerp"], Literal["(4),(4),()->(4)"]]
 norm: _GUFunc1to1[Literal["norm"], Literal["(4)->()"]]
 normalize: _GUFunc1to1[Literal["normalize"], Literal["(4)->(4)"]]
+normalize_dual_quaternion: _GUFunc1to1[Literal["normalize_dual_quaternion"], Literal["(8)->(8)"]]
+pose_from_matrix: _GUFunc1to2[Literal["pose_from_matrix"], Literal["(4,4)->(4),(3)"]]
+pose_to_matrix: _GUFunc2to1[Literal["pose_to_matrix"], Literal["(4),(3)->(4,4)"]]
 power: _GUFunc2to1[Literal["power"], Literal["(4),()->(4)"]]
 rotate: _GUFunc2to1[Literal["rotate"], Literal["(4),(3)->(3)"]]
 similarity: _GUFunc2to1[Literal["similarity"], Literal["(4),(4)->()"]]
@@ -240,6 +270,7 @@ squad: _GUFunc5to1[Literal["squad"], Literal["(4),(4),(4),(4),()->(4)"]]
 squad_control: _GUFunc3to1[Literal["squad_control"], Literal["(4),(4),(4)->(4)"]]
 swing_twist: _GUFunc2to2[Literal["swing_twist"], Literal["(4),(3)->(4),(4)"]]
 to_axis_angle: _GUFunc1to2[Literal["to_axis_angle"], Literal["(4)->(3),()"]]
+to_dual_quaternion: _GUFunc2to1[Literal["to_dual_quaternion"], Literal["(4),(3)->(8)"]]
 to_euler_xyx_extrinsic: _GUFunc1to1[Literal["to_euler_xyx_extrinsic"], Literal["(4)->(3)"]]
 to_euler_xyx_intrinsic: _GUFunc1to1[Literal["to_euler_xyx_intrinsic"], Literal["(4)->(3)"]]
 to_euler_xyz_extrinsic: _GUFunc1to1[Literal["to_euler_xyz_extrinsic"], Literal["(4)->(3)"]]

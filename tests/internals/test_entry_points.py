@@ -36,11 +36,11 @@ def arguments(name, rng, n=5, dtype=np.float64):
 
 
 def test_every_thin_function_is_an_entry_point():
-    # The 29 functions that, given their inputs alone, are one ufunc call.
-    assert len(ENTRY_POINTS) == 29
+    # The 36 functions that, given their inputs alone, are one ufunc call.
+    assert len(ENTRY_POINTS) == 36
     for name in ("rotate", "transform", "multiply", "to_rotvec", "slerp", "squad", "from_two_vectors"):
         assert name in ENTRY_POINTS
-    for name in ("to_euler", "from_euler", "interpolate", "integrate", "mean", "identity"):
+    for name in ("to_euler", "from_euler", "interpolate", "integrate", "mean", "identity", "pose_from_matrix"):
         assert type(getattr(qk, name)) is types.FunctionType
 
 

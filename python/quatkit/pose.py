@@ -1,0 +1,445 @@
+"""Poses (rigid transforms): a rotation followed by a translation.
+
+A pose is a pair ``(q, t)``, ``q`` of shape (..., 4) ``[x, y, z, w]`` and ``t`` of
+shape (..., 3), acting on points as ``x' = rotate(q, x) + t`` (:func:`~quatkit.transform`):
+the homogeneous matrix ``[R t; 0 1]``, SciPy's ``RigidTransform.from_components(t, r)``.
+Any non-zero ``q`` acts as ``q / |q|`` and zero as the identity. Functions that return
+a pose return the tuple ``(q, t)``; the constructors (``pose_from_matrix``,
+``from_dual_quaternion``) give ``w >= 0``, the operations (``compose_poses``,
+``invert_pose``) keep the sign as ``multiply`` and ``conjugate`` do. A dual quaternion
+is (..., 8): the real part ``[x, y, z, w]``, then the dual part ``½ [t, 0] ⊗ q``
+(SciPy's ``as_dual_quat()`` layout). A NaN anywhere in a pose makes the whole result NaN.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import TYPE_CHECKING, Any, Mapping, overload
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import _core
+from ._dispatch import call, holds_dask, raw_first
+
+if TYPE_CHECKING:
+    from numpy.typing import NDArray
+    from typing_extensions import Unpack
+
+    from ._typing import FloatArray, FloatT, KeepDtype, UFuncKeywords
+
+__all__ = [
+    "compose_poses",
+    "invert_pose",
+    "inverse_transform",
+    "pose_to_matrix",
+    "pose_from_matrix",
+    "to_dual_quaternion",
+    "from_dual_quaternion",
+    "normalize_dual_quaternion",
+]
+
+
+@overload
+def compose_poses(
+    q1: NDArray[FloatT], t1: NDArray[FloatT], q2: NDArray[FloatT], t2: NDArray[FloatT], **kwargs: Unpack[KeepDtype]
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def compose_poses(
+    q1: ArrayLike, t1: ArrayLike, q2: ArrayLike, t2: ArrayLike, **kwargs: Unpack[UFuncKeywords]
+) -> tuple[FloatArray, FloatArray]: ...
+@raw_first(_core.compose_poses)
+def compose_poses(
+    q1: ArrayLike, t1: ArrayLike, q2: ArrayLike, t2: ArrayLike, **kwargs: Unpack[UFuncKeywords]
+) -> tuple[FloatArray, FloatArray]:
+    """The pose that applies pose 2 first, then pose 1: ``(q1 ⊗ q2, rotate(q1, t2) + t1)``.
+
+    The order of :func:`~quatkit.multiply` (whose bits the rotation is), and of SciPy's
+    ``RigidTransform`` product ``tf1 * tf2``: ``transform(q, t, x)`` of the result is
+    ``transform(q1, t1, transform(q2, t2, x))``. ``q`` is the product as it comes, of norm
+    ``|q1| |q2|``, with no sign rule.
+
+    Parameters
+    ----------
+    q1, t1 : array_like, shapes (..., 4) and (..., 3)
+        The pose applied second.
+    q2, t2 : array_like, shapes (..., 4) and (..., 3)
+        The pose applied first; leading axes of all four broadcast.
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``axes``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+    t : ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> quarter_turn_z = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
+    >>> q, t = qk.compose_poses(quarter_turn_z, [1.0, 0, 0], [0.0, 0, 0, 1], [1.0, 0, 0])
+    >>> q, t.round(12)
+    (array([0.        , 0.        , 0.70710678, 0.70710678]), array([1., 1., 0.]))
+    >>> x = [0.0, 0.0, 1.0]
+    >>> twice = qk.transform(quarter_turn_z, [1.0, 0, 0], qk.transform([0.0, 0, 0, 1], [1.0, 0, 0], x))
+    >>> bool(np.allclose(qk.transform(q, t, x), twice))
+    True
+    """
+    return call("compose_poses", _core.compose_poses, q1, t1, q2, t2, **kwargs)
+
+
+@overload
+def invert_pose(
+    q: NDArray[FloatT], t: NDArray[FloatT], **kwargs: Unpack[KeepDtype]
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def invert_pose(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]: ...
+@raw_first(_core.invert_pose)
+def invert_pose(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]:
+    """The inverse poses ``(q⁻¹, −rotate(q⁻¹, t))``, with ``q⁻¹`` of unit norm.
+
+    ``q⁻¹ = conjugate(q / |q|)`` keeps the sign of ``q``'s ``w``; the zero quaternion
+    (the identity rotation) gives ``[0, 0, 0, 1]``. The translation is ``−Rᵀ t`` with
+    ``R = to_matrix(q)``. Composed with the pose in either order
+    (:func:`compose_poses`) the result is the identity pose to rounding.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Rotations ``[x, y, z, w]``, any norm.
+    t : array_like, shape (..., 3)
+        Translations; leading axes broadcast against those of ``q``.
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``axes``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+    t : ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q, t = qk.from_rotvec([0.0, 0.0, np.pi / 2]), np.array([1.0, 2.0, 3.0])
+    >>> q_inverse, t_inverse = qk.invert_pose(q, t)
+    >>> t_inverse.round(12)
+    array([-2.,  1., -3.])
+    >>> p, s = qk.compose_poses(q, t, q_inverse, t_inverse)  # the identity pose
+    >>> bool(np.allclose(p, [0, 0, 0, 1]) and np.allclose(s, 0))
+    True
+    """
+    return call("invert_pose", _core.invert_pose, q, t, **kwargs)
+
+
+@overload
+def inverse_transform(
+    q: NDArray[FloatT], t: NDArray[FloatT], v: NDArray[FloatT], **kwargs: Unpack[KeepDtype]
+) -> NDArray[FloatT]: ...
+@overload
+def inverse_transform(q: ArrayLike, t: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.inverse_transform)
+def inverse_transform(q: ArrayLike, t: ArrayLike, v: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
+    """Points back through poses: ``rotate(q⁻¹, v − t)`` in one pass.
+
+    The inverse of :func:`~quatkit.transform`, and SciPy's ``apply(v, inverse=True)``,
+    without forming the inverse pose: ``Rᵀ (v − t)`` with ``R = to_matrix(q)``, so
+    points near the pose's origin keep the relative accuracy of ``v − t``. One pose of
+    shapes (4,) and (3,) takes a whole point cloud back, converting ``q`` once.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Rotations ``[x, y, z, w]`` (any non-zero norm; zero acts as the identity).
+    t : array_like, shape (..., 3)
+        Translations.
+    v : array_like, shape (..., 3)
+        Points; leading axes of all three arguments broadcast.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q, t = qk.from_rotvec([0.0, 0.0, np.pi / 2]), [1.0, 2.0, 3.0]
+    >>> moved = qk.transform(q, t, [[1.0, 0, 0], [0, 0, 5.0]])
+    >>> qk.inverse_transform(q, t, moved).round(12) + 0.0
+    array([[1., 0., 0.],
+           [0., 0., 5.]])
+    """
+    return call("inverse_transform", _core.inverse_transform, q, t, v, **kwargs)
+
+
+@overload
+def pose_to_matrix(q: NDArray[FloatT], t: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
+@overload
+def pose_to_matrix(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.pose_to_matrix)
+def pose_to_matrix(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
+    """Homogeneous matrices ``[R t; 0 1]`` of poses, acting on ``[x, 1]`` as columns.
+
+    ``R = to_matrix(q)``: the rotation of ``q / |q|`` for any non-zero ``q``, the
+    identity for zero. The last row is ``[0, 0, 0, 1]`` whatever the pose (NaN
+    included), so :func:`pose_from_matrix` takes back every matrix made here.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Rotations ``[x, y, z, w]``.
+    t : array_like, shape (..., 3)
+        Translations; leading axes broadcast against those of ``q``.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+
+    Examples
+    --------
+    >>> import quatkit as qk
+    >>> qk.pose_to_matrix([0.0, 0.0, 1.0, 1.0], [1.0, 2.0, 3.0])  # a quarter turn about z, not normalized
+    array([[ 0., -1.,  0.,  1.],
+           [ 1.,  0.,  0.,  2.],
+           [ 0.,  0.,  1.,  3.],
+           [ 0.,  0.,  0.,  1.]])
+    """
+    return call("pose_to_matrix", _core.pose_to_matrix, q, t, **kwargs)
+
+
+@overload
+def pose_from_matrix(m: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def pose_from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]: ...
+def pose_from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]:
+    """Poses ``(q, t)`` of homogeneous matrices ``[R t; 0 1]``, ``q`` unit with ``w >= 0``.
+
+    ``q`` is :func:`~quatkit.from_matrix` of the 3 x 3 block: exact for a rotation
+    block, and the nearest rotation (in the Frobenius norm) for any block with a
+    positive determinant, as SciPy's ``RigidTransform.from_matrix`` orthogonalizes it.
+    ``t`` is the last column. A block of determinant ``<= 0`` or with a NaN gives a NaN
+    pose (the former with numpy's "invalid value" warning). The last row must be exactly ``[0, 0, 0, 1]``, as SciPy requires: any
+    other (NaN included) raises ``ValueError`` naming the first matrix that has one
+    and its last row, before anything is computed (for a dask array, as each chunk is
+    computed: the first such matrix of the chunk, by its index in the whole array).
+
+    Parameters
+    ----------
+    m : array_like, shape (..., 4, 4)
+        Homogeneous matrices acting on ``[x, 1]`` as columns.
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``axes``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+    t : ndarray, shape (..., 3)
+
+    Raises
+    ------
+    ValueError
+        If a last row is not exactly ``[0, 0, 0, 1]``, or ``m`` is not (..., 4, 4).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q, t = qk.pose_from_matrix(qk.pose_to_matrix([0.0, 0.0, 1.0, 1.0], [1.0, 2.0, 3.0]))
+    >>> q, t
+    (array([0.        , 0.        , 0.70710678, 0.70710678]), array([1., 2., 3.]))
+    >>> m = np.tile(np.eye(4), (2, 3, 1, 1))
+    >>> m[1, 2, 3] = [0.0, 0.0, 0.5, 1.0]
+    >>> qk.pose_from_matrix(m)
+    Traceback (most recent call last):
+    ...
+    ValueError: pose_from_matrix: the last row of `m` must be exactly [0, 0, 0, 1],
+    got [0.0, 0.0, 0.5, 1.0] in the matrix at index (1, 2)
+    """
+    return call("pose_from_matrix", _core.pose_from_matrix, _homogeneous("pose_from_matrix", m, kwargs), **kwargs)
+
+
+@overload
+def to_dual_quaternion(q: NDArray[FloatT], t: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
+@overload
+def to_dual_quaternion(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.to_dual_quaternion)
+def to_dual_quaternion(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
+    """Unit dual quaternions ``[q̂ | ½ [t, 0] ⊗ q̂]`` of poses, ``q̂ = q / |q|``.
+
+    The layout of SciPy's ``as_dual_quat()``: the real part ``[x, y, z, w]``, then the
+    dual part ``[x, y, z, w]``. ``t`` is the pose's translation whatever ``|q|`` (the
+    pose acts as ``q̂`` does), so the result always has a unit real part and a dual
+    part orthogonal to it; ``q``'s sign is kept (``-q`` gives ``-dq``, the same pose),
+    and the zero quaternion gives the real part ``[0, 0, 0, 1]``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Rotations ``[x, y, z, w]``, any norm.
+    t : array_like, shape (..., 3)
+        Translations; leading axes broadcast against those of ``q``.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+
+    Returns
+    -------
+    ndarray, shape (..., 8)
+
+    Examples
+    --------
+    >>> import quatkit as qk
+    >>> qk.to_dual_quaternion([0.0, 0.0, 0.0, 2.0], [2.0, 4.0, 6.0])  # a translation alone
+    array([0., 0., 0., 1., 1., 2., 3., 0.])
+    >>> qk.to_dual_quaternion([0.0, 0.0, 1.0, 0.0], [2.0, 0.0, 0.0])  # a half turn about z, then x += 2
+    array([ 0.,  0.,  1.,  0.,  0., -1.,  0.,  0.])
+    """
+    return call("to_dual_quaternion", _core.to_dual_quaternion, q, t, **kwargs)
+
+
+@overload
+def from_dual_quaternion(
+    dq: NDArray[FloatT], **kwargs: Unpack[KeepDtype]
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def from_dual_quaternion(dq: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]: ...
+@raw_first(_core.from_dual_quaternion)
+def from_dual_quaternion(dq: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]:
+    """Poses ``(q, t)`` of dual quaternions ``[a | b]``, ``q`` unit with ``w >= 0``.
+
+    Any non-zero real part ``a`` is accepted and read as SciPy's
+    ``RigidTransform.from_dual_quat`` reads it, normalized as by
+    :func:`normalize_dual_quaternion`: ``q = ±a / |a|`` and ``t = 2 vec(b ⊗ a*) / |a|²``
+    (the part of ``b`` along ``a``, which the normalization removes, does not change
+    ``t``, so it is computed from ``[a | b]`` as given). A zero real part gives the
+    identity rotation and ``t = 2 vec(b)``.
+
+    Parameters
+    ----------
+    dq : array_like, shape (..., 8)
+        Dual quaternions: real part ``[x, y, z, w]``, then dual part ``[x, y, z, w]``.
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``axes``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+    t : ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> dq = qk.to_dual_quaternion(qk.from_rotvec([0.0, 0.0, 0.5]), [1.0, 2.0, 3.0])
+    >>> q, t = qk.from_dual_quaternion(-3.0 * dq)  # any non-zero scale, either sign
+    >>> qk.to_rotvec(q).round(12), t.round(12)
+    (array([0. , 0. , 0.5]), array([1., 2., 3.]))
+    """
+    return call("from_dual_quaternion", _core.from_dual_quaternion, dq, **kwargs)
+
+
+@overload
+def normalize_dual_quaternion(dq: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
+@overload
+def normalize_dual_quaternion(dq: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.normalize_dual_quaternion)
+def normalize_dual_quaternion(dq: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
+    """Unit dual quaternions: ``[a | b] / |a|`` with the dual part made orthogonal to the real one.
+
+    SciPy's normalization: ``r = a / |a|`` (the bits of :func:`~quatkit.normalize`) and
+    ``d = b / |a| − (r · b / |a|) r``, so that the dual norm is ``1 + 0ε``. The sign is
+    kept; a zero real part becomes ``[0, 0, 0, 1]``. The pose it stands for
+    (:func:`from_dual_quaternion`) does not change.
+
+    Parameters
+    ----------
+    dq : array_like, shape (..., 8)
+        Dual quaternions: real part ``[x, y, z, w]``, then dual part ``[x, y, z, w]``.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+
+    Returns
+    -------
+    ndarray, shape (..., 8)
+
+    Examples
+    --------
+    >>> import quatkit as qk
+    >>> qk.normalize_dual_quaternion([0.0, 0.0, 0.0, 2.0, 1.0, 2.0, 3.0, 4.0])
+    array([0. , 0. , 0. , 1. , 0.5, 1. , 1.5, 0. ])
+    """
+    return call("normalize_dual_quaternion", _core.normalize_dual_quaternion, dq, **kwargs)
+
+
+# ------------------------------------------------- the last row of a matrix
+
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+def _homogeneous(function: str, m: Any, kwargs: Mapping[str, Any]) -> Any:
+    """``m`` with each matrix's last row checked to be exactly [0, 0, 0, 1]: at once for
+    numpy input, as each chunk is computed for a dask array (which stays lazy). An
+    argument the ufunc call refuses anyway (a wrong shape or dtype, ``axes`` that do
+    not apply) is passed on unchecked, for that call's error."""
+    if holds_dask(m):
+        axes = _matrix_axes(m.shape, kwargs)
+        if axes is None or m.dtype.kind not in "biuf":
+            return m
+        whole = m.rechunk(dict.fromkeys(axes, -1))  # each chunk holds whole matrices
+        return whole.map_blocks(functools.partial(_checked_chunk, function, axes), dtype=m.dtype)
+    try:
+        array = m if isinstance(m, np.ndarray) else np.asarray(m)
+    except Exception:  # ragged or otherwise not an array: the ufunc call says so
+        return m
+    axes = _matrix_axes(array.shape, kwargs)
+    if axes is None or array.dtype.kind not in "biuf":
+        return m
+    _check_last_rows(function, array, axes)
+    return array
+
+
+def _matrix_axes(shape: tuple[Any, ...], kwargs: Mapping[str, Any]) -> tuple[int, int] | None:
+    """The axes of ``m``'s rows and columns (the last two, or ``axes[0]``), when they have
+    length 4; None otherwise."""
+    ndim = len(shape)
+    given: Any = kwargs.get("axes")
+    try:
+        rows, columns = (-2, -1) if given is None else (int(a) for a in given[0])
+    except (TypeError, ValueError, IndexError):
+        return None
+    if not (-ndim <= rows < ndim and -ndim <= columns < ndim) or rows % ndim == columns % ndim:
+        return None
+    axes = (rows % ndim, columns % ndim)
+    return axes if all(shape[a] == 4 for a in axes) else None
+
+
+def _check_last_rows(
+    function: str, m: np.ndarray[Any, Any], axes: tuple[int, int], offset: tuple[int, ...] = ()
+) -> None:
+    """Raises the ValueError naming the first matrix of ``m`` (its index among the
+    matrices, plus ``offset``: a chunk's place in its array) whose last row is not
+    exactly [0, 0, 0, 1]."""
+    rows = (m if axes == (m.ndim - 2, m.ndim - 1) else np.moveaxis(m, axes, (-2, -1)))[..., 3, :]
+    differ = rows != _LAST_ROW
+    if not differ.any():  # one reduction over everything; the one per row only to name the matrix
+        return
+    bad = differ.any(axis=-1)
+    index = tuple(int(i) for i in np.unravel_index(int(np.argmax(bad)), bad.shape))
+    found = "[" + ", ".join(str(x) for x in rows[index]) + "]"
+    where = tuple(i + o for i, o in zip(index, offset)) if offset else index
+    raise ValueError(
+        f"{function}: the last row of `m` must be exactly [0, 0, 0, 1], got {found} in the matrix at index {where}"
+    )
+
+
+def _checked_chunk(function: str, axes: tuple[int, int], chunk: Any, block_info: Any = None) -> Any:
+    """A dask chunk of ``m``, checked as :func:`_check_last_rows` checks numpy input."""
+    location = block_info[0]["array-location"] if block_info else None
+    offset = tuple(start for k, (start, _) in enumerate(location) if k not in axes) if location else ()
+    _check_last_rows(function, np.asarray(chunk), axes, offset)
+    return chunk
