@@ -57,6 +57,11 @@ HOMOGENEOUS = [
     ("to_axis_angle", "q", 0),
     ("to_rotvec", "q", 0),
     *[(key, "q", 0) for key, row in REGISTRY.items() if row.name == "to_euler"],
+    ("invert_pose", "q", 0),
+    ("inverse_transform", "q", 0),
+    ("to_dual_quaternion", "q", 0),
+    ("from_dual_quaternion", "dq", 0),
+    ("normalize_dual_quaternion", "dq", 0),
 ]
 
 
@@ -395,6 +400,22 @@ def _swing_twist(dtype, eps, q, axis):
     close_up_to_sign(qk.multiply(swing, twist), qk.normalize(q), 64 * eps)
 
 
+def _pose_through_dual_quaternion(dtype, eps, q, t):
+    back_q, back_t = qk.from_dual_quaternion(qk.to_dual_quaternion(q, t))
+    assert back_q[3] >= 0
+    close_up_to_sign(back_q, unit64(q), 8 * eps)
+    scale = max(scaled_norm(t), np.finfo(dtype).smallest_subnormal / eps)
+    assert scaled_norm(back_t.astype(np.float64) - t) <= 16 * eps * scale
+
+
+def _pose_and_inverse(dtype, eps, q, t):
+    inverse_q, inverse_t = qk.invert_pose(q, t)
+    scale = max(scaled_norm(t), np.finfo(dtype).smallest_subnormal / eps)
+    for p, s in (qk.compose_poses(q, t, inverse_q, inverse_t), qk.compose_poses(inverse_q, inverse_t, q, t)):
+        close_up_to_sign(unit64(p), [0, 0, 0, 1], 8 * eps)
+        assert scaled_norm(s) <= 16 * eps * scale
+
+
 def _q(dtype):
     return wide_quaternion(dtype)
 
@@ -410,6 +431,11 @@ def _v(dtype):
 #: The foundation's identities (and those implied by the conventions), each over
 #: quaternions and vectors whose components span the whole float range. The motion
 #: functions' identities are rows here too.
+def _t(dtype):
+    lo, hi = exponent_range(dtype)
+    return wide_vector(dtype, (lo + 2, hi - 4))
+
+
 IDENTITIES = {
     "q times its inverse is one": Identity(lambda d: [_q(d)], _inverse),
     "to_matrix is orthonormal with det 1": Identity(lambda d: [_q(d)], _matrix),
@@ -439,6 +465,9 @@ IDENTITIES = {
     ),
     "integrate undoes angular_velocity, both frames": Identity(lambda d: [_q(d), _q(d)], _integrate_angular_velocity),
     "swing times twist recomposes q": Identity(lambda d: [_q(d), wide_vector(d, (-20, 20))], _swing_twist),
+    # poses: translations of any magnitude short of the top binades (their sums must not overflow)
+    "a pose comes back from its dual quaternion": Identity(lambda d: [_q(d), _t(d)], _pose_through_dual_quaternion),
+    "a pose and its inverse compose to the identity": Identity(lambda d: [_q(d), _t(d)], _pose_and_inverse),
 }
 
 
@@ -485,6 +514,9 @@ DIRECTION_ARGUMENTS = [
     ("from_axis_angle", "axis"),
     ("to_axis_angle", "q"),
     ("swing_twist", "axis"),
+    ("invert_pose", "q"),
+    ("inverse_transform", "q"),
+    ("to_dual_quaternion", "q"),
 ]
 
 

@@ -24,10 +24,12 @@ from conftest import (
     concrete,
     defaults_to_none,
     emptied,
+    keep_checked,
     one_or_tuple,
     out_shapes,
     spoiled,
     valid_args,
+    varying,
     with_arg,
 )
 
@@ -91,21 +93,25 @@ def test_empty_sequences_give_empty_paths_and_nan_reductions(key, lead, rng, dty
 def _with_nan_row(row, rng, dtype, index):
     args = valid_args(rng, row, (3,), dtype)
     clean = as_tuple(row(*args))
+    valid = args[index].copy()
     args[index][1] = np.nan
+    keep_checked(row, index, args[index], valid)
     return args, clean
 
 
 @pytest.mark.parametrize("key", list(REGISTRY))
 def test_nan_in_nan_out(key, rng, dtype):
-    # An all-NaN argument poisons every output component of its row; the other rows of
-    # the batch are unaffected. (Values only: the warning is the next test's business.)
+    # An all-NaN argument poisons every output component of its row (but an output's
+    # constant parts, conftest.CONSTANT; an argument's checked parts stay valid,
+    # conftest.CHECKED); the other rows of the batch are unaffected. (Values only: the
+    # warning is the next test's business.)
     row = REGISTRY[key]
     for index in batched(row):
         args, clean = _with_nan_row(row, rng, dtype, index)
         with np.errstate(all="ignore"):
             got = as_tuple(row(*args))
-        for g, c in zip(got, clean):
-            assert np.isnan(g[1]).all(), (key, index, g[1])
+        for k, (g, c) in enumerate(zip(got, clean)):
+            assert np.isnan(varying(row, k, g[1])).all(), (key, index, g[1])
             assert_same_results(g[[0, 2]], c[[0, 2]], dtype)
 
 
@@ -183,7 +189,7 @@ def spoilt_large_batch(row, dtype, rng, n=20_000):
         a = spoilt[index].reshape(n, -1)
         value = values[j % len(values)]
         a[element, j % a.shape[1]] = abs(value) if names[index] in NON_NEGATIVE else value
-    return args, spoilt, rows
+    return args, [keep_checked(row, i, s, a) for i, (s, a) in enumerate(zip(spoilt, args))], rows
 
 
 def assert_within_ulps(got, expected, dtype, ulps):
