@@ -1,0 +1,212 @@
+"""Benchmark cases of the pose family: composing, inverting and converting rigid transforms.
+
+A pose is (q, t), acting on points as rotate(q, x) + t (docs/conventions.md). Each
+kernel's cases sit beside its pure-NumPy baseline, written for clarity, the way a
+careful NumPy user would write it from those formulas, not for speed (layout and shared
+pieces: benchmarks/numpy_helpers.py). SciPy's peer is ``RigidTransform`` (SciPy >= 1.16),
+built from the components on every call, as a user holding arrays must.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from benchmarks.bench_algebra import conjugate, multiply, normalize
+from benchmarks.bench_convert import from_matrix, to_matrix
+from benchmarks.bench_rotation import rotate, transform
+from benchmarks.numpy_helpers import from_parts, vector_part, with_nonnegative_w
+from benchmarks.suite import Case, Peer, Rotation
+
+try:
+    from scipy.spatial.transform import RigidTransform  # SciPy >= 1.16
+except ImportError:
+    RigidTransform = None
+
+
+def rigid_peer(run, result=lambda out: out) -> list[Peer]:
+    """SciPy's RigidTransform, from [x, y, z, w] quaternions and translations."""
+    return [Peer("scipy", run, result=result)] if RigidTransform is not None else []
+
+
+def _scipy_pose(q, t):
+    return RigidTransform.from_components(t, Rotation.from_quat(q))
+
+
+def _scipy_components(transform):
+    """(q, t) of a RigidTransform, q as SciPy stores it (compared up to sign)."""
+    return transform.rotation.as_quat(), transform.translation
+
+
+def _poses(s, slot=0):
+    return s.quaternions(slot), s.points(slot)
+
+
+def compose_poses(q1, t1, q2, t2):
+    """Pose 2 first, then pose 1: (q1 ⊗ q2, rotate(q1, t2) + t1)."""
+    return multiply(q1, q2), transform(q1, t1, t2)
+
+
+class ComposePoses(Case):
+    name = kernel = "compose_poses"
+    target, rotation_valued = "memory", True
+    baseline = staticmethod(compose_poses)
+    peers = rigid_peer(lambda q1, t1, q2, t2: _scipy_components(_scipy_pose(q1, t1) * _scipy_pose(q2, t2)))
+
+    def inputs(self, s):
+        return (*_poses(s, 0), *_poses(s, 1))
+
+
+def invert_pose(q, t):
+    """(q̂*, −rotate(q̂*, t)) with q̂ = q / |q|."""
+    inverse = conjugate(normalize(q))
+    return inverse, -rotate(inverse, t)
+
+
+class InvertPose(Case):
+    name = kernel = "invert_pose"
+    target, rotation_valued = "memory", True
+    baseline = staticmethod(invert_pose)
+    peers = rigid_peer(lambda q, t: _scipy_components(_scipy_pose(q, t).inv()))
+
+    def inputs(self, s):
+        return _poses(s)
+
+
+def inverse_transform(q, t, v):
+    """rotate(q⁻¹, v − t): points back through their poses."""
+    return rotate(conjugate(q), v - t)
+
+
+class InverseTransformNPoses(Case):
+    name, kernel, target = "inverse_transform (N poses)", "inverse_transform", "memory"
+    baseline = staticmethod(inverse_transform)
+    peers = rigid_peer(lambda q, t, v: _scipy_pose(q, t).apply(v, inverse=True))
+
+    def inputs(self, s):
+        return (*_poses(s), s.points(1))
+
+
+class InverseTransformOnePose(Case):
+    name, kernel, target = "inverse_transform (one pose)", "inverse_transform", "memory"
+    baseline = staticmethod(inverse_transform)
+    peers = rigid_peer(lambda q, t, v: _scipy_pose(q, t).apply(v, inverse=True))
+
+    def inputs(self, s):
+        return s.one_quaternion(), s.one_point(), s.points(1)
+
+
+def pose_to_matrix(q, t):
+    """[R t; 0 1] with R = to_matrix(q)."""
+    m = np.zeros(np.broadcast_shapes(np.shape(q)[:-1], np.shape(t)[:-1]) + (4, 4), dtype=np.result_type(q, t))
+    m[..., :3, :3] = to_matrix(q)
+    m[..., :3, 3] = t
+    m[..., 3, 3] = 1
+    return m
+
+
+class PoseToMatrix(Case):
+    name = kernel = "pose_to_matrix"
+    target = "memory"
+    baseline = staticmethod(pose_to_matrix)
+    peers = rigid_peer(lambda q, t: _scipy_pose(q, t).as_matrix())
+
+    def inputs(self, s):
+        return _poses(s)
+
+
+def pose_from_matrix(m):
+    """(from_matrix of the rotation block, the last column), w >= 0."""
+    return from_matrix(m[..., :3, :3]), m[..., :3, 3]
+
+
+def _homogeneous_matrices(s):
+    return s.array("homogeneous matrices", 0, lambda rng, n: pose_to_matrix(
+        normalize(rng.standard_normal((n, 4))), rng.standard_normal((n, 3))))
+
+
+class PoseFromMatrix(Case):
+    name = kernel = "pose_from_matrix"
+    target, rotation_valued = "memory", True
+    baseline = staticmethod(pose_from_matrix)
+    peers = rigid_peer(lambda m: _scipy_components(RigidTransform.from_matrix(m)))
+
+    def inputs(self, s):
+        return (_homogeneous_matrices(s),)
+
+
+def dual_part(q, t):
+    """½ [t, 0] ⊗ q."""
+    return 0.5 * multiply(from_parts(t, np.zeros(np.shape(t)[:-1] + (1,))), q)
+
+
+def to_dual_quaternion(q, t):
+    """[q̂ | ½ [t, 0] ⊗ q̂], q̂ = q / |q|, q's sign kept."""
+    r = normalize(q)
+    return np.concatenate(np.broadcast_arrays(r, dual_part(r, t)), axis=-1)
+
+
+def _real_w_nonnegative(dq):
+    """A dual quaternion with the sign that makes its real part's w >= 0."""
+    return dq * np.where(dq[..., 3:4] < 0, -1.0, 1.0)
+
+
+class ToDualQuaternion(Case):
+    # SciPy's sign of the result is its own: inputs and its result are taken with w >= 0.
+    name = kernel = "to_dual_quaternion"
+    target = "memory"
+    baseline = staticmethod(to_dual_quaternion)
+    peers = rigid_peer(lambda q, t: _scipy_pose(q, t).as_dual_quat(), result=_real_w_nonnegative)
+
+    def inputs(self, s):
+        return _nonnegative_w_quaternions(s), s.points()
+
+
+def _nonnegative_w_quaternions(s):
+    return s.array("unit quaternions w >= 0", 0, lambda rng, n: with_nonnegative_w(normalize(
+        rng.standard_normal((n, 4)))))
+
+
+def _dual_quaternions(s):
+    """Non-unit dual quaternions: a Gaussian real part, a Gaussian dual part (not
+    orthogonal to it), as from_dual_quaternion and the normalization accept."""
+    return s.array("dual quaternions", 0, lambda rng, n: rng.standard_normal((n, 8)))
+
+
+def normalize_dual_quaternion(dq):
+    """r = a / |a|, d = b / |a| − (r · b / |a|) r."""
+    a, b = dq[..., :4], dq[..., 4:]
+    length = np.linalg.norm(a, axis=-1, keepdims=True)
+    r, d = a / length, b / length
+    return np.concatenate([r, d - r * np.sum(r * d, axis=-1, keepdims=True)], axis=-1)
+
+
+def from_dual_quaternion(dq):
+    """(r with w >= 0, 2 vec(d ⊗ r*)) of the normalized [r | d]."""
+    unit = normalize_dual_quaternion(dq)
+    r, d = unit[..., :4], unit[..., 4:]
+    return with_nonnegative_w(r), 2 * vector_part(multiply(d, conjugate(r)))
+
+
+class FromDualQuaternion(Case):
+    name = kernel = "from_dual_quaternion"
+    target, rotation_valued = "memory", True
+    baseline = staticmethod(from_dual_quaternion)
+    peers = rigid_peer(lambda dq: _scipy_components(RigidTransform.from_dual_quat(dq)))
+
+    def inputs(self, s):
+        return (_dual_quaternions(s),)
+
+
+class NormalizeDualQuaternion(Case):
+    name = kernel = "normalize_dual_quaternion"
+    target = "memory"
+    baseline = staticmethod(normalize_dual_quaternion)
+    peers = rigid_peer(lambda dq: RigidTransform.from_dual_quat(dq).as_dual_quat(),
+                       result=_real_w_nonnegative)
+
+    def inputs(self, s):
+        return (_nonnegative_w_dual_quaternions(s),)
+
+
+def _nonnegative_w_dual_quaternions(s):
+    return s.array("dual quaternions w >= 0", 0, lambda rng, n: _real_w_nonnegative(rng.standard_normal((n, 8))))
