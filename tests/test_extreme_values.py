@@ -62,6 +62,16 @@ HOMOGENEOUS = [
     ("to_dual_quaternion", "q", 0),
     ("from_dual_quaternion", "dq", 0),
     ("normalize_dual_quaternion", "dq", 0),
+    # the interpolations act on q / |q|, whatever the inputs' scale
+    ("slerp", "p", 0),
+    ("slerp", "q", 0),
+    ("slerp-spins", "q", 0),
+    ("nlerp", "p", 0),
+    ("nlerp", "q", 0),
+    ("squad", "q1", 0),
+    ("squad", "b2", 0),
+    ("squad_control", "prev", 0),
+    ("squad_control", "cur", 0),
 ]
 
 

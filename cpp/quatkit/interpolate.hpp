@@ -77,10 +77,6 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp_unit_unflipped(quat<T> p,
   return renormalize(select(less_equal(omega, T(0.75) * pi_v<T>), near_side, far_side));
 }
 
-template <class T> QUATKIT_ALWAYS_INLINE bool has_nan(quat<T> q) {
-  return std::isnan(q.x + q.y + q.z + q.w);  // a NaN component, or infinities of both signs
-}
-
 template <class T> QUATKIT_ALWAYS_INLINE quat<T> nan_if(bool nan, quat<T> q) { return select(nan, nan_quat<T>(), q); }
 
 // The representative of q on p's side of the sphere (q negated when p·q < 0).
@@ -97,7 +93,7 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> beside(quat<T> p, quat<T> q) {
 // turns by at most half a turn. p = ±q gives p (no 0/0); t outside [0, 1] extrapolates.
 // 3 normalizations, 2 square roots, one atan2 and one sine-cosine pair.
 template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp(quat<T> p, quat<T> q, T t) {
-  const bool nan = has_nan(p) | has_nan(q) | std::isnan(t);
+  const bool nan = any_nan(p) | any_nan(q) | std::isnan(t);
   p = normalize(p);
   return nan_if(nan, slerp_unit_unflipped(p, beside(p, normalize(q)), t));
 }
@@ -110,7 +106,7 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp(quat<T> p, quat<T> q, T t
 // the same formula, ending elsewhere on the circle. When p = ±q the arc has no axis
 // and the turns are about p's own z axis (tangent_towards).
 template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp_spins(quat<T> p, quat<T> q, T t, T spins) {
-  const bool nan = has_nan(p) | has_nan(q) | std::isnan(t) | std::isnan(spins);  // | not ||: no branches
+  const bool nan = any_nan(p) | any_nan(q) | std::isnan(t) | std::isnan(spins);  // | not ||: no branches
   p = normalize(p);
   q = beside(p, normalize(q));
   const T angle = t * (arc_angle(p, q) + spins * pi_v<T>);
@@ -121,7 +117,7 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp_spins(quat<T> p, quat<T> 
 // Normalized lerp on the shorter arc: normalize((1 − t) p + t q), q negated when
 // p·q < 0. Cheaper than slerp (no trigonometry), not constant speed.
 template <class T> QUATKIT_ALWAYS_INLINE quat<T> nlerp(quat<T> p, quat<T> q, T t) {
-  const bool nan = has_nan(p) | has_nan(q) | std::isnan(t);
+  const bool nan = any_nan(p) | any_nan(q) | std::isnan(t);
   p = normalize(p);
   return nan_if(nan, renormalize(p * (T(1) - t) + beside(p, normalize(q)) * t));
 }
@@ -130,7 +126,7 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> nlerp(quat<T> p, quat<T> q, T t
 //   squad(q1, a1, b2, q2; t) = slerp*(slerp*(q1, q2; t), slerp*(a1, b2; t); 2t(1 − t)).
 // Three slerps; the keys' hemispheres are the caller's (a track makes them consistent).
 template <class T> QUATKIT_ALWAYS_INLINE quat<T> squad(quat<T> q1, quat<T> a1, quat<T> b2, quat<T> q2, T t) {
-  const bool nan = has_nan(q1) | has_nan(a1) | has_nan(b2) | has_nan(q2) | std::isnan(t);
+  const bool nan = any_nan(q1) | any_nan(a1) | any_nan(b2) | any_nan(q2) | std::isnan(t);
   const quat<T> outer = slerp_unit_unflipped(normalize(q1), normalize(q2), t);
   const quat<T> inner = slerp_unit_unflipped(normalize(a1), normalize(b2), t);
   return nan_if(nan, slerp_unit_unflipped(outer, inner, T(2) * t * (T(1) - t)));
@@ -141,7 +137,7 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> squad(quat<T> q1, quat<T> a1, q
 // as the formula gives it (no hemisphere flips inside). On unit quaternions cur⁻¹ is
 // the conjugate and each log is pure (its real part ln 1 is dropped).
 template <class T> inline quat<T> squad_control(quat<T> prev, quat<T> cur, quat<T> next) {
-  const bool nan = has_nan(prev) | has_nan(cur) | has_nan(next);
+  const bool nan = any_nan(prev) | any_nan(cur) | any_nan(next);
   cur = normalize(cur);
   const quat<T> inv = conjugate(cur);
   const vec3<T> sum = vector_part(quatkit::log(inv * normalize(next))) + vector_part(quatkit::log(inv * normalize(prev)));
