@@ -20,6 +20,7 @@
 #include "quatkit/euler.hpp"
 #include "quatkit/pose.hpp"
 #include "quatkit/rotation.hpp"
+#include "quatkit/screw.hpp"
 // interpolation and motion: per-element kernels, and kernels over a core dimension n
 #include "loops/sequence.hpp"
 #include "loops/track.hpp"
@@ -181,6 +182,11 @@ std::deque<ufunc_row>& table() {
       QK_ROW(to_dual_quaternion, "q, t", "Unit dual quaternions [q̂ | ½ [t, 0] ⊗ q̂] (8) of poses."),
       QK_ROW(from_dual_quaternion, "dq", "Poses (w >= 0) of dual quaternions (8), any non-zero real part."),
       QK_ROW(normalize_dual_quaternion, "dq", "Dual quaternions with a unit real part and a dual part orthogonal to it."),
+      // screw.hpp: exponential coordinates [ω, ρ] (6), powers and screw interpolation of poses
+      QK_ROW(pose_exp, "xi", "Poses (w >= 0) of exponential coordinates [rotation vector, V⁻¹ t] (6)."),
+      QK_ROW(pose_log, "q, t", "Exponential coordinates [ω, ρ] (6) of poses, |ω| <= π."),
+      QK_ROW(pose_power, "q, t, n", "Powers exp(n log(q, t)) of poses; n = 0, 1, -1 exact."),
+      QK_ROW(sclerp, "q1, t1, q2, t2, s", "Screw linear interpolation between poses on the shorter arc."),
       // euler.hpp: 6 Tait–Bryan, then 6 proper sequences, each extrinsic and intrinsic
       QK_EULER(x, y, z, X, Y, Z), QK_EULER(x, z, y, X, Z, Y), QK_EULER(y, x, z, Y, X, Z),
       QK_EULER(y, z, x, Y, Z, X), QK_EULER(z, x, y, Z, X, Y), QK_EULER(z, y, x, Z, Y, X),

@@ -42,6 +42,10 @@ __all__ = [
     "to_dual_quaternion",
     "from_dual_quaternion",
     "normalize_dual_quaternion",
+    "pose_exp",
+    "pose_log",
+    "pose_power",
+    "sclerp",
 ]
 
 
@@ -283,3 +287,57 @@ def from_dual_quaternion(dq):
     n = normalize_dual_quaternion(dq)
     r, d = n[..., :4], n[..., 4:]
     return _nonnegative_w(r), 2 * multiply(d, conjugate(r))[..., :3]
+
+
+# ------------------------------------------------------------ screw motions
+# Exponential coordinates [ω, ρ]: exp is (exp ω, V ρ) with the 3 x 3 matrix
+# V = I + a W + b W², W = [ω]×, and log its inverse (docs/conventions.md).
+
+
+def _skew(w):
+    w = _f64(w)
+    zero = np.zeros(w.shape[:-1])
+    x, y, z = w[..., 0], w[..., 1], w[..., 2]
+    return np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], -2)
+
+
+def _v_matrix(w):
+    """V(ω) as a matrix: a = (1 − cos θ)/θ², b = (θ − sin θ)/θ³, their Taylor series
+    (three terms) below θ = 0.01."""
+    theta = np.linalg.norm(_f64(w), axis=-1)
+    small = theta < 0.01
+    th = np.where(small, 1.0, theta)
+    t2 = theta * theta
+    a = np.where(small, 1 / 2 - t2 / 24 + t2 * t2 / 720, (1 - np.cos(th)) / th**2)
+    b = np.where(small, 1 / 6 - t2 / 120 + t2 * t2 / 5040, (th - np.sin(th)) / th**3)
+    skew = _skew(w)
+    return np.eye(3) + a[..., None, None] * skew + b[..., None, None] * (skew @ skew)
+
+
+def pose_exp(xi):
+    """``(from_rotvec(ω), V(ω) ρ)``."""
+    xi = _f64(xi)
+    w, rho = xi[..., :3], xi[..., 3:]
+    return from_rotvec(w), (_v_matrix(w) @ rho[..., None])[..., 0]
+
+
+def pose_log(q, t):
+    """``[ω, V(ω)⁻¹ t]``, ω = to_rotvec(q), by a linear solve with V's matrix."""
+    w = to_rotvec(_real_or_identity(q))
+    t = np.broadcast_to(_f64(t), w.shape)
+    return np.concatenate([w, np.linalg.solve(_v_matrix(w), t[..., None])[..., 0]], axis=-1)
+
+
+def pose_power(q, t, n):
+    """``pose_exp(n pose_log(q, t))``."""
+    return pose_exp(_f64(n)[..., None] * pose_log(q, t))
+
+
+def sclerp(q1, t1, q2, t2, s):
+    """``pose1 ∘ pose_power(pose1⁻¹ ∘ pose2, s)``, ``q2`` flipped to ``q1``'s hemisphere."""
+    p, r = normalize(_real_or_identity(q1)), normalize(_real_or_identity(q2))
+    r = np.where((dot(p, r) < 0)[..., None], -r, r)
+    qi, ti = invert_pose(p, t1)
+    qm, tm = compose_poses(qi, ti, r, t2)
+    qs, ts = pose_power(qm, tm, s)
+    return compose_poses(p, t1, qs, ts)

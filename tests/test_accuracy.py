@@ -577,6 +577,78 @@ def mp_normalize_dual_quaternion(dq):
 
 
 
+# Screw motions (docs/conventions.md, "Exponential coordinates"): exp [ω, ρ] is
+# (exp ω, V ρ), V = I + a W + b W², W x = ω × x; log its inverse, |ω| <= π.
+
+
+def mp_screw_apply(w, x, a, b):
+    """x + a ω × x + b ω × (ω × x)."""
+    wx = mp_cross(w, x)
+    wwx = mp_cross(w, wx)
+    return [xi + a * p + b * r for xi, p, r in zip(x, wx, wwx)]
+
+
+def mp_exp_pose(xi):
+    w, rho = xi[:3], xi[3:]
+    theta = mp_length(w)
+    if theta == 0:
+        return [ZERO, ZERO, ZERO, ONE], list(rho)
+    a, b = (1 - mpmath.cos(theta)) / theta**2, (theta - mpmath.sin(theta)) / theta**3
+    return mp_from_rotvec(w), mp_screw_apply(w, rho, a, b)
+
+
+def mp_log_pose(q, t):
+    """[ω, V⁻¹ t], V⁻¹ = I − ½ W + c W², c = (1 − (θ/2) cot(θ/2)) / θ² (1/12 at θ = 0)."""
+    w = mp_to_rotvec(q)
+    theta = mp_length(w)
+    c = ONE / 12 if theta == 0 else (1 - theta / 2 * mpmath.cot(theta / 2)) / theta**2
+    return w, mp_screw_apply(w, t, -ONE / 2, c)
+
+
+def mp_pose_exp(xi):
+    """In units of max(1, |ω|/2) (from_rotvec's) and |ρ| max(1, |ω|)."""
+    q, t = mp_exp_pose(xi)
+    return [q + [max(ONE, mp_length(xi[:3]) / 2)], t + [(mp_length(xi[3:]) or ONE) * max(ONE, mp_length(xi[:3]))]]
+
+
+def mp_pose_log(q, t):
+    """ω and ρ, in units of |ω| and |t| (1 where zero)."""
+    w, rho = mp_log_pose(q, t)
+    return [w + [mp_length(w) or ONE], rho + [mp_length(t) or ONE]]
+
+
+def mp_power_pose(q, t, n):
+    """exp(n log(q, t)), and the three exact cases of the contract."""
+    if n == 0:
+        return [ZERO, ZERO, ZERO, ONE], [ZERO, ZERO, ZERO]
+    if n == 1:
+        return list(q), list(t)
+    if n == -1:
+        return mp_conjugate(mp_normalize(q)), [-c for c in mp_rotate(mp_conjugate(q), t)]
+    w, rho = mp_log_pose(q, t)
+    return mp_exp_pose([c * n for c in w + rho])
+
+
+def mp_pose_power(q, t, n):
+    """In units of 1 (|q| for n = 1) and |t| max(1, |n|)."""
+    (n,) = n
+    p, s = mp_power_pose(q, t, n)
+    return [p + [mp_magnitude(q) if n == 1 else ONE], s + [(mp_length(t) or ONE) * max(ONE, abs(n))]]
+
+
+def mp_sclerp(q1, t1, q2, t2, s):
+    """q̂1 ∘ (q̂1⁻¹ ∘ ±q̂2)^s, q̂2 flipped to q̂1's hemisphere, in units of 1 and
+    (|t1| + |t2|) max(1, |s|)."""
+    (s,) = s
+    p, r = mp_normalize(q1), mp_normalize(q2)
+    r = [-c for c in r] if mp_dot(p, r) < 0 else r
+    pi = mp_conjugate(p)
+    qm, tm = mp_multiply(pi, r), [a + b for a, b in zip(mp_rotate(pi, t2), mp_rotate(pi, [-c for c in t1]))]
+    qs, ts = mp_power_pose(qm, tm, s)
+    return [mp_multiply(p, qs) + [ONE], mp_transform(p, t1, ts) + [(mp_length(t1) + mp_length(t2) or ONE) * max(ONE, abs(s))]]
+
+
+
 # -------------------------------------------------------------- samplers
 
 
@@ -1000,6 +1072,29 @@ def dual_edges(rng, dtype):
     return [np.concatenate([to_scale, unscaled, near_half, along, translations])]
 
 
+def twist_edges(rng, dtype):
+    """Rotation vectors near 0, π, 2π and beyond (rotvec_edges) with translational parts
+    of extreme scales."""
+    w = rotvec_edges(rng)
+    return [np.concatenate([w, rng.permutation(scaled_vectors(rng, dtype, len(w) // 4 + 1)[: len(w)])], axis=-1)]
+
+
+def twists_sampled(rng, n):
+    return np.concatenate([unit_vectors(rng, n) * rng.uniform(0, np.pi, (n, 1)), 3 * vectors(rng, n)], axis=-1)
+
+
+def power_edges(rng, dtype):
+    """pose_edges with the exact exponents, tiny and large ones."""
+    q, t = pose_edges(rng, dtype)
+    return [q, t, rng.choice([0.0, 1.0, -1.0, 0.5, -0.5, 1e-9, 1 - 1e-9, 3.0, 10.0], len(q))]
+
+
+def sclerp_edges(rng, dtype):
+    """compose_edges' poses (extreme scales, half turns), s at and next to 0 and 1."""
+    q1, t1, q2, t2 = compose_edges(rng, dtype)
+    return [q1, t1, q2, t2, rng.choice([0.0, 1.0, 0.5, 1e-9, 1 - 1e-9, -0.5, 1.5], len(q1))]
+
+
 # ------------------------------------------------------------- the table
 
 
@@ -1421,6 +1516,41 @@ ACCURACY = {
         mp_normalize_dual_quaternion,
         (4, 4),
     ),
+    # ---- screw motions: each output in its own units (the references say which)
+    "pose_exp": Row(
+        lambda a: qk.pose_exp(*a),
+        lambda rng, n, d: [twists_sampled(rng, n)],
+        twist_edges,
+        mp_pose_exp,
+        (4, 4),
+        0.0,
+        True,  # q up to sign: at |ω| = π the rounding of |ω| decides the sign of w, as in from_rotvec
+    ),
+    "pose_log": Row(
+        lambda a: tuple(np.split(qk.pose_log(*a), 2, axis=-1)),
+        lambda rng, n, d: [quats(rng, n), 3 * vectors(rng, n)],
+        pose_edges,
+        mp_pose_log,
+        (4, 4),
+    ),
+    "pose_power": Row(
+        lambda a: qk.pose_power(*a),
+        lambda rng, n, d: [quats(rng, n), 3 * vectors(rng, n), rng.uniform(-3, 3, n)],
+        power_edges,
+        mp_pose_power,
+        (16, 16),
+        0.0,
+        True,  # q up to sign: n θ next to an odd multiple of π leaves w's sign to rounding
+        n_random=1200,
+    ),
+    "sclerp": Row(
+        lambda a: qk.sclerp(*a),
+        lambda rng, n, d: [quats(rng, n), 3 * vectors(rng, n), quats(rng, n), 3 * vectors(rng, n), rng.uniform(-0.5, 1.5, n)],
+        sclerp_edges,
+        mp_sclerp,
+        (8, 8),
+        n_random=1200,
+    ),
 }
 
 #: Rows whose reference output carries its own scale as an extra, last component
@@ -1429,7 +1559,7 @@ ACCURACY = {
 SCALED_BY_LAST = {"dot", "rotate", "transform", "from_rotvec"} | {
     "integrate", "angular_velocity", "integrate_path (per step)", "from_two_vectors", "arcball_point", "swing_twist",
     "mean", "align_vectors", "compose_poses", "invert_pose", "inverse_transform", "to_dual_quaternion",
-    "from_dual_quaternion", "normalize_dual_quaternion",
+    "from_dual_quaternion", "normalize_dual_quaternion", "pose_exp", "pose_log", "pose_power", "sclerp",
 }  # fmt: skip
 
 
@@ -1816,6 +1946,7 @@ SECTIONS = {
     "Statistics of rotations": ["mean", "align_vectors", "random (distance from unit length)"],
     "Poses": ["compose_poses", "invert_pose", "inverse_transform", "pose_to_matrix", "pose_from_matrix",
               "to_dual_quaternion", "from_dual_quaternion", "normalize_dual_quaternion"],
+    "Screw motions": ["pose_exp", "pose_log", "pose_power", "sclerp"],
 }  # fmt: skip
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "accuracy.md"

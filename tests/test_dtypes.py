@@ -31,7 +31,7 @@ from conftest import (
 def integer_args(row, dtype):
     """Small non-negative values representable in every integer dtype and bool: by
     argument name where the value has the argument's core shape, else by core shape (a
-    sequence of two; increasing key times; a homogeneous matrix, a dual quaternion)."""
+    sequence of two; increasing key times; a homogeneous matrix, a dual quaternion, exponential coordinates)."""
     values = {
         "m": np.eye(3)[[1, 2, 0]],
         "v": [1, 0, 1],
@@ -52,6 +52,7 @@ def integer_args(row, dtype):
         ("n",): [1, 1],
         (4, 4): [[0, 1, 0, 0], [0, 0, 1, 1], [1, 0, 0, 1], [0, 0, 0, 1]],
         (8,): [1, 0, 1, 1, 0, 1, 1, 0],
+        (6,): [1, 0, 1, 0, 1, 1],
     }
 
     def fits(value, core):

@@ -2,7 +2,7 @@
 // and write one element, packed (the fast path) or through the ufunc's core strides.
 //
 // The mapping is by type, so a kernel's C++ signature alone says its gufunc signature:
-//   T -> ()    vec2 -> (2)    vec3 -> (3)    quat -> (4)    dual_quat -> (8)
+//   T -> ()    vec2 -> (2)    vec3 -> (3)    quat -> (4)    twist -> (6)    dual_quat -> (8)
 //   mat3 -> (3,3)    mat4 -> (4,4)
 #pragma once
 
@@ -30,7 +30,7 @@ template <class T> inline void set(char* p, T v) { std::memcpy(p, &v, sizeof(T))
 // load/store of one packed element (scalars contiguous in C order: [x, y, z, w], or
 // row-major for matrices). Strided access goes through gather/scatter below.
 template <class V> struct layout {
-  static_assert(std::is_floating_point_v<V>, "kernel arguments are T, vec2, vec3, quat, dual_quat, mat3 or mat4");
+  static_assert(std::is_floating_point_v<V>, "kernel arguments are T, vec2, vec3, quat, twist, dual_quat, mat3 or mat4");
   using scalar = V;
   static constexpr std::array<int, 0> shape{};
   static constexpr const char* signature = "()";
@@ -92,6 +92,16 @@ template <class T> struct layout<quatkit::dual_quat<T>> {
   static constexpr const char* signature = "(8)";
   static quatkit::dual_quat<T> load(const T* p) { return {Q::load(p), Q::load(p + 4)}; }
   static void store(T* p, const quatkit::dual_quat<T>& d) { Q::store(p, d.real), Q::store(p + 4, d.dual); }
+};
+
+// Exponential coordinates are (6): the rotation vector's [x, y, z], then the translational part's.
+template <class T> struct layout<quatkit::twist<T>> {
+  using V = layout<quatkit::vec3<T>>;
+  using scalar = T;
+  static constexpr std::array<int, 1> shape{6};
+  static constexpr const char* signature = "(6)";
+  static quatkit::twist<T> load(const T* p) { return {V::load(p), V::load(p + 3)}; }
+  static void store(T* p, const quatkit::twist<T>& x) { V::store(p, x.rotation), V::store(p + 3, x.translation); }
 };
 
 template <class V> struct element {

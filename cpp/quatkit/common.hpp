@@ -43,6 +43,12 @@ template <class T> struct dual_quat {
   quat<T> real, dual;
 };
 
+// Exponential coordinates of a pose (6): the rotation vector ω, then the translational
+// part ρ (SciPy's as_exp_coords layout; screw.hpp).
+template <class T> struct twist {
+  vec3<T> rotation, translation;
+};
+
 // GLM trap: the constructor qua(w, x, y, z) takes the scalar first while memory holds
 // x, y, z, w. Every quaternion is built here, by name, so the order lives in one place.
 template <class T> inline quat<T> make_quat(T x, T y, T z, T w) {

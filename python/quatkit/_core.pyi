@@ -182,6 +182,23 @@ class _GUFunc2to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
     ) -> tuple[FloatArray, FloatArray]: ...
 
 @type_check_only
+class _GUFunc3to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
+    @property
+    def nin(self) -> Literal[3]: ...
+    @property
+    def nout(self) -> Literal[2]: ...
+    @property
+    def nargs(self) -> Literal[5]: ...
+    @overload
+    def __call__(
+        self, x1: NDArray[FloatT], x2: NDArray[FloatT], x3: NDArray[FloatT], /, **kwargs: Unpack[KeepDtype]
+    ) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+    @overload
+    def __call__(
+        self, x1: ArrayLike, x2: ArrayLike, x3: ArrayLike, /, **kwargs: Unpack[UFuncKeywords]
+    ) -> tuple[FloatArray, FloatArray]: ...
+
+@type_check_only
 class _GUFunc4to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
     @property
     def nin(self) -> Literal[4]: ...
@@ -202,6 +219,37 @@ class _GUFunc4to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
     @overload
     def __call__(
         self, x1: ArrayLike, x2: ArrayLike, x3: ArrayLike, x4: ArrayLike, /, **kwargs: Unpack[UFuncKeywords]
+    ) -> tuple[FloatArray, FloatArray]: ...
+
+@type_check_only
+class _GUFunc5to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
+    @property
+    def nin(self) -> Literal[5]: ...
+    @property
+    def nout(self) -> Literal[2]: ...
+    @property
+    def nargs(self) -> Literal[7]: ...
+    @overload
+    def __call__(
+        self,
+        x1: NDArray[FloatT],
+        x2: NDArray[FloatT],
+        x3: NDArray[FloatT],
+        x4: NDArray[FloatT],
+        x5: NDArray[FloatT],
+        /,
+        **kwargs: Unpack[KeepDtype],
+    ) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+    @overload
+    def __call__(
+        self,
+        x1: ArrayLike,
+        x2: ArrayLike,
+        x3: ArrayLike,
+        x4: ArrayLike,
+        x5: ArrayLike,
+        /,
+        **kwargs: Unpack[UFuncKeywords],
     ) -> tuple[FloatArray, FloatArray]: ...
 
 align_vectors: _GUFunc3to1[Literal["align_vectors"], Literal["(n,3),(n,3),(n)->(4)"]]
@@ -259,10 +307,14 @@ nlerp: _GUFunc3to1[Literal["nlerp"], Literal["(4),(4),()->(4)"]]
 norm: _GUFunc1to1[Literal["norm"], Literal["(4)->()"]]
 normalize: _GUFunc1to1[Literal["normalize"], Literal["(4)->(4)"]]
 normalize_dual_quaternion: _GUFunc1to1[Literal["normalize_dual_quaternion"], Literal["(8)->(8)"]]
+pose_exp: _GUFunc1to2[Literal["pose_exp"], Literal["(6)->(4),(3)"]]
 pose_from_matrix: _GUFunc1to2[Literal["pose_from_matrix"], Literal["(4,4)->(4),(3)"]]
+pose_log: _GUFunc2to1[Literal["pose_log"], Literal["(4),(3)->(6)"]]
+pose_power: _GUFunc3to2[Literal["pose_power"], Literal["(4),(3),()->(4),(3)"]]
 pose_to_matrix: _GUFunc2to1[Literal["pose_to_matrix"], Literal["(4),(3)->(4,4)"]]
 power: _GUFunc2to1[Literal["power"], Literal["(4),()->(4)"]]
 rotate: _GUFunc2to1[Literal["rotate"], Literal["(4),(3)->(3)"]]
+sclerp: _GUFunc5to2[Literal["sclerp"], Literal["(4),(3),(4),(3),()->(4),(3)"]]
 similarity: _GUFunc2to1[Literal["similarity"], Literal["(4),(4)->()"]]
 slerp: _GUFunc3to1[Literal["slerp"], Literal["(4),(4),()->(4)"]]
 slerp_spins: _GUFunc4to1[Literal["slerp_spins"], Literal["(4),(4),(),()->(4)"]]

@@ -37,6 +37,10 @@ __all__ = [
     "to_dual_quaternion",
     "from_dual_quaternion",
     "normalize_dual_quaternion",
+    "pose_exp",
+    "pose_log",
+    "pose_power",
+    "sclerp",
 ]
 
 
@@ -374,6 +378,188 @@ def normalize_dual_quaternion(dq: ArrayLike, **kwargs: Unpack[UFuncKeywords]) ->
     array([0. , 0. , 0. , 1. , 0.5, 1. , 1.5, 0. ])
     """
     return call("normalize_dual_quaternion", _core.normalize_dual_quaternion, dq, **kwargs)
+
+
+
+@overload
+def pose_exp(xi: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def pose_exp(xi: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]: ...
+@raw_first(_core.pose_exp)
+def pose_exp(xi: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]:
+    """Poses ``(q, t)`` of exponential coordinates ``xi = [ω, ρ]``, ``q`` unit with ``w >= 0``.
+
+    The SE(3) exponential, SciPy's ``RigidTransform.from_exp_coords``: ``q`` is
+    :func:`~quatkit.from_rotvec` of the rotation vector ``ω`` and
+    ``t = V(ω) ρ``, ``V = I + (1 − cos θ)/θ² W + (θ − sin θ)/θ³ W²`` with ``θ = |ω|``
+    and ``W x = ω × x``: the pose reached by moving along the screw of ``ξ`` for unit
+    time. Accurate at every ``θ`` (series near zero, where ``t → ρ``); ``ω`` of any
+    length is taken, beyond a half turn too.
+
+    Parameters
+    ----------
+    xi : array_like, shape (..., 6)
+        The rotation vector ``ω``, then the translational part ``ρ`` (not ``t``).
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``axes``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+    t : ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q, t = qk.pose_exp([0.0, 0.0, np.pi, 1.0, 0.0, 2.0])  # half a turn of a screw along z
+    >>> q.round(12) + 0.0, t.round(12) + 0.0
+    (array([0., 0., 1., 0.]), array([0.        , 0.63661977, 2.        ]))
+    """
+    return call("pose_exp", _core.pose_exp, xi, **kwargs)
+
+
+@overload
+def pose_log(q: NDArray[FloatT], t: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
+@overload
+def pose_log(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.pose_log)
+def pose_log(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
+    """Exponential coordinates ``[ω, ρ]`` of poses: the SE(3) logarithm, ``|ω| <= π``.
+
+    SciPy's ``RigidTransform.as_exp_coords``: ``ω`` is :func:`~quatkit.to_rotvec` of
+    ``q`` (its bits; ``q`` and ``-q`` agree) and ``ρ = V(ω)⁻¹ t`` (see
+    :func:`pose_exp`), ``V⁻¹ = I − ½ W + (1 − (θ/2) cot(θ/2))/θ² W²``. Accurate from
+    zero rotation (series) up to and at a half turn; ``pose_exp(pose_log(q, t))`` is the
+    pose and ``pose_log(pose_exp(xi))`` is ``xi`` for ``|ω| < π``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Rotations ``[x, y, z, w]``, any norm.
+    t : array_like, shape (..., 3)
+        Translations; leading axes broadcast against those of ``q``.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+
+    Returns
+    -------
+    ndarray, shape (..., 6)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> qk.pose_log([0.0, 0.0, 0.0, 1.0], [1.0, 2.0, 3.0])  # a translation alone
+    array([0., 0., 0., 1., 2., 3.])
+    >>> xi = np.array([0.1, -0.2, 0.3, 1.0, 2.0, 3.0])
+    >>> bool(np.allclose(qk.pose_log(*qk.pose_exp(xi)), xi, rtol=0, atol=1e-15))
+    True
+    """
+    return call("pose_log", _core.pose_log, q, t, **kwargs)
+
+
+@overload
+def pose_power(
+    q: NDArray[FloatT], t: NDArray[FloatT], n: NDArray[FloatT] | float, **kwargs: Unpack[KeepDtype]
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def pose_power(
+    q: ArrayLike, t: ArrayLike, n: ArrayLike, **kwargs: Unpack[UFuncKeywords]
+) -> tuple[FloatArray, FloatArray]: ...
+def pose_power(
+    q: ArrayLike, t: ArrayLike, n: ArrayLike, **kwargs: Unpack[UFuncKeywords]
+) -> tuple[FloatArray, FloatArray]:
+    """Powers ``exp(n log(q, t))`` of poses: ``n`` times the motion along their screw.
+
+    SciPy's ``RigidTransform ** n``, computed as :func:`pose_exp` of ``n`` times
+    :func:`pose_log`, so ``q`` has ``w >= 0``, for all but three exact cases: ``n = 0``
+    gives the identity ``([0, 0, 0, 1], [0, 0, 0])``, ``n = 1`` the pose as given (its
+    ``q``, norm and sign included) and ``n = -1`` :func:`invert_pose`'s bits. A NaN in
+    the pose or in ``n`` gives a NaN pose whatever ``n``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Rotations ``[x, y, z, w]``, any norm.
+    t : array_like, shape (..., 3)
+        Translations.
+    n : array_like, shape (...)
+        Exponents, any real; leading axes of all three broadcast.
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``axes``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+    t : ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q, t = qk.pose_exp([0.0, 0.0, np.pi / 2, 0.0, 0.0, 1.0])  # a quarter turn, 1 up
+    >>> q2, t2 = qk.pose_power(q, t, 2.0)
+    >>> bool(np.allclose(q2, [0, 0, 1, 0]) and np.allclose(t2, [0, 0, 2]))
+    True
+    >>> [bool(np.array_equal(a, b)) for a, b in zip(qk.pose_power(q, t, -1.0), qk.invert_pose(q, t))]
+    [True, True]
+    """
+    return call("pose_power", _core.pose_power, q, t, n, **kwargs)
+
+
+@overload
+def sclerp(
+    q1: NDArray[FloatT],
+    t1: NDArray[FloatT],
+    q2: NDArray[FloatT],
+    t2: NDArray[FloatT],
+    s: NDArray[FloatT] | float,
+    **kwargs: Unpack[KeepDtype],
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def sclerp(
+    q1: ArrayLike, t1: ArrayLike, q2: ArrayLike, t2: ArrayLike, s: ArrayLike, **kwargs: Unpack[UFuncKeywords]
+) -> tuple[FloatArray, FloatArray]: ...
+def sclerp(
+    q1: ArrayLike, t1: ArrayLike, q2: ArrayLike, t2: ArrayLike, s: ArrayLike, **kwargs: Unpack[UFuncKeywords]
+) -> tuple[FloatArray, FloatArray]:
+    """Screw linear interpolation (Kavan et al. 2006) from pose 1 (``s = 0``) to pose 2 (``s = 1``).
+
+    Constant-speed motion along the screw taking pose 1 to pose 2, on the shorter arc:
+    ``compose_poses(pose1, pose_power(compose_poses(invert_pose(pose1), pose2), s))``
+    with ``q1`` and ``q2`` taken as unit and ``q2`` flipped to ``q1``'s hemisphere. The
+    rotation part is :func:`~quatkit.slerp`'s path, the translation follows the screw's
+    helix (not a line). ``q`` is unit and stays in ``q1``'s hemisphere (no ``w >= 0``
+    rule); ``s = 0`` gives ``(q1 / |q1|, t1)`` exactly. ``s`` outside [0, 1]
+    extrapolates along the same screw.
+
+    Parameters
+    ----------
+    q1, t1 : array_like, shapes (..., 4) and (..., 3)
+        The pose at ``s = 0``.
+    q2, t2 : array_like, shapes (..., 4) and (..., 3)
+        The pose at ``s = 1``.
+    s : array_like, shape (...)
+        Interpolation parameters; leading axes of all five broadcast.
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``axes``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+    t : ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> half_turn_z = [0.0, 0.0, 1.0, 0.0]
+    >>> q, t = qk.sclerp([0.0, 0, 0, 1], [1.0, 0, 0], half_turn_z, [-1.0, 0, 2], 0.5)
+    >>> q.round(12), t.round(12) + 0.0  # a quarter turn and half the rise: the helix about z
+    (array([0.        , 0.        , 0.70710678, 0.70710678]), array([0., 1., 1.]))
+    """
+    return call("sclerp", _core.sclerp, q1, t1, q2, t2, s, **kwargs)
 
 
 # ------------------------------------------------- the last row of a matrix

@@ -1,0 +1,138 @@
+// Screw motions: the SE(3) exponential and logarithm in SciPy's exponential coordinates
+// ξ = [ω, ρ] (RigidTransform.from_exp_coords / as_exp_coords), powers of poses and
+// screw linear interpolation. A pose (q, t) is as in pose.hpp.
+//
+// With θ = |ω| and W = [ω]× (W x = ω × x),
+//   exp ξ = (exp ω, V ρ),  V = I + a W + b W²,  a = (1 − cos θ)/θ²,  b = (θ − sin θ)/θ³,
+//   log (q, t) = (ω, V⁻¹ t),  V⁻¹ = I − ½ W + c W²,  c = (1 − g)/θ²,  g = (θ/2) cot(θ/2),
+// ω the rotation vector of q (|ω| <= π). W² x = (ω · x) ω − θ² x, so that
+//   V ρ = (sin θ / θ) ρ + a ω × ρ + b (ω · ρ) ω,   V⁻¹ t = g t − ½ ω × t + c (ω · t) ω:
+// each coefficient of the perpendicular part (sin θ / θ, g) is computed whole, not as
+// 1 − b θ² or 1 − c θ², which cancel near a half turn.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <type_traits>
+
+#include "quatkit/common.hpp"
+#include "quatkit/convert.hpp"
+#include "quatkit/elementary.hpp"
+#include "quatkit/pose.hpp"
+
+namespace quatkit {
+
+// θ² for θ >= 0, or 0 below tiny_root, where every series below rounds to its first
+// term: the same bits, and no underflow flag.
+template <class T> inline T square_unless_tiny(T theta) {
+  return theta * zero_unless(!magnitude_below(theta, tiny_root<T>), theta);
+}
+
+// Where the screw coefficients switch from their series to the closed forms: θ < 1.
+// There the closed forms cancel (θ − sin θ loses up to a factor θ / (θ − sin θ) <= 6.3,
+// 1 − g a factor 1 / (1 − g) <= 12 at θ = 1, both falling with θ), while the series
+// below need a handful of terms. Above it a cancelled coefficient loses a few ulps of
+// itself, but its term is at most b θ² |ρ| <= 0.16 |ρ| (c θ² |t| <= 0.085 |t|) at θ = 1:
+// about an ulp of the result. θ is compared as magnitude bits (NaN is not below).
+template <class T> inline bool screw_series_range(T theta) { return magnitude_below(theta, T(1)); }
+
+// b = (θ − sin θ)/θ³ = Σ_k (−θ²)^k / (2k + 3)!. The series alternates with falling
+// terms, so the first omitted one bounds it: for θ < 1, 1/19! (double, 8 terms) and
+// 1/13! (float, 5 terms) beside b >= 0.158, under half an ulp. Above, the closed form,
+// evaluated on θ = 1 where the series is used (no division by a tiny θ³).
+template <class T> inline T screw_translation_weight(T theta) {
+  constexpr int terms = std::is_same_v<T, float> ? 5 : 8;
+  const bool small = screw_series_range(theta);
+  const T series = series::alternating<T, 3, terms>(square_unless_tiny(zero_unless(small, theta)));
+  const T d = select(small, T(1), theta);
+  const T closed = (d - math::sin(d)) / (d * d * d);
+  return select(small, series, closed);
+}
+
+// c = (1 − (θ/2) cot(θ/2))/θ² = Σ_{k>=0} ζ(2k + 2) / (2π² (4π²)^k) θ^(2k), from
+// x cot x = 1 − 2 Σ_{n>=1} ζ(2n) (x/π)^(2n). The terms are positive and fall by about
+// θ²/(4π²) <= 0.0253 for θ < 1: 10 terms (double) and 5 (float) leave out under half an
+// ulp of c >= 1/12. The coefficients are mpmath's ζ values rounded once.
+template <class T> inline T screw_log_weight_series(T theta2) {
+  static constexpr std::array<double, 10> in_double = {
+      0.08333333333333333,    0.001388888888888889,  3.306878306878307e-05,  8.267195767195768e-07,
+      2.08767569878681e-08,   5.284190138687493e-10, 1.3382536530684679e-11, 3.3896802963225827e-13,
+      8.586062056277845e-15,  2.174868698558062e-16};
+  static constexpr std::array<float, 5> in_float = {0.083333336f, 0.0013888889f, 3.3068784e-05f, 8.267196e-07f,
+                                                    2.0876757e-08f};
+  if constexpr (std::is_same_v<T, float>)
+    return polynomial(in_float, theta2);
+  else
+    return polynomial(in_double, theta2);
+}
+
+// The SE(3) exponential (exp ω, V ρ): the rotation is from_rotvec's (w >= 0),
+// a = ½ sinc(θ/2)² and sin θ / θ = sinc(θ/2) cos(θ/2) from the half angle (no
+// cancellation at any θ), b from screw_translation_weight. ω = 0 gives (identity, ρ)
+// exactly. A NaN anywhere gives NaN throughout.
+template <class T> inline pose<T> pose_exp(twist<T> xi) {
+  const vec3<T> w = xi.rotation, rho = xi.translation;
+  const T theta = safe_length(w);
+  const T half = T(0.5) * theta;
+  const T sinc_half = sinc(half);
+  const T a = T(0.5) * sinc_half * sinc_half;
+  const T sinc_full = sinc_half * math::cos(half);
+  const T b = screw_translation_weight(theta);
+  const vec3<T> t = sinc_full * rho + a * glm::cross(w, rho) + (b * glm::dot(w, rho)) * w;
+  return whole_pose(from_rotvec(w), t);
+}
+
+// The SE(3) logarithm (ω, V⁻¹ t) with ω = to_rotvec(q) (|ω| <= π, its bits; sign-blind).
+// Below θ = 1, c from its series and g = 1 − c θ² (>= 0.91: no cancellation); above, g
+// = (θ/2) ŵ / |v̂| from the unit rotation with ŵ >= 0 (cos and sin of θ/2; few ulps, so
+// 1 − g within a few eps absolute and c θ² within a few eps of 1) and c = (1 − g)/θ².
+// At θ = π, g = 0 and c = 1/π²: finite up to and at the half turn. A NaN anywhere gives
+// NaN throughout.
+template <class T> inline twist<T> pose_log(quat<T> q, vec3<T> t) {
+  const vec3<T> w = to_rotvec(q);
+  const T theta = safe_length(w);
+  const bool small = screw_series_range(theta);
+  const T theta2 = square_unless_tiny(zero_unless(small, theta));
+  const T c_series = screw_log_weight_series(theta2);
+  const quat<T> r = nonnegative_w(unit_rotation(q));
+  const T d = select(small, T(1), theta);
+  const T s = std::sqrt(glm::dot(vector_part(r), vector_part(r)));
+  const T g_closed = (T(0.5) * d) * r.w / patched(zero_unless(!small, s));
+  const T g = select(small, T(1) - c_series * theta2, g_closed);
+  const T c = select(small, c_series, (T(1) - g_closed) / (d * d));
+  const vec3<T> rho = g * t - T(0.5) * glm::cross(w, t) + (c * glm::dot(w, t)) * w;
+  const bool poisoned = any_nan(q) | any_nan(t);  // a pose is one value (pose.hpp)
+  return {select(poisoned, nan_vec3<T>(), w), select(poisoned, nan_vec3<T>(), rho)};
+}
+
+// exp(n log(q, t)), with w >= 0, for every n but three exact ones: n = 0 gives the
+// identity ([0, 0, 0, 1], 0), n = 1 the pose as given (q's norm and sign included),
+// n = −1 invert_pose's bits. n broadcasts. A NaN in the pose or in n gives NaN
+// throughout, whatever n.
+template <class T> inline pose<T> pose_power(quat<T> q, vec3<T> t, T n) {
+  const twist<T> xi = pose_log(q, t);
+  const auto [qn, tn] = pose_exp(twist<T>{xi.rotation * n, xi.translation * n});
+  const auto [qi, ti] = invert_pose(q, t);
+  const bool zero = n == T(0), one = n == T(1), minus_one = n == T(-1);
+  quat<T> rq = select(zero, identity_quat<T>(), select(one, q, select(minus_one, qi, qn)));
+  vec3<T> rt = select(zero, vec3<T>(T(0)), select(one, t, select(minus_one, ti, tn)));
+  const bool poisoned = any_nan(q) | any_nan(t) | nan_bits<T>(magnitude_bits(n));
+  return {select(poisoned, nan_quat<T>(), rq), select(poisoned, nan_vec3<T>(), rt)};
+}
+
+// Screw linear interpolation (Kavan et al. 2006): pose 1 times the s-th power of the
+// motion from pose 1 to pose 2, compose_poses((q̂₁, t₁), pose_power(invert_pose(q̂₁, t₁) ∘
+// (±q̂₂, t₂), s)), q̂ = unit_rotation(q) and q̂₂ flipped to q̂₁'s hemisphere (q̂₁ · q̂₂ >= 0):
+// the relative rotation then has w >= 0, its log the shorter arc. Constant speed along
+// the screw; s = 0 gives (q̂₁, t₁) exactly, and the result stays in q̂₁'s hemisphere
+// (q̂₁ ⊗ a rotation of w >= 0) rather than being made w >= 0.
+template <class T> inline pose<T> sclerp(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) {
+  const quat<T> p = unit_rotation(q1), r = unit_rotation(q2);
+  const quat<T> near = select(less(dot(p, r), T(0)), -r, r);
+  const auto [qi, ti] = invert_pose(p, t1);
+  const auto [qm, tm] = compose_poses(qi, ti, near, t2);
+  const auto [qs, ts] = pose_power(qm, tm, s);
+  return compose_poses(p, t1, qs, ts);
+}
+
+}  // namespace quatkit
