@@ -1072,14 +1072,14 @@ def dual_edges(rng, dtype):
     return [np.concatenate([to_scale, unscaled, near_half, along, translations])]
 
 
-def twist_edges(rng, dtype):
+def exp_coordinate_edges(rng, dtype):
     """Rotation vectors near 0, π, 2π and beyond (rotvec_edges) with translational parts
     of extreme scales."""
     w = rotvec_edges(rng)
     return [np.concatenate([w, rng.permutation(scaled_vectors(rng, dtype, len(w) // 4 + 1)[: len(w)])], axis=-1)]
 
 
-def twists_sampled(rng, n):
+def exp_coordinates_sampled(rng, n):
     return np.concatenate([unit_vectors(rng, n) * rng.uniform(0, np.pi, (n, 1)), 3 * vectors(rng, n)], axis=-1)
 
 
@@ -1519,8 +1519,8 @@ ACCURACY = {
     # ---- screw motions: each output in its own units (the references say which)
     "pose_exp": Row(
         lambda a: qk.pose_exp(*a),
-        lambda rng, n, d: [twists_sampled(rng, n)],
-        twist_edges,
+        lambda rng, n, d: [exp_coordinates_sampled(rng, n)],
+        exp_coordinate_edges,
         mp_pose_exp,
         (4, 4),
         0.0,
