@@ -94,6 +94,17 @@ ufunc_row track_row(const char* name, const char* arguments, const char* doc) {
 #define QK_TRACK_ROW(segment, squad, arguments, doc) \
   track_row<&quatkit::segment<float>, &quatkit::segment<double>, squad>("track_" #segment, arguments, doc)
 
+// A keyframe track of poses "track_<segment>": times, rotation and translation keys and
+// a query time to a pose, through a pose segment kernel (loops/track.hpp).
+template <auto SegmentF, auto SegmentD>
+ufunc_row pose_track_row(const char* name, const char* arguments, const char* doc) {
+  using quatkit::loops::pose_track_gufunc;
+  return row_of<pose_track_gufunc<SegmentF, float>, pose_track_gufunc<SegmentD, double>>(name, arguments, doc);
+}
+
+#define QK_POSE_TRACK_ROW(segment, arguments, doc) \
+  pose_track_row<&quatkit::segment<float>, &quatkit::segment<double>>("track_" #segment, arguments, doc)
+
 // A row for a kernel function template quatkit::name<T>.
 #define QK_ROW(kernel, arguments, doc)                                                 \
   row<quatkit::loops::function_kernel<&quatkit::kernel<float>>,                        \
@@ -187,6 +198,9 @@ std::deque<ufunc_row>& table() {
       QK_ROW(pose_log, "q, t", "Exponential coordinates [ω, ρ] (6) of poses, |ω| <= π."),
       QK_ROW(pose_power, "q, t, n", "Powers exp(n log(q, t)) of poses; n = 0, 1, -1 exact."),
       QK_ROW(sclerp, "q1, t1, q2, t2, s", "Screw linear interpolation between poses on the shorter arc."),
+      QK_POSE_TRACK_ROW(sclerp, "times, q_keys, t_keys, t", "Sclerp keyframe track of poses (consistent keys) at t."),
+      QK_POSE_TRACK_ROW(slerp_and_lerp, "times, q_keys, t_keys, t",
+                        "Keyframe track of poses, rotations slerped and translations lerped, at t."),
       // euler.hpp: 6 Tait–Bryan, then 6 proper sequences, each extrinsic and intrinsic
       QK_EULER(x, y, z, X, Y, Z), QK_EULER(x, z, y, X, Z, Y), QK_EULER(y, x, z, Y, X, Z),
       QK_EULER(y, z, x, Y, Z, X), QK_EULER(z, x, y, Z, X, Y), QK_EULER(z, y, x, Z, Y, X),
@@ -198,6 +212,7 @@ std::deque<ufunc_row>& table() {
 
 #undef QK_SEQUENCE_ROW
 #undef QK_TRACK_ROW
+#undef QK_POSE_TRACK_ROW
 #undef QK_ROW
 #undef QK_KERNEL_ROW
 #undef QK_EULER

@@ -343,13 +343,20 @@ def _track(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
     return [times, quats(rng, SEQUENCE_LENGTH), rng.uniform(0.0, times[-1] + 1.0, size=lead)]
 
 
+def _pose_track(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
+    """A keyframe track of poses: _track's times, keys and queries, with translation
+    keys (n, 3) after the rotation keys."""
+    times, keys, t = _track(rng, lead)
+    return [times, keys, vectors(rng, SEQUENCE_LENGTH), t]
+
+
 #: Samplers of valid arguments for functions that need more than the generic ones
 #: below (increasing times, points in a disk, ...): ``name -> f(rng, lead) -> list``.
-SAMPLERS: dict = {"interpolate": _track}
+SAMPLERS: dict = {"interpolate": _track, "interpolate_poses": _pose_track}
 
 #: Arguments that are one value for the whole call, not a batch: a keyframe track is
 #: one track for all its queries, so only ``t`` carries the leading shape.
-UNBATCHED = {"interpolate": frozenset({"times", "keys"})}
+UNBATCHED = {"interpolate": frozenset({"times", "keys"}), "interpolate_poses": frozenset({"times", "q_keys", "t_keys"})}
 
 
 def batched(row: Public) -> list[int]:

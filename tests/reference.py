@@ -46,6 +46,7 @@ __all__ = [
     "pose_log",
     "pose_power",
     "sclerp",
+    "interpolate_poses",
 ]
 
 
@@ -341,3 +342,36 @@ def sclerp(q1, t1, q2, t2, s):
     qm, tm = compose_poses(qi, ti, r, t2)
     qs, ts = pose_power(qm, tm, s)
     return compose_poses(p, t1, qs, ts)
+
+
+def interpolate_poses(times, q_keys, t_keys, t, method="sclerp"):
+    """A pose track by a search of its own: the keys' hemispheres made consistent, the
+    segment i with times[i] <= t < times[i + 1] (np.searchsorted), then sclerp, or slerp
+    with a linear translation, at u = (t − times[i]) / (times[i + 1] − times[i]); the
+    end keys (unit rotation) outside, NaN for a NaN query."""
+    times, q_keys, t_keys, t = _f64(times), normalize(q_keys), _f64(t_keys), _f64(t)
+    for k in range(1, len(q_keys)):
+        if dot(q_keys[k - 1], q_keys[k]) < 0:
+            q_keys[k] = -q_keys[k]
+    i = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+    u = (t - times[i]) / (times[i + 1] - times[i])
+    q1, q2, t1, t2 = q_keys[i], q_keys[i + 1], t_keys[i], t_keys[i + 1]
+    if method == "sclerp":
+        q, tr = sclerp(q1, t1, q2, t2, u)
+    else:
+        q, tr = _slerp(q1, q2, u), t1 * (1 - u)[..., None] + t2 * u[..., None]
+    first, last = t <= times[0], t >= times[-1]
+    q = np.where(first[..., None], q_keys[0], np.where(last[..., None], q_keys[-1], q))
+    tr = np.where(first[..., None], t_keys[0], np.where(last[..., None], t_keys[-1], tr))
+    nan = np.isnan(t)[..., None]
+    return np.where(nan, np.nan, q), np.where(nan, np.nan, tr)
+
+
+def _slerp(p, q, u):
+    """Slerp of unit p and q with p·q >= 0: sin((1 − u)Ω)/sin Ω p + sin(uΩ)/sin Ω q."""
+    omega = np.arccos(np.clip(dot(p, q), -1.0, 1.0))
+    s = np.sin(omega)
+    safe = np.where(s > 1e-12, s, 1.0)
+    a = np.where(s > 1e-12, np.sin((1 - u) * omega) / safe, 1 - u)
+    b = np.where(s > 1e-12, np.sin(u * omega) / safe, u)
+    return normalize(a[..., None] * p + b[..., None] * q)

@@ -339,6 +339,48 @@ def mp_track(method):
     return truth
 
 
+
+def mp_pose_track(method):
+    """mp_track's rules for a track of poses: the rotation keys made consistent, the end
+    keys held (unit rotation, translation), and per segment mp_sclerp or slerp with the
+    translation t1 (1 − u) + t2 u; the translation in units of |t_i| + |t_(i+1)| (of the
+    held key's |t|)."""
+
+    def truth(times, flat_q, flat_t, t):
+        (t,) = t
+        keys = [flat_q[k : k + 4] for k in range(0, len(flat_q), 4)]
+        translations = [flat_t[k : k + 3] for k in range(0, len(flat_t), 3)]
+        for k in range(1, len(keys)):
+            keys[k] = mp_beside(keys[k - 1], keys[k])
+        if t <= times[0] or t >= times[-1]:
+            k = 0 if t <= times[0] else -1
+            return [mp_normalize(keys[k]) + [ONE], list(translations[k]) + [mp_length(translations[k]) or ONE]]
+        i = max(j for j in range(len(times) - 1) if times[j] <= t)
+        u = (t - times[i]) / (times[i + 1] - times[i])
+        t1, t2 = translations[i], translations[i + 1]
+        scale = (mp_length(t1) + mp_length(t2)) or ONE
+        if method == "sclerp":
+            q, tr = mp_sclerp(keys[i], t1, keys[i + 1], t2, [u])
+            return [q, tr[:-1] + [scale]]
+        return [mp_slerp(keys[i], keys[i + 1], u) + [ONE], [a * (1 - u) + b * u for a, b in zip(t1, t2)] + [scale]]
+
+    return truth
+
+
+def pose_track_args(args, rng):
+    """track_args' tracks with translation keys of size ~3 after the rotation keys."""
+    times, keys, t = args
+    return [times, keys, 3 * vectors(rng, keys.shape[:2]), t]
+
+
+def by_pose_track(method):
+    def call(args):
+        times, q_keys, t_keys, t = args
+        results = [qk.interpolate_poses(a, q, k, s, method=method) for a, q, k, s in zip(times, q_keys, t_keys, t)]
+        return np.array([r[0] for r in results]), np.array([r[1] for r in results])
+
+    return call
+
 # Motion (docs/conventions.md, "Motion"): 2 dq = ω q dt, one exact step exp(ω dt / 2) ⊗ q.
 
 FRAMES = ["world", "body"]
@@ -1366,6 +1408,17 @@ ACCURACY = {
         )
         for method in ("slerp", "nlerp", "squad")
     },
+    **{
+        f"interpolate_poses ({method})": Row(
+            by_pose_track(method),
+            lambda rng, n, d: pose_track_args(track_args(rng, n), rng),
+            lambda rng, d: pose_track_args(track_edges(rng, d), rng),
+            mp_pose_track(method),
+            (4, 4),
+            n_random=300,
+        )
+        for method in ("sclerp", "slerp")
+    },
     # ---- motion
     "integrate": Row(
         by_frame(qk.integrate),
@@ -1560,6 +1613,7 @@ SCALED_BY_LAST = {"dot", "rotate", "transform", "from_rotvec"} | {
     "integrate", "angular_velocity", "integrate_path (per step)", "from_two_vectors", "arcball_point", "swing_twist",
     "mean", "align_vectors", "compose_poses", "invert_pose", "inverse_transform", "to_dual_quaternion",
     "from_dual_quaternion", "normalize_dual_quaternion", "pose_exp", "pose_log", "pose_power", "sclerp",
+    "interpolate_poses (sclerp)", "interpolate_poses (slerp)",
 }  # fmt: skip
 
 
@@ -1946,7 +2000,8 @@ SECTIONS = {
     "Statistics of rotations": ["mean", "align_vectors", "random (distance from unit length)"],
     "Poses": ["compose_poses", "invert_pose", "inverse_transform", "pose_to_matrix", "pose_from_matrix",
               "to_dual_quaternion", "from_dual_quaternion", "normalize_dual_quaternion"],
-    "Screw motions": ["pose_exp", "pose_log", "pose_power", "sclerp"],
+    "Screw motions": ["pose_exp", "pose_log", "pose_power", "sclerp", "interpolate_poses (sclerp)",
+                      "interpolate_poses (slerp)"],
 }  # fmt: skip
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "accuracy.md"

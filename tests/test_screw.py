@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from scipy.spatial.transform import RigidTransform, Rotation
+from scipy.spatial.transform import RigidTransform, Rotation, Slerp
 
 import quatkit as qk
 import reference as ref
@@ -299,3 +299,105 @@ def test_sclerp_moves_at_constant_speed_along_a_helix():
         r = qk.from_rotvec([0.0, 0, sk * np.pi / 2])
         np.testing.assert_allclose(q[k], r, rtol=0, atol=4e-16)
         np.testing.assert_allclose(t[k], axis_point - qk.rotate(r, axis_point) + [0, 0, 2 * sk], rtol=0, atol=1e-15)
+
+
+# ---------------------------------------------------------- pose tracks
+
+
+def pose_track(rng, k=7):
+    times = np.cumsum(rng.uniform(0.2, 1.5, k))
+    return times, quats(rng, k), 3 * vectors(rng, k)
+
+
+@pytest.mark.parametrize("method", ["sclerp", "slerp"])
+def test_interpolate_poses_matches_the_numpy_reference(rng, dtype, method):
+    times, q_keys, t_keys = pose_track(rng)
+    t = np.concatenate([rng.uniform(times[0] - 1, times[-1] + 1, 200), times, [-np.inf, np.inf]])
+    times = times.astype(dtype)
+    got_q, got_t = qk.interpolate_poses(times, q_keys.astype(dtype), t_keys.astype(dtype), t.astype(dtype), method=method)
+    assert got_q.dtype == got_t.dtype == dtype and got_q.shape == (len(t), 4) and got_t.shape == (len(t), 3)
+    with np.errstate(invalid="ignore"):  # the reference's sclerp at the infinite queries, replaced by the end keys
+        expected_q, expected_t = ref.interpolate_poses(times, q_keys.astype(dtype), t_keys.astype(dtype), t.astype(dtype), method)
+    close(got_q, expected_q, dtype, np.ones(len(t)), 16)
+    close(got_t, expected_t, dtype, np.full(len(t), np.max(size(t_keys))), 64)
+
+
+def test_interpolate_poses_slerp_matches_scipy(rng):
+    times, q_keys, t_keys = pose_track(rng)
+    t = rng.uniform(times[0], times[-1], 300)
+    q, tr = qk.interpolate_poses(times, q_keys, t_keys, t, method="slerp")
+    expected = Slerp(times, Rotation.from_quat(q_keys))(t).as_quat()
+    close(sign_aligned(q, expected), expected, np.float64, np.ones(300), 16)
+    linear = np.stack([np.interp(t, times, t_keys[:, j]) for j in range(3)], axis=-1)
+    close(tr, linear, np.float64, np.full(300, np.max(size(t_keys))), 16)
+
+
+def test_interpolate_poses_sclerp_is_sclerp_between_the_keys(rng):
+    times, q_keys, t_keys = pose_track(rng)
+    t = rng.uniform(times[0], times[-1], 300)
+    q, tr = qk.interpolate_poses(times, q_keys, t_keys, t)
+    i = np.searchsorted(times, t, side="right") - 1
+    u = (t - times[i]) / (times[i + 1] - times[i])
+    consistent = q_keys.copy()
+    for k in range(1, len(consistent)):
+        consistent[k] *= np.sign(np.dot(consistent[k - 1], consistent[k])) or 1.0
+    expected_q, expected_t = qk.sclerp(consistent[i], t_keys[i], consistent[i + 1], t_keys[i + 1], u)
+    close(q, expected_q, np.float64, np.ones(300), 4)
+    close(tr, expected_t, np.float64, np.full(300, np.max(size(t_keys))), 8)
+    # and SciPy's screw motion between the keys
+    tf1, tf2 = rigid(consistent[i], t_keys[i]), rigid(consistent[i + 1], t_keys[i + 1])
+    scipy_q, scipy_t = components(tf1 * RigidTransform.from_exp_coords(u[:, None] * (tf1.inv() * tf2).as_exp_coords()))
+    close(sign_aligned(q, scipy_q), scipy_q, np.float64, np.ones(300), 16)
+    close(tr, scipy_t, np.float64, np.full(300, np.max(size(t_keys))), 64)
+
+
+def test_interpolate_poses_passes_through_the_keys_and_holds_the_ends(rng):
+    times, q_keys, t_keys = pose_track(rng)
+    for method in ["sclerp", "slerp"]:
+        q, tr = qk.interpolate_poses(times, q_keys, t_keys, times, method=method)
+        close(sign_aligned(q, unit(q_keys)), unit(q_keys), np.float64, np.ones(len(times)), 8)
+        close(tr, t_keys, np.float64, np.full(len(times), np.max(size(t_keys))), 32)
+        q, tr = qk.interpolate_poses(times, q_keys, t_keys, [times[0] - 5, times[-1] + 5, np.nan], method=method)
+        np.testing.assert_array_equal(tr[:2], t_keys[[0, -1]])
+        assert np.isnan(q[2]).all() and np.isnan(tr[2]).all()
+        held = qk.normalize(q_keys[[0, -1]])
+        np.testing.assert_array_equal(sign_aligned(q[:2], held), held)  # the end keys' unit rotations
+
+
+def test_interpolate_poses_batches_queries_and_checks_times(rng):
+    times, q_keys, t_keys = pose_track(rng)
+    t = rng.uniform(times[0], times[-1], (3, 5))
+    q, tr = qk.interpolate_poses(times, q_keys, t_keys, t)
+    assert q.shape == (3, 5, 4) and tr.shape == (3, 5, 3)
+    flat_q, flat_t = qk.interpolate_poses(times, q_keys, t_keys, t.ravel())
+    np.testing.assert_array_equal(q.reshape(-1, 4), flat_q)
+    np.testing.assert_array_equal(tr.reshape(-1, 3), flat_t)
+    with pytest.raises(ValueError, match=r"interpolate_poses: `times` must be strictly increasing"):
+        qk.interpolate_poses(times[::-1], q_keys, t_keys, 0.5)
+    with pytest.raises(ValueError, match=r"interpolate_poses: `t_keys` must have shape \(K, 3\)"):
+        qk.interpolate_poses(times, q_keys, t_keys[:, :2], 0.5)
+    with pytest.raises(ValueError, match=r"interpolate_poses: `method`"):
+        qk.interpolate_poses(times, q_keys, t_keys, 0.5, method="squad")
+
+
+def test_interpolate_poses_out_may_overlap_the_keys(rng):
+    times, q_keys, t_keys = pose_track(rng)
+    t = rng.uniform(times[0], times[-1], len(times))
+    expected = qk.interpolate_poses(times, q_keys, t_keys, t)
+    q_out, t_out = q_keys.copy(), t_keys.copy()
+    returned = qk.interpolate_poses(times, q_out, t_out, t, out=(q_out, t_out))
+    assert returned[0] is q_out and returned[1] is t_out
+    np.testing.assert_array_equal(q_out, expected[0])
+    np.testing.assert_array_equal(t_out, expected[1])
+
+
+def test_interpolate_poses_is_lazy_on_dask(rng):
+    da = pytest.importorskip("dask.array")
+    times, q_keys, t_keys = pose_track(rng)
+    t = rng.uniform(times[0], times[-1], 40)
+    expected = qk.interpolate_poses(times, q_keys, t_keys, t)
+    for args in [(times, q_keys, t_keys, da.from_array(t, chunks=10)), (da.from_array(times), q_keys, da.from_array(t_keys), t)]:
+        lazy = qk.interpolate_poses(*args)
+        assert all(isinstance(x, da.Array) for x in lazy)
+        for got, e in zip(lazy, expected):
+            np.testing.assert_array_equal(got.compute(), e)

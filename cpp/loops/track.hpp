@@ -17,11 +17,14 @@
 #include <cstdint>
 #include <memory>
 #include <new>
+#include <string>
+#include <tuple>
 #include <type_traits>
 
 #include "loops/adapters.hpp"
 #include "loops/fp_flags.hpp"
 #include "loops/sequence.hpp"
+#include "quatkit/pose.hpp"
 #include "quatkit/track_search.hpp"
 
 namespace quatkit::loops {
@@ -125,6 +128,25 @@ template <class T> struct search_alone {
   index_t find(const sequence<T>& times, T t) const { return find_segment(times, t); }
 };
 
+// A table costs a pass over the keys and saves each query most of its search (a
+// random query more than a sorted one, whose branches the one-query search
+// predicts): it pays from n / 2 queries on a large track and from about 64 on a
+// small one, which the one-query search crosses quickly. Below 16 keys that search
+// takes a step or two from its guess and a table gains nothing (docs/performance.md).
+inline bool worth_a_table(index_t queries, index_t n) { return n >= 16 && queries >= 64 && 2 * queries >= n; }
+
+// The track's search for a call: through a table when one pays and can be built
+// (one per call, shared by the threads), else each query alone; run(search) then
+// evaluates every query with it.
+template <class T, class Run> void with_track_search(char** args, const index_t* dims, const index_t* steps, int nargs, Run run) {
+  const index_t n = dims[1];
+  if (steps[0] == 0 && worth_a_table(dims[0], n)) {
+    const segment_table<T> table(sequence<T>(args[0], n, steps[nargs], nullptr), n);
+    if (table) return run(table.search());
+  }
+  run(search_alone<T>());
+}
+
 // The signature of a track ufunc, as a sequence kernel's: times, keys, for squad the
 // control points, and the query time, to one quaternion. (n),(n,4),()->(4), or
 // (n),(n,4),(n,4),()->(4).
@@ -152,22 +174,10 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
 
   // dims: outer, then n (the first core dimension of the signature "(n),(n,4),..."), 4.
   static void loop(char** args, const index_t* dims, const index_t* steps, void*) {
-    const index_t n = dims[1];
-    if (steps[0] == 0 && worth_a_table(dims[0], n)) {
-      const segment_table<T> table(sequence<T>(args[0], n, steps[nargs], nullptr), n);
-      if (table) return run(args, dims, steps, table.search());
-    }
-    run(args, dims, steps, search_alone<T>());
+    with_track_search<T>(args, dims, steps, nargs, [&](auto search) { run(args, dims, steps, search); });
   }
 
  private:
-  // A table costs a pass over the keys and saves each query most of its search (a
-  // random query more than a sorted one, whose branches the one-query search
-  // predicts): it pays from n / 2 queries on a large track and from about 64 on a
-  // small one, which the one-query search crosses quickly. Below 16 keys that search
-  // takes a step or two from its guess and a table gains nothing (docs/performance.md).
-  static bool worth_a_table(index_t queries, index_t n) { return n >= 16 && queries >= 64 && 2 * queries >= n; }
-
   template <class Search> static void run(char** args, const index_t* dims, const index_t* steps, Search search) {
     const index_t n = dims[1];
     parallel_for(dims[0], block, [&](index_t begin, index_t end) {
@@ -245,6 +255,46 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
                             : off_segment(keys_of(args, k, n, steps, 1, keys_core), at[j]);
       strided<quat<T>>::store(args[out_arg] + k * steps[out_arg], steps + nargs + out_core, r);
     }
+  }
+};
+
+// A keyframe track of poses: times (n), rotation keys (n, 4) and translation keys
+// (n, 3), and the query time, to a pose: "(n),(n,4),(n,3),()->(4),(3)". Each query is
+// located as in track_gufunc (the same search, table and rules: locate) and its segment
+// evaluated by Segment(q[i], t[i], q[i + 1], t[i + 1], u), a pose kernel (sclerp, or
+// slerp_and_lerp), query by query (the segment's scalar code, not a block through its
+// vectorised loop); a query held at an end gives the key's unit rotation and its
+// translation, a NaN query or an empty track NaN.
+template <auto Segment, class T> struct pose_track_gufunc {
+  using scalar = T;
+  static constexpr int nin = 4, nout = 2, nargs = 6;
+  // Core strides in steps[nargs:]: times (n); q keys (n, 4); t keys (n, 3); q out (4); t out (3).
+  static constexpr int q_core = 1, t_core = 3, q_out_core = 5, t_out_core = 6;
+  static constexpr index_t block = 256;
+  static std::string signature() { return "(n),(n,4),(n,3),()->(4),(3)"; }
+
+  static void loop(char** args, const index_t* dims, const index_t* steps, void*) {
+    with_track_search<T>(args, dims, steps, nargs, [&](auto search) {
+      const index_t n = dims[1];
+      parallel_for(dims[0], block, [&](index_t begin, index_t end) {
+        for (index_t k = begin; k < end; ++k) one(args, k, n, steps, search);
+      });
+    });
+  }
+
+ private:
+  template <class Search> static void one(char** args, index_t k, index_t n, const index_t* steps, Search search) {
+    const sequence<T> times(args[0] + k * steps[0], n, steps[nargs], nullptr);
+    const sequence<quat<T>> q(args[1] + k * steps[1], n, steps[nargs + q_core], steps + nargs + q_core + 1);
+    const sequence<vec3<T>> t(args[2] + k * steps[2], n, steps[nargs + t_core], steps + nargs + t_core + 1);
+    const track_position<T> at = locate(times, n, get<T>(args[3] + k * steps[3]), [&](T u) { return search.find(times, u); });
+    pose<T> r{nan_quat<T>(), nan_vec3<T>()};
+    if (at.place == track_place::segment)
+      r = Segment(q[at.i], t[at.i], q[at.i + 1], t[at.i + 1], at.u);
+    else if (at.place != track_place::none)
+      r = pose<T>{normalize(q[at.i]), t[at.i]};
+    strided<quat<T>>::store(args[4] + k * steps[4], steps + nargs + q_out_core, std::get<0>(r));
+    strided<vec3<T>>::store(args[5] + k * steps[5], steps + nargs + t_out_core, std::get<1>(r));
   }
 };
 

@@ -18,6 +18,7 @@
 #include "quatkit/common.hpp"
 #include "quatkit/convert.hpp"
 #include "quatkit/elementary.hpp"
+#include "quatkit/interpolate.hpp"
 #include "quatkit/pose.hpp"
 
 namespace quatkit {
@@ -133,6 +134,13 @@ template <class T> inline pose<T> sclerp(quat<T> q1, vec3<T> t1, quat<T> q2, vec
   const auto [qm, tm] = compose_poses(qi, ti, near, t2);
   const auto [qs, ts] = pose_power(qm, tm, s);
   return compose_poses(p, t1, qs, ts);
+}
+
+// The robotics interpolation of poses: slerp of the rotations (the shorter arc, unit
+// result) and the translation moved linearly, t₁ (1 − s) + t₂ s (exact at s = 0 and 1).
+// The segment of interpolate_poses' "slerp" method.
+template <class T> inline pose<T> slerp_and_lerp(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) {
+  return whole_pose(slerp(q1, q2, s), t1 * (T(1) - s) + t2 * s);
 }
 
 }  // namespace quatkit

@@ -350,6 +350,8 @@ to_euler_zyz_intrinsic: _GUFunc1to1[Literal["to_euler_zyz_intrinsic"], Literal["
 to_matrix: _GUFunc1to1[Literal["to_matrix"], Literal["(4)->(3,3)"]]
 to_rotvec: _GUFunc1to1[Literal["to_rotvec"], Literal["(4)->(3)"]]
 track_nlerp: _GUFunc3to1[Literal["track_nlerp"], Literal["(n),(n,4),()->(4)"]]
+track_sclerp: _GUFunc4to2[Literal["track_sclerp"], Literal["(n),(n,4),(n,3),()->(4),(3)"]]
 track_slerp: _GUFunc3to1[Literal["track_slerp"], Literal["(n),(n,4),()->(4)"]]
+track_slerp_and_lerp: _GUFunc4to2[Literal["track_slerp_and_lerp"], Literal["(n),(n,4),(n,3),()->(4),(3)"]]
 track_squad: _GUFunc4to1[Literal["track_squad"], Literal["(n),(n,4),(n,4),()->(4)"]]
 transform: _GUFunc3to1[Literal["transform"], Literal["(4),(3),(3)->(3)"]]

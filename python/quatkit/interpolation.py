@@ -324,10 +324,14 @@ def interpolate(
     array([0.      , 0.      , 0.707107, 0.707107])
     """
     track = _TRACKS.pick(method)
-    times_array, keys_array = _track_arrays(times, keys)
+    times_array, (keys_array,) = _track_arrays("interpolate", times, {"keys": (keys, 4)})
+    operands = (times_array, keys_array, keys_array, t) if track.nin == 4 else (times_array, keys_array, t)
     if holds_dask(times_array, keys_array):  # (a dask `t` alone goes lazy in the track's call)
-        return _interpolate_lazily(track, method, times_array, keys_array, t, kwargs)
-    times_array = _increasing_times(track, times_array, keys_array, t, kwargs)
+        function = functools.partial(interpolate, method=method)
+        arguments = {"times": times_array, "keys": keys_array, "t": t}
+        lazy = _track_lazily("interpolate", function, track, "(n),(n,4),()->(4)", arguments, operands, kwargs)
+        return lazy  # type: ignore[no-any-return]
+    times_array = _increasing_times("interpolate", track, times_array, operands, kwargs)
     consistent = _consistent_hemispheres(keys_array)
     if track is _core.track_squad:
         # The control points are computed first: a dtype no loop takes is named as the
@@ -343,40 +347,40 @@ def interpolate(
     return call("interpolate", track, *apart_from_out((times_array, consistent, t), kwargs), **kwargs)
 
 
-def _track_arrays(times: Any, keys: Any) -> tuple[Any, Any]:
-    """times (K,) and keys (K, 4), their kinds and shapes checked: numpy arrays, keys
-    of a float dtype, or the dask arrays as given (checked from their metadata)."""
-    times_array = times if holds_dask(times) else as_array("interpolate", "times", times)
-    keys_array = keys if holds_dask(keys) else as_array("interpolate", "keys", keys)
-    for arg, value in (("times", times_array), ("keys", keys_array)):
+def _track_arrays(function: str, times: Any, keys: Mapping[str, tuple[Any, int]]) -> tuple[Any, list[Any]]:
+    """times (K,) and each of ``keys`` (name: (array, width)) of shape (K, width), their
+    kinds and shapes checked: numpy arrays, keys of a float dtype, or the dask arrays as
+    given (checked from their metadata)."""
+    arrays = {"times": times, **{name: value for name, (value, _) in keys.items()}}
+    arrays = {arg: value if holds_dask(value) else as_array(function, arg, value) for arg, value in arrays.items()}
+    for arg, value in arrays.items():
         if value.dtype.kind not in "fiub":
             raise TypeError(
-                f"interpolate: `{arg}` must be a real number array (computed in float32 or float64), got {value.dtype}"
+                f"{function}: `{arg}` must be a real number array (computed in float32 or float64), got {value.dtype}"
             )
+    times_array = arrays["times"]
     if times_array.ndim != 1:
-        raise ValueError(f"interpolate: `times` must have shape (K,), got {times_array.shape}")
-    if keys_array.shape != (times_array.shape[0], 4) and not any(map(math.isnan, keys_array.shape + times_array.shape)):
-        raise ValueError(
-            f"interpolate: `keys` must have shape (K, 4) with K = {times_array.shape[0]} as in `times`, "
-            f"got {keys_array.shape}"
-        )
-    if keys_array.dtype.kind != "f" and not holds_dask(keys_array):
-        keys_array = keys_array.astype(np.result_type(keys_array.dtype, np.float32))
-    return times_array, keys_array
-
-
-def _track_loop(track: np.ufunc, times: Any, keys: Any, t: Any, kwargs: Mapping[str, Any]) -> np.dtype[Any]:
-    """The dtype of the loop numpy picks for the track's call (``dtype=`` and
-    ``casting=`` included); numpy's TypeError when it picks none."""
-    operands = (times, keys, keys, t) if track.nin == 4 else (times, keys, t)  # squad's controls: keys' dtype
-    return loop_dtypes(track, operands, dict(kwargs))[-1]
+        raise ValueError(f"{function}: `times` must have shape (K,), got {times_array.shape}")
+    key_arrays = []
+    for name, (_, width) in keys.items():
+        key = arrays[name]
+        if key.shape != (times_array.shape[0], width) and not any(map(math.isnan, key.shape + times_array.shape)):
+            raise ValueError(
+                f"{function}: `{name}` must have shape (K, {width}) with K = {times_array.shape[0]} as in `times`, "
+                f"got {key.shape}"
+            )
+        if key.dtype.kind != "f" and not holds_dask(key):
+            key = key.astype(np.result_type(key.dtype, np.float32))
+        key_arrays.append(key)
+    return times_array, key_arrays
 
 
 def _increasing_times(
-    track: np.ufunc, times: np.ndarray[Any, Any], keys: Any, t: Any, kwargs: Mapping[str, Any]
+    function: str, track: np.ufunc, times: np.ndarray[Any, Any], operands: tuple[Any, ...], kwargs: Mapping[str, Any]
 ) -> np.ndarray[Any, Any]:
     """``times`` as the kernel sees them, in the loop's dtype, checked there to be
-    strictly increasing and finite.
+    strictly increasing and finite. ``operands`` are the track's call's (``times``
+    first), for the loop numpy picks for them (``dtype=`` and ``casting=`` included).
 
     Without ``dtype=`` or ``signature=``, float times go to a loop at least as wide
     as theirs, which holds them exactly: they are checked as given, sparing the
@@ -385,7 +389,7 @@ def _increasing_times(
     loop = times.dtype
     if times.dtype.kind != "f" or "dtype" in kwargs or "signature" in kwargs:
         try:
-            loop = _track_loop(track, times, keys, t, kwargs)
+            loop = loop_dtypes(track, operands, dict(kwargs))[-1]
         except TypeError:  # no loop for these dtypes: the track's call says which argument
             pass
     seen = times
@@ -397,36 +401,45 @@ def _increasing_times(
         i = int(np.argmin(increasing))
         if times[i] < times[i + 1]:  # distinct as given: the conversion made them equal
             raise ValueError(
-                f"interpolate: `times` must be strictly increasing in {seen.dtype}, the loop's precision; "
+                f"{function}: `times` must be strictly increasing in {seen.dtype}, the loop's precision; "
                 f"times[{i}] == times[{i + 1}] after conversion from {times.dtype}"
             )
         raise ValueError(
-            f"interpolate: `times` must be strictly increasing, got times[{i}] = {times[i]}, "
+            f"{function}: `times` must be strictly increasing, got times[{i}] = {times[i]}, "
             f"times[{i + 1}] = {times[i + 1]}"
         )
     for i in (0, len(seen) - 1) if len(seen) else ():  # increasing: only an end can be infinite
         if not math.isfinite(seen[i]):
             converted = f" after conversion from {times.dtype}" if math.isfinite(times[i]) else ""
-            raise ValueError(f"interpolate: `times` must be finite, got times[{i}] = {seen[i]}{converted}")
+            raise ValueError(f"{function}: `times` must be finite, got times[{i}] = {seen[i]}{converted}")
     return seen
 
 
-def _interpolate_lazily(
-    track: np.ufunc, method: str, times: Any, keys: Any, t: Any, kwargs: Mapping[str, Any]
-) -> FloatArray:
-    """:func:`interpolate` as a dask graph over the chunks of ``t``, each chunk given
-    the whole track: shapes and dtypes are checked now, times when a chunk is computed."""
+def _track_lazily(
+    function: str,
+    evaluate: Any,
+    track: np.ufunc,
+    signature: str,
+    arguments: Mapping[str, Any],
+    loop_operands: tuple[Any, ...],
+    kwargs: Mapping[str, Any],
+) -> Any:
+    """The track function ``evaluate`` (``function``'s public name, ``signature`` its
+    gufunc signature over ``arguments``: the track, then the queries ``t``) as a dask
+    graph over the chunks of ``t``, each chunk given the whole track: shapes and dtypes
+    are checked now (the loop ``track`` would run for ``loop_operands``), times when a
+    chunk is computed."""
     if kwargs.get("out") is not None:
-        raise no_lazy_out("interpolate")
+        raise no_lazy_out(function)
+    names, values = tuple(arguments), list(arguments.values())
     try:
-        loop = _track_loop(track, times, keys, t, kwargs)
+        loop = loop_dtypes(track, loop_operands, dict(kwargs))[-1]
     except TypeError as exc:
-        problem = dtype_problem("interpolate", ("times", "keys", "t"), (times, keys, t))
-        raise problem or named("interpolate", exc, track) from None
-    query = np.asarray(t, dtype=loop) if type(t) in (int, float) else t  # a weak scalar, as in _dispatch
-    function = functools.partial(interpolate, method=method)
-    lazy = apply_gufunc(function, "(n),(n,4),()->(4)", [times, keys, query], dict(kwargs), [loop], name="interpolate")
-    return lazy  # type: ignore[no-any-return]
+        problem = dtype_problem(function, names, values)
+        raise problem or named(function, exc, track) from None
+    t = values[-1]
+    values[-1] = np.asarray(t, dtype=loop) if type(t) in (int, float) else t  # a weak scalar, as in _dispatch
+    return apply_gufunc(evaluate, signature, values, dict(kwargs), [loop] * track.nout, name=function)
 
 
 def _consistent_hemispheres(keys: np.ndarray[Any, Any]) -> np.ndarray[Any, Any]:

@@ -14,13 +14,15 @@ is (..., 8): the real part ``[x, y, z, w]``, then the dual part ``½ [t, 0] ⊗ 
 from __future__ import annotations
 
 import functools
-from typing import TYPE_CHECKING, Any, Mapping, overload
+from typing import TYPE_CHECKING, Any, Literal, Mapping, cast, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call, holds_dask, raw_first
+from ._dispatch import call, holds_dask, raw_first, variants
+from ._sequence import apart_from_out
+from .interpolation import _consistent_hemispheres, _increasing_times, _track_arrays, _track_lazily
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -41,6 +43,7 @@ __all__ = [
     "pose_log",
     "pose_power",
     "sclerp",
+    "interpolate_poses",
 ]
 
 
@@ -560,6 +563,112 @@ def sclerp(
     (array([0.        , 0.        , 0.70710678, 0.70710678]), array([0., 1., 1.]))
     """
     return call("sclerp", _core.sclerp, q1, t1, q2, t2, s, **kwargs)
+
+
+
+_POSE_TRACKS = variants(
+    "interpolate_poses", "method", {"sclerp": _core.track_sclerp, "slerp": _core.track_slerp_and_lerp}
+)
+
+
+@overload
+def interpolate_poses(
+    times: NDArray[FloatT],
+    q_keys: NDArray[FloatT],
+    t_keys: NDArray[FloatT],
+    t: NDArray[FloatT] | float,
+    *,
+    method: Literal["sclerp", "slerp"] = ...,
+    **kwargs: Unpack[KeepDtype],
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def interpolate_poses(
+    times: ArrayLike,
+    q_keys: ArrayLike,
+    t_keys: ArrayLike,
+    t: ArrayLike,
+    *,
+    method: Literal["sclerp", "slerp"] = ...,
+    **kwargs: Unpack[UFuncKeywords],
+) -> tuple[FloatArray, FloatArray]: ...
+def interpolate_poses(
+    times: ArrayLike,
+    q_keys: ArrayLike,
+    t_keys: ArrayLike,
+    t: ArrayLike,
+    *,
+    method: Literal["sclerp", "slerp"] = "sclerp",
+    **kwargs: Unpack[UFuncKeywords],
+) -> tuple[FloatArray, FloatArray]:
+    """A keyframe track of poses: the pose at times ``t`` through the keys ``(q_keys, t_keys)`` at ``times``.
+
+    :func:`~quatkit.interpolate`'s rules, for poses: the rotation keys' hemispheres are
+    made consistent once (each key negated where needed so that neighbours have
+    non-negative dot products; the pose does not change), each query finds its
+    segment by the same search, queries outside ``[times[0], times[-1]]`` hold the end
+    keys (the unit rotation and the translation), and a NaN query gives a NaN pose.
+    ``times`` are checked as the kernel sees them, in the loop's dtype. With a dask
+    array among the arguments the result is a pair of dask arrays, computed per chunk
+    of ``t``.
+
+    Parameters
+    ----------
+    times : array_like, shape (K,)
+        Finite, strictly increasing key times.
+    q_keys : array_like, shape (K, 4)
+        The rotations at those times, any non-zero norm and any signs.
+    t_keys : array_like, shape (K, 3)
+        The translations at those times.
+    t : array_like, any shape
+        Query times: ``±inf`` gives the end keys, NaN gives NaN (with no warning).
+    method : {"sclerp", "slerp"}
+        Per segment: :func:`sclerp`, the constant-speed screw motion between the keys,
+        or :func:`~quatkit.slerp` of the rotations with the translation moved linearly,
+        ``t1 (1 − s) + t2 s`` (the common robotics choice).
+    **kwargs
+        numpy ufunc keywords for the queries (``out`` is a pair of arrays, ``dtype``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape t.shape + (4,)
+        Unit quaternions, signs continuous along the track.
+    t : ndarray, shape t.shape + (3,)
+
+    Raises
+    ------
+    ValueError
+        If ``times`` is not finite and strictly increasing in the loop's dtype, the
+        shapes do not fit, or ``method`` is not one of the two.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q_keys = qk.from_rotvec([[0.0, 0, 0], [0, 0, np.pi]])
+    >>> t_keys = [[1.0, 0, 0], [-1.0, 0, 2]]
+    >>> q, t = qk.interpolate_poses([0.0, 2.0], q_keys, t_keys, [1.0, 5.0])
+    >>> t.round(12) + 0.0  # halfway along the helix about z, then the last key held
+    array([[ 0.,  1.,  1.],
+           [-1.,  0.,  2.]])
+    >>> q, t = qk.interpolate_poses([0.0, 2.0], q_keys, t_keys, 1.0, method="slerp")
+    >>> t
+    array([0., 0., 1.])
+    """
+    track = _POSE_TRACKS.pick(method)
+    times_array, (q_array, t_array) = _track_arrays("interpolate_poses", times, {"q_keys": (q_keys, 4), "t_keys": (t_keys, 3)})
+    operands = (times_array, q_array, t_array, t)
+    if holds_dask(times_array, q_array, t_array):  # (a dask `t` alone goes lazy in the track's call)
+        arguments = {"times": times_array, "q_keys": q_array, "t_keys": t_array, "t": t}
+        function = functools.partial(interpolate_poses, method=method)
+        signature = "(n),(n,4),(n,3),()->(4),(3)"
+        lazy: tuple[FloatArray, FloatArray] = _track_lazily(
+            "interpolate_poses", function, track, signature, arguments, operands, kwargs
+        )
+        return lazy
+    times_array = _increasing_times("interpolate_poses", track, times_array, operands, kwargs)
+    consistent = _consistent_hemispheres(q_array)
+    pose = call("interpolate_poses", track, *apart_from_out((times_array, consistent, t_array, t), kwargs), **kwargs)
+    return cast("tuple[FloatArray, FloatArray]", pose)  # the track's two outputs (a ufunc picked from the table)
 
 
 # ------------------------------------------------- the last row of a matrix

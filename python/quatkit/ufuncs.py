@@ -108,7 +108,9 @@ from ._core import (
     to_matrix,
     to_rotvec,
     track_nlerp,
+    track_sclerp,
     track_slerp,
+    track_slerp_and_lerp,
     track_squad,
     transform,
 )
@@ -212,7 +214,9 @@ __all__ = [
     "to_matrix",
     "to_rotvec",
     "track_nlerp",
+    "track_sclerp",
     "track_slerp",
+    "track_slerp_and_lerp",
     "track_squad",
     "transform",
 ]
