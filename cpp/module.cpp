@@ -98,8 +98,10 @@ ufunc_row track_row(const char* name, const char* arguments, const char* doc) {
 // a query time to a pose, through a pose segment kernel (loops/track.hpp).
 template <auto SegmentF, auto SegmentD>
 ufunc_row pose_track_row(const char* name, const char* arguments, const char* doc) {
+  using quatkit::loops::function_kernel;
   using quatkit::loops::pose_track_gufunc;
-  return row_of<pose_track_gufunc<SegmentF, float>, pose_track_gufunc<SegmentD, double>>(name, arguments, doc);
+  return row_of<pose_track_gufunc<function_kernel<SegmentF>>, pose_track_gufunc<function_kernel<SegmentD>>>(name, arguments,
+                                                                                                          doc);
 }
 
 #define QK_POSE_TRACK_ROW(segment, arguments, doc) \

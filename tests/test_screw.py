@@ -326,6 +326,7 @@ def test_interpolate_poses_slerp_matches_scipy(rng):
     times, q_keys, t_keys = pose_track(rng)
     t = rng.uniform(times[0], times[-1], 300)
     q, tr = qk.interpolate_poses(times, q_keys, t_keys, t, method="slerp")
+    np.testing.assert_array_equal(q, qk.interpolate(times, q_keys, t))  # the rotation track's bits
     expected = Slerp(times, Rotation.from_quat(q_keys))(t).as_quat()
     close(sign_aligned(q, expected), expected, np.float64, np.ones(300), 16)
     linear = np.stack([np.interp(t, times, t_keys[:, j]) for j in range(3)], axis=-1)
@@ -342,8 +343,8 @@ def test_interpolate_poses_sclerp_is_sclerp_between_the_keys(rng):
     for k in range(1, len(consistent)):
         consistent[k] *= np.sign(np.dot(consistent[k - 1], consistent[k])) or 1.0
     expected_q, expected_t = qk.sclerp(consistent[i], t_keys[i], consistent[i + 1], t_keys[i + 1], u)
-    close(q, expected_q, np.float64, np.ones(300), 4)
-    close(tr, expected_t, np.float64, np.full(300, np.max(size(t_keys))), 8)
+    np.testing.assert_array_equal(q, expected_q)  # the segment ufunc's own results
+    np.testing.assert_array_equal(tr, expected_t)
     # and SciPy's screw motion between the keys
     tf1, tf2 = rigid(consistent[i], t_keys[i]), rigid(consistent[i + 1], t_keys[i + 1])
     scipy_q, scipy_t = components(tf1 * RigidTransform.from_exp_coords(u[:, None] * (tf1.inv() * tf2).as_exp_coords()))
@@ -401,3 +402,15 @@ def test_interpolate_poses_is_lazy_on_dask(rng):
         assert all(isinstance(x, da.Array) for x in lazy)
         for got, e in zip(lazy, expected):
             np.testing.assert_array_equal(got.compute(), e)
+
+
+def test_interpolate_poses_on_a_long_track_matches_the_numpy_reference(rng):
+    # enough keys and queries for the track's bucket table (loops/track.hpp)
+    times, q_keys, t_keys = pose_track(rng, 300)
+    t = np.sort(rng.uniform(times[0] - 1, times[-1] + 1, 2000))
+    for method in ["sclerp", "slerp"]:
+        got_q, got_t = qk.interpolate_poses(times, q_keys, t_keys, t, method=method)
+        with np.errstate(invalid="ignore"):
+            expected_q, expected_t = ref.interpolate_poses(times, q_keys, t_keys, t, method)
+        close(got_q, expected_q, np.float64, np.ones(len(t)), 16)
+        close(got_t, expected_t, np.float64, np.full(len(t), np.max(size(t_keys))), 64)

@@ -18,13 +18,12 @@
 #include <memory>
 #include <new>
 #include <string>
-#include <tuple>
 #include <type_traits>
 
 #include "loops/adapters.hpp"
 #include "loops/fp_flags.hpp"
 #include "loops/sequence.hpp"
-#include "quatkit/pose.hpp"
+#include "quatkit/algebra.hpp"
 #include "quatkit/track_search.hpp"
 
 namespace quatkit::loops {
@@ -259,42 +258,88 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
 };
 
 // A keyframe track of poses: times (n), rotation keys (n, 4) and translation keys
-// (n, 3), and the query time, to a pose: "(n),(n,4),(n,3),()->(4),(3)". Each query is
-// located as in track_gufunc (the same search, table and rules: locate) and its segment
-// evaluated by Segment(q[i], t[i], q[i + 1], t[i + 1], u), a pose kernel (sclerp, or
-// slerp_and_lerp), query by query (the segment's scalar code, not a block through its
-// vectorised loop); a query held at an end gives the key's unit rotation and its
-// translation, a NaN query or an empty track NaN.
-template <auto Segment, class T> struct pose_track_gufunc {
+// (n, 3), and the query time, to a pose: "(n),(n,4),(n,3),()->(4),(3)". track_gufunc's
+// passes for a pose segment kernel (sclerp, slerp_and_lerp: (4),(3),(4),(3),()->(4),(3)):
+// each block of queries located by the same search and table (locate), the keys
+// around each gathered, the block evaluated through the segment ufunc's own loop, and
+// each pose written, or for a query held at an end the key's unit rotation and its
+// translation, for a NaN query or an empty track NaN. A query's result is what the
+// segment ufunc gives for its keys and local time.
+template <class Segment> struct pose_track_gufunc {
+  using T = typename gufunc<Segment>::scalar;
   using scalar = T;
   static constexpr int nin = 4, nout = 2, nargs = 6;
   // Core strides in steps[nargs:]: times (n); q keys (n, 4); t keys (n, 3); q out (4); t out (3).
   static constexpr int q_core = 1, t_core = 3, q_out_core = 5, t_out_core = 6;
   static constexpr index_t block = 256;
+  static_assert(gufunc<Segment>::nin == 5 && gufunc<Segment>::nout == 2);
   static std::string signature() { return "(n),(n,4),(n,3),()->(4),(3)"; }
 
   static void loop(char** args, const index_t* dims, const index_t* steps, void*) {
     with_track_search<T>(args, dims, steps, nargs, [&](auto search) {
       const index_t n = dims[1];
       parallel_for(dims[0], block, [&](index_t begin, index_t end) {
-        for (index_t k = begin; k < end; ++k) one(args, k, n, steps, search);
+        for (index_t k0 = begin; k0 < end; k0 += block) run_block(args, k0, std::min(block, end - k0), n, steps, search);
       });
     });
   }
 
  private:
-  template <class Search> static void one(char** args, index_t k, index_t n, const index_t* steps, Search search) {
-    const sequence<T> times(args[0] + k * steps[0], n, steps[nargs], nullptr);
-    const sequence<quat<T>> q(args[1] + k * steps[1], n, steps[nargs + q_core], steps + nargs + q_core + 1);
-    const sequence<vec3<T>> t(args[2] + k * steps[2], n, steps[nargs + t_core], steps + nargs + t_core + 1);
-    const track_position<T> at = locate(times, n, get<T>(args[3] + k * steps[3]), [&](T u) { return search.find(times, u); });
-    pose<T> r{nan_quat<T>(), nan_vec3<T>()};
-    if (at.place == track_place::segment)
-      r = Segment(q[at.i], t[at.i], q[at.i + 1], t[at.i + 1], at.u);
-    else if (at.place != track_place::none)
-      r = pose<T>{normalize(q[at.i]), t[at.i]};
-    strided<quat<T>>::store(args[4] + k * steps[4], steps + nargs + q_out_core, std::get<0>(r));
-    strided<vec3<T>>::store(args[5] + k * steps[5], steps + nargs + t_out_core, std::get<1>(r));
+  template <class V> static sequence<V> keys_of(char** args, index_t k, index_t n, const index_t* steps, int arg, int core) {
+    return {args[arg] + k * steps[arg], n, steps[nargs + core], steps + nargs + core + 1};
+  }
+
+  template <class Search>
+  static void run_block(char** args, index_t k0, index_t m, index_t n, const index_t* steps, Search search) {
+    alignas(64) T q_around[2][4 * block];  // the keys around each query: q[i], q[i + 1]; t[i], t[i + 1]
+    alignas(64) T t_around[2][3 * block];
+    alignas(64) T local[block];
+    alignas(64) T q_result[4 * block];
+    alignas(64) T t_result[3 * block];
+    track_position<T> at[block];
+
+    for (index_t j = 0; j < m; ++j) {
+      const index_t k = k0 + j;
+      const sequence<T> times(args[0] + k * steps[0], n, steps[nargs], nullptr);
+      at[j] = locate(times, n, get<T>(args[3] + k * steps[3]), [&](T u) { return search.find(times, u); });
+    }
+    for (index_t j = 0; j < m; ++j) {
+      const index_t k = k0 + j;
+      const bool on_segment = at[j].place == track_place::segment;
+      // Off a segment: placeholders the segment kernel evaluates without a flag; the result is replaced.
+      const sequence<quat<T>> q = keys_of<quat<T>>(args, k, n, steps, 1, q_core);
+      const sequence<vec3<T>> t = keys_of<vec3<T>>(args, k, n, steps, 2, t_core);
+      for (int side = 0; side < 2; ++side) {
+        layout<quat<T>>::store(q_around[side] + 4 * j, on_segment ? q[at[j].i + side] : identity_quat<T>());
+        layout<vec3<T>>::store(t_around[side] + 3 * j, on_segment ? t[at[j].i + side] : vec3<T>(T(0)));
+      }
+      local[j] = on_segment ? at[j].u : T(0);
+    }
+
+    // The segment ufunc's own loop over the packed block: (4),(3),(4),(3),()->(4),(3).
+    char* segment_args[7] = {reinterpret_cast<char*>(q_around[0]), reinterpret_cast<char*>(t_around[0]),
+                             reinterpret_cast<char*>(q_around[1]), reinterpret_cast<char*>(t_around[1]),
+                             reinterpret_cast<char*>(local),       reinterpret_cast<char*>(q_result),
+                             reinterpret_cast<char*>(t_result)};
+    constexpr index_t e = sizeof(T);
+    // Outer strides of the 7 operands, then the core stride of each core dimension (none for u).
+    const index_t segment_steps[13] = {4 * e, 3 * e, 4 * e, 3 * e, e, 4 * e, 3 * e, e, e, e, e, e, e};
+    const index_t count = m;
+    gufunc<Segment>::loop(segment_args, &count, segment_steps, nullptr);
+
+    for (index_t j = 0; j < m; ++j) {
+      const index_t k = k0 + j;
+      quat<T> rq = layout<quat<T>>::load(q_result + 4 * j);
+      vec3<T> rt = layout<vec3<T>>::load(t_result + 3 * j);
+      if (at[j].place == track_place::none) {
+        rq = nan_quat<T>(), rt = nan_vec3<T>();
+      } else if (at[j].place != track_place::segment) {
+        rq = normalize(keys_of<quat<T>>(args, k, n, steps, 1, q_core)[at[j].i]);
+        rt = keys_of<vec3<T>>(args, k, n, steps, 2, t_core)[at[j].i];
+      }
+      strided<quat<T>>::store(args[4] + k * steps[4], steps + nargs + q_out_core, rq);
+      strided<vec3<T>>::store(args[5] + k * steps[5], steps + nargs + t_out_core, rt);
+    }
   }
 };
 
