@@ -14,13 +14,15 @@ is (..., 8): the real part ``[x, y, z, w]``, then the dual part ``½ [t, 0] ⊗ 
 from __future__ import annotations
 
 import functools
-from typing import TYPE_CHECKING, Any, Mapping, overload
+from typing import TYPE_CHECKING, Any, Literal, Mapping, cast, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call, holds_dask, raw_first
+from ._dispatch import call, holds_dask, raw_first, variants
+from ._sequence import apart_from_out
+from .interpolation import _consistent_hemispheres, _increasing_times, _track_arrays, _track_lazily
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -37,6 +39,11 @@ __all__ = [
     "to_dual_quaternion",
     "from_dual_quaternion",
     "normalize_dual_quaternion",
+    "pose_exp",
+    "pose_log",
+    "pose_power",
+    "sclerp",
+    "interpolate_poses",
 ]
 
 
@@ -374,6 +381,294 @@ def normalize_dual_quaternion(dq: ArrayLike, **kwargs: Unpack[UFuncKeywords]) ->
     array([0. , 0. , 0. , 1. , 0.5, 1. , 1.5, 0. ])
     """
     return call("normalize_dual_quaternion", _core.normalize_dual_quaternion, dq, **kwargs)
+
+
+
+@overload
+def pose_exp(xi: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def pose_exp(xi: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]: ...
+@raw_first(_core.pose_exp)
+def pose_exp(xi: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]:
+    """Poses ``(q, t)`` of exponential coordinates ``xi = [ω, ρ]``, ``q`` unit with ``w >= 0``.
+
+    The SE(3) exponential, SciPy's ``RigidTransform.from_exp_coords``: ``q`` is
+    :func:`~quatkit.from_rotvec` of the rotation vector ``ω`` and
+    ``t = V(ω) ρ``, ``V = I + (1 − cos θ)/θ² W + (θ − sin θ)/θ³ W²`` with ``θ = |ω|``
+    and ``W x = ω × x``: the pose reached by moving along the screw of ``ξ`` for unit
+    time. Accurate at every ``θ`` (series near zero, where ``t → ρ``); ``ω`` of any
+    length is taken, beyond a half turn too.
+
+    Parameters
+    ----------
+    xi : array_like, shape (..., 6)
+        The rotation vector ``ω``, then the translational part ``ρ`` (not ``t``).
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``axes``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+    t : ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q, t = qk.pose_exp([0.0, 0.0, np.pi, 1.0, 0.0, 2.0])  # half a turn of a screw along z
+    >>> q.round(12) + 0.0, t.round(12) + 0.0
+    (array([0., 0., 1., 0.]), array([0.        , 0.63661977, 2.        ]))
+    """
+    return call("pose_exp", _core.pose_exp, xi, **kwargs)
+
+
+@overload
+def pose_log(q: NDArray[FloatT], t: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
+@overload
+def pose_log(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.pose_log)
+def pose_log(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
+    """Exponential coordinates ``[ω, ρ]`` of poses: the SE(3) logarithm, ``|ω| <= π``.
+
+    SciPy's ``RigidTransform.as_exp_coords``: ``ω`` is :func:`~quatkit.to_rotvec` of
+    ``q`` (its bits; ``q`` and ``-q`` agree) and ``ρ = V(ω)⁻¹ t`` (see
+    :func:`pose_exp`), ``V⁻¹ = I − ½ W + (1 − (θ/2) cot(θ/2))/θ² W²``. Accurate from
+    zero rotation (series) up to and at a half turn; ``pose_exp(pose_log(q, t))`` is the
+    pose and ``pose_log(pose_exp(xi))`` is ``xi`` for ``|ω| < π``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Rotations ``[x, y, z, w]``, any norm.
+    t : array_like, shape (..., 3)
+        Translations; leading axes broadcast against those of ``q``.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+
+    Returns
+    -------
+    ndarray, shape (..., 6)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> qk.pose_log([0.0, 0.0, 0.0, 1.0], [1.0, 2.0, 3.0])  # a translation alone
+    array([0., 0., 0., 1., 2., 3.])
+    >>> xi = np.array([0.1, -0.2, 0.3, 1.0, 2.0, 3.0])
+    >>> bool(np.allclose(qk.pose_log(*qk.pose_exp(xi)), xi, rtol=0, atol=1e-15))
+    True
+    """
+    return call("pose_log", _core.pose_log, q, t, **kwargs)
+
+
+@overload
+def pose_power(
+    q: NDArray[FloatT], t: NDArray[FloatT], n: NDArray[FloatT] | float, **kwargs: Unpack[KeepDtype]
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def pose_power(
+    q: ArrayLike, t: ArrayLike, n: ArrayLike, **kwargs: Unpack[UFuncKeywords]
+) -> tuple[FloatArray, FloatArray]: ...
+def pose_power(
+    q: ArrayLike, t: ArrayLike, n: ArrayLike, **kwargs: Unpack[UFuncKeywords]
+) -> tuple[FloatArray, FloatArray]:
+    """Powers ``exp(n log(q, t))`` of poses: ``n`` times the motion along their screw.
+
+    SciPy's ``RigidTransform ** n``, computed as :func:`pose_exp` of ``n`` times
+    :func:`pose_log`, so ``q`` has ``w >= 0``, for all but three exact cases: ``n = 0``
+    gives the identity ``([0, 0, 0, 1], [0, 0, 0])``, ``n = 1`` the pose as given (its
+    ``q``, norm and sign included) and ``n = -1`` :func:`invert_pose`'s bits. A NaN in
+    the pose or in ``n`` gives a NaN pose whatever ``n``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Rotations ``[x, y, z, w]``, any norm.
+    t : array_like, shape (..., 3)
+        Translations.
+    n : array_like, shape (...)
+        Exponents, any real; leading axes of all three broadcast.
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``axes``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+    t : ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q, t = qk.pose_exp([0.0, 0.0, np.pi / 2, 0.0, 0.0, 1.0])  # a quarter turn, 1 up
+    >>> q2, t2 = qk.pose_power(q, t, 2.0)
+    >>> bool(np.allclose(q2, [0, 0, 1, 0]) and np.allclose(t2, [0, 0, 2]))
+    True
+    >>> [bool(np.array_equal(a, b)) for a, b in zip(qk.pose_power(q, t, -1.0), qk.invert_pose(q, t))]
+    [True, True]
+    """
+    return call("pose_power", _core.pose_power, q, t, n, **kwargs)
+
+
+@overload
+def sclerp(
+    q1: NDArray[FloatT],
+    t1: NDArray[FloatT],
+    q2: NDArray[FloatT],
+    t2: NDArray[FloatT],
+    s: NDArray[FloatT] | float,
+    **kwargs: Unpack[KeepDtype],
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def sclerp(
+    q1: ArrayLike, t1: ArrayLike, q2: ArrayLike, t2: ArrayLike, s: ArrayLike, **kwargs: Unpack[UFuncKeywords]
+) -> tuple[FloatArray, FloatArray]: ...
+def sclerp(
+    q1: ArrayLike, t1: ArrayLike, q2: ArrayLike, t2: ArrayLike, s: ArrayLike, **kwargs: Unpack[UFuncKeywords]
+) -> tuple[FloatArray, FloatArray]:
+    """Screw linear interpolation (Kavan et al. 2006) from pose 1 (``s = 0``) to pose 2 (``s = 1``).
+
+    Constant-speed motion along the screw taking pose 1 to pose 2, on the shorter arc:
+    ``compose_poses(pose1, pose_power(compose_poses(invert_pose(pose1), pose2), s))``
+    with ``q1`` and ``q2`` taken as unit and ``q2`` flipped to ``q1``'s hemisphere. The
+    rotation part is :func:`~quatkit.slerp`'s path, the translation follows the screw's
+    helix (not a line). ``q`` is unit and stays in ``q1``'s hemisphere (no ``w >= 0``
+    rule); ``s = 0`` gives ``(q1 / |q1|, t1)`` exactly. ``s`` outside [0, 1]
+    extrapolates along the same screw.
+
+    Parameters
+    ----------
+    q1, t1 : array_like, shapes (..., 4) and (..., 3)
+        The pose at ``s = 0``.
+    q2, t2 : array_like, shapes (..., 4) and (..., 3)
+        The pose at ``s = 1``.
+    s : array_like, shape (...)
+        Interpolation parameters; leading axes of all five broadcast.
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``axes``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+    t : ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> half_turn_z = [0.0, 0.0, 1.0, 0.0]
+    >>> q, t = qk.sclerp([0.0, 0, 0, 1], [1.0, 0, 0], half_turn_z, [-1.0, 0, 2], 0.5)
+    >>> q.round(12), t.round(12) + 0.0  # a quarter turn and half the rise: the helix about z
+    (array([0.        , 0.        , 0.70710678, 0.70710678]), array([0., 1., 1.]))
+    """
+    return call("sclerp", _core.sclerp, q1, t1, q2, t2, s, **kwargs)
+
+
+
+_POSE_TRACKS = variants(
+    "interpolate_poses", "method", {"sclerp": _core.track_sclerp, "slerp": _core.track_slerp_and_lerp}
+)
+
+
+@overload
+def interpolate_poses(
+    times: NDArray[FloatT],
+    q_keys: NDArray[FloatT],
+    t_keys: NDArray[FloatT],
+    t: NDArray[FloatT] | float,
+    *,
+    method: Literal["sclerp", "slerp"] = ...,
+    **kwargs: Unpack[KeepDtype],
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def interpolate_poses(
+    times: ArrayLike,
+    q_keys: ArrayLike,
+    t_keys: ArrayLike,
+    t: ArrayLike,
+    *,
+    method: Literal["sclerp", "slerp"] = ...,
+    **kwargs: Unpack[UFuncKeywords],
+) -> tuple[FloatArray, FloatArray]: ...
+def interpolate_poses(
+    times: ArrayLike,
+    q_keys: ArrayLike,
+    t_keys: ArrayLike,
+    t: ArrayLike,
+    *,
+    method: Literal["sclerp", "slerp"] = "sclerp",
+    **kwargs: Unpack[UFuncKeywords],
+) -> tuple[FloatArray, FloatArray]:
+    """A keyframe track of poses: the pose at times ``t`` through the keys ``(q_keys, t_keys)`` at ``times``.
+
+    :func:`~quatkit.interpolate`'s rules, for poses: the rotation keys' hemispheres are
+    made consistent once (each key negated where needed so that neighbours have
+    non-negative dot products; the pose does not change), each query finds its
+    segment by the same search, queries outside ``[times[0], times[-1]]`` hold the end
+    keys (the unit rotation and the translation), and a NaN query gives a NaN pose.
+    ``times`` are checked as the kernel sees them, in the loop's dtype. With a dask
+    array among the arguments the result is a pair of dask arrays, computed per chunk
+    of ``t``.
+
+    Parameters
+    ----------
+    times : array_like, shape (K,)
+        Finite, strictly increasing key times.
+    q_keys : array_like, shape (K, 4)
+        The rotations at those times, any non-zero norm and any signs.
+    t_keys : array_like, shape (K, 3)
+        The translations at those times.
+    t : array_like, any shape
+        Query times: ``±inf`` gives the end keys, NaN gives NaN (with no warning).
+    method : {"sclerp", "slerp"}
+        Per segment: :func:`sclerp`, the constant-speed screw motion between the keys,
+        or :func:`~quatkit.slerp` of the rotations with the translation moved linearly,
+        ``t1 (1 − s) + t2 s`` (the common robotics choice).
+    **kwargs
+        numpy ufunc keywords for the queries (``out`` is a pair of arrays, ``dtype``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape t.shape + (4,)
+        Unit quaternions, signs continuous along the track.
+    t : ndarray, shape t.shape + (3,)
+
+    Raises
+    ------
+    ValueError
+        If ``times`` is not finite and strictly increasing in the loop's dtype, the
+        shapes do not fit, or ``method`` is not one of the two.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q_keys = qk.from_rotvec([[0.0, 0, 0], [0, 0, np.pi]])
+    >>> t_keys = [[1.0, 0, 0], [-1.0, 0, 2]]
+    >>> q, t = qk.interpolate_poses([0.0, 2.0], q_keys, t_keys, [1.0, 5.0])
+    >>> t.round(12) + 0.0  # halfway along the helix about z, then the last key held
+    array([[ 0.,  1.,  1.],
+           [-1.,  0.,  2.]])
+    >>> q, t = qk.interpolate_poses([0.0, 2.0], q_keys, t_keys, 1.0, method="slerp")
+    >>> t
+    array([0., 0., 1.])
+    """
+    track = _POSE_TRACKS.pick(method)
+    times_array, (q_array, t_array) = _track_arrays("interpolate_poses", times, {"q_keys": (q_keys, 4), "t_keys": (t_keys, 3)})
+    operands = (times_array, q_array, t_array, t)
+    if holds_dask(times_array, q_array, t_array):  # (a dask `t` alone goes lazy in the track's call)
+        arguments = {"times": times_array, "q_keys": q_array, "t_keys": t_array, "t": t}
+        function = functools.partial(interpolate_poses, method=method)
+        signature = "(n),(n,4),(n,3),()->(4),(3)"
+        lazy: tuple[FloatArray, FloatArray] = _track_lazily(
+            "interpolate_poses", function, track, signature, arguments, operands, kwargs
+        )
+        return lazy
+    times_array = _increasing_times("interpolate_poses", track, times_array, operands, kwargs)
+    consistent = _consistent_hemispheres(q_array)
+    pose = call("interpolate_poses", track, *apart_from_out((times_array, consistent, t_array, t), kwargs), **kwargs)
+    return cast("tuple[FloatArray, FloatArray]", pose)  # the track's two outputs (a ufunc picked from the table)
 
 
 # ------------------------------------------------- the last row of a matrix
