@@ -304,10 +304,17 @@ def sclerp_along(times, q_keys, t_keys, t):
     return sclerp(q_keys[i], t_keys[i], q_keys[i + 1], t_keys[i + 1], u)
 
 
+def _scipy_sclerp_along(times, q_keys, t_keys, t):
+    """SciPy has no track of poses: its screw motion between the bracketing keys."""
+    i, u = _segments(np.asarray(times), np.asarray(t))
+    return _scipy_sclerp(q_keys[i], t_keys[i], q_keys[i + 1], t_keys[i + 1], u)
+
+
 class PoseTrack(Case):
     name, kernel = "interpolate_poses (K = N/10)", "track_sclerp"
     target, rotation_valued = "transcendental", True
     baseline = staticmethod(sclerp_along)
+    peers = scipy_peer(_scipy_sclerp_along) if RigidTransform is not None else []
 
     def inputs(self, s):
         times, q_keys, t = _track(s)
