@@ -25,6 +25,10 @@
 #include "loops/track.hpp"
 #include "quatkit/interpolate.hpp"
 #include "quatkit/motion.hpp"
+#include "quatkit/pose_mean.hpp"
+// skinning: a shared bone table indexed per vertex
+#include "loops/bones.hpp"
+#include "quatkit/skin.hpp"
 
 namespace py = pybind11;
 
@@ -73,6 +77,18 @@ template <auto KernelF, auto KernelD>
 ufunc_row sequence_row(const char* name, const char* arguments, const char* doc) {
   return row_of<quatkit::loops::sequence_gufunc<KernelF>, quatkit::loops::sequence_gufunc<KernelD>>(name, arguments,
                                                                                                     doc);
+}
+
+// A skinning row (loops/bones.hpp): float32 and float64 loops whose bone-index
+// operand is npy_intp in both.
+template <template <class> class Kernel>
+ufunc_row bones_row(const char* name, const char* arguments, const char* doc) {
+  using F = quatkit::loops::bones_gufunc<Kernel<float>, float>;
+  using D = quatkit::loops::bones_gufunc<Kernel<double>, double>;
+  ufunc_row r = row_of<F, D>(name, arguments, doc);
+  r.types[F::index_operand] = NPY_INTP;
+  r.types[F::nargs + D::index_operand] = NPY_INTP;
+  return r;
 }
 
 #define QK_SEQUENCE_ROW(kernel, arguments, doc) \
@@ -181,6 +197,13 @@ std::deque<ufunc_row>& table() {
       QK_ROW(to_dual_quaternion, "q, t", "Unit dual quaternions [q̂ | ½ [t, 0] ⊗ q̂] (8) of poses."),
       QK_ROW(from_dual_quaternion, "dq", "Poses (w >= 0) of dual quaternions (8), any non-zero real part."),
       QK_ROW(normalize_dual_quaternion, "dq", "Dual quaternions with a unit real part and a dual part orthogonal to it."),
+      // pose_mean.hpp
+      QK_SEQUENCE_ROW(mean_pose, "q, t, weights", "Mean of n poses: the chordal L2 mean rotation, the weighted mean translation."),
+      // skin.hpp
+      bones_row<quatkit::dual_quaternion_skin_kernel>("skin", "q, t, bones, weights, points",
+                                                      "Dual-quaternion linear blending of bone poses at points."),
+      bones_row<quatkit::linear_skin_kernel>("skin_linear", "q, t, bones, weights, points",
+                                             "Linear blend skinning Σ w (rotate(q, p) + t) / Σ w at points."),
       // euler.hpp: 6 Tait–Bryan, then 6 proper sequences, each extrinsic and intrinsic
       QK_EULER(x, y, z, X, Y, Z), QK_EULER(x, z, y, X, Z, Y), QK_EULER(y, x, z, Y, X, Z),
       QK_EULER(y, z, x, Y, Z, X), QK_EULER(z, x, y, Z, X, Y), QK_EULER(z, y, x, Z, Y, X),

@@ -324,7 +324,12 @@ NOT_ARRAY_FUNCTIONS = frozenset(
 #: Every public array function: SIGNATURES' rows (no options) and VARIANTS' rows. The
 #: contract sweeps run over all of it; every name of ``quatkit.__all__`` is a row's
 #: function or in NOT_ARRAY_FUNCTIONS.
-REGISTRY = {name: Public(name, SIGNATURES[name], OUTPUTS[name], {}) for name in SIGNATURES}
+#: Options under which a function's call is its ufunc's gufunc call: ``mean_pose``
+#: averages over every batch axis by default (SciPy's rule), and over the last one, as
+#: its ufunc's sequence axis n, with ``axis=-1``.
+AS_GUFUNC = {"mean_pose": {"axis": -1}}
+
+REGISTRY = {name: Public(name, SIGNATURES[name], OUTPUTS[name], AS_GUFUNC.get(name, {})) for name in SIGNATURES}
 REGISTRY.update(VARIANTS)
 
 #: Length given to a sequence core dimension (a string in a core shape) by default.
@@ -343,18 +348,72 @@ def _track(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
     return [times, quats(rng, SEQUENCE_LENGTH), rng.uniform(0.0, times[-1] + 1.0, size=lead)]
 
 
+def _skinning(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
+    """A table of SEQUENCE_LENGTH bone poses ``q`` (b, 4), ``t`` (b, 3), and vertices of
+    shape ``lead``, each with SEQUENCE_LENGTH integer ``bones`` indexing the table,
+    non-negative ``weights`` and a rest point."""
+    b = k = SEQUENCE_LENGTH
+    return [
+        quats(rng, b),
+        vectors(rng, b),
+        rng.integers(0, b, size=lead + (k,)),
+        rng.uniform(0.0, 2.0, size=lead + (k,)),
+        vectors(rng, lead),
+    ]
+
+
 #: Samplers of valid arguments for functions that need more than the generic ones
-#: below (increasing times, points in a disk, ...): ``name -> f(rng, lead) -> list``.
-SAMPLERS: dict = {"interpolate": _track}
+#: below (increasing times, points in a disk, indices into a table, ...): ``name ->
+#: f(rng, lead) -> list``. An integer sample (indices) stays integer in every dtype.
+SAMPLERS: dict = {"interpolate": _track, "skin": _skinning}
 
 #: Arguments that are one value for the whole call, not a batch: a keyframe track is
-#: one track for all its queries, so only ``t`` carries the leading shape.
-UNBATCHED = {"interpolate": frozenset({"times", "keys"})}
+#: one track for all its queries, so only ``t`` carries the leading shape; a skinned
+#: mesh has one bone table for all its vertices.
+UNBATCHED = {"interpolate": frozenset({"times", "keys"}), "skin": frozenset({"q", "t"})}
 
 
 def batched(row: Public) -> list[int]:
     """The indices of ``row``'s arguments that carry the batch: all but the UNBATCHED."""
     return [i for i, arg in enumerate(row.arguments) if arg not in UNBATCHED.get(row.name, ())]
+
+
+def spoilable(row: Public) -> list[int]:
+    """The batched arguments that may hold NaN and extreme values: all but INDICES."""
+    return [i for i in batched(row) if not is_index(row, i)]
+
+
+#: Functions whose result over no items is defined, not NaN (their family tests check
+#: it): a vertex with no bone influences is skinned to where it is.
+DEFINED_WHEN_EMPTY = frozenset({"skin"})
+
+
+#: Arguments that are integer indices (into a table another argument holds): sampled
+#: valid by the function's SAMPLERS entry, kept integer whatever the dtype swept, never
+#: spoiled with floats, NaN or extreme values, and refused with a TypeError of their own
+#: (``index_dtype_message``) when not of an integer dtype.
+INDICES = {"skin": frozenset({"bones"})}
+
+
+def is_index(row: "Public", arg: str | int) -> bool:
+    """Whether argument ``arg`` (a name or a position) of ``row`` is one of INDICES."""
+    name = arg if isinstance(arg, str) else list(row.arguments)[arg]
+    return name in INDICES.get(row.name, ())
+
+
+def index_dtype_message(row: "Public", arg: str, shown: str) -> str:
+    """The TypeError's message for index argument ``arg`` of dtype ``shown``."""
+    return f"{row.name}: `{arg}` must be an integer array (bone indices), got {shown}"
+
+
+def filled(row: "Public", arg: str | int, shape: tuple[int, ...], value: float = 1.0) -> np.ndarray:
+    """An array of ``shape`` full of ``value``: integer for INDICES (bone 0 for 1.0)."""
+    return np.full(shape, int(value) if is_index(row, arg) else value)
+
+
+def cast_args(row: "Public", args: list, dtype) -> list:
+    """``args`` cast to ``dtype``, but for INDICES, which stay as they are."""
+    return [a if is_index(row, i) else np.asarray(a).astype(dtype) for i, a in enumerate(args)]
 
 
 #: Arguments whose valid values are non-negative: the generic sampler's values of
@@ -401,7 +460,7 @@ def valid_args(rng: np.random.Generator, public: Public, lead: tuple[int, ...] =
     (scalars, 2-D points) uniform in [-2, 2] (in [0, 2] for NON_NEGATIVE names).
     """
     if public.name in SAMPLERS:
-        return [np.asarray(a, dtype) for a in SAMPLERS[public.name](rng, lead)]
+        return [a if a.dtype.kind in "iu" else a.astype(dtype) for a in map(np.asarray, SAMPLERS[public.name](rng, lead))]
     args = []
     for name, core in public.arguments.items():
         core = concrete(core)

@@ -22,6 +22,8 @@ from conftest import (
     batched,
     call,
     concrete,
+    filled,
+    is_index,
     one_or_tuple,
     overlapping_layouts,
     quats,
@@ -75,12 +77,16 @@ def test_operands_broadcast_over_many_blocks_give_the_same_bits(key, rng, dtype)
     # contiguous copies.
     row = REGISTRY[key]
     cores = [concrete(c) for c in row.arguments.values()]
-    count = len(cores)
+    indices = batched(row)
     for n in (16, 65, 257, 1000):
-        for subset in range(1, 2**count - 1):
+        for subset in range(1, 2 ** len(indices) - 1):
             args = valid_args(rng, row, (n,), dtype)
-            args = [a[0] if subset >> i & 1 else a for i, a in enumerate(args)]
-            full = [np.ascontiguousarray(np.broadcast_to(a, (n,) + c)) for a, c in zip(args, cores)]
+            picked = {i for bit, i in enumerate(indices) if subset >> bit & 1}
+            args = [a[0] if i in picked else a for i, a in enumerate(args)]
+            full = [
+                np.ascontiguousarray(np.broadcast_to(a, (n,) + c)) if i in indices else a
+                for i, (a, c) in enumerate(zip(args, cores))
+            ]
             for g, e in zip(as_tuple(row(*args)), as_tuple(row(*full))):
                 np.testing.assert_array_equal(g, e)
 
@@ -177,7 +183,7 @@ def test_out_untouched_when_the_call_fails(key, rng):
     for index, core in enumerate(row.arguments.values()):
         core = concrete(core)
         if core:
-            refused(with_arg(args, index, np.ones((5,) + core[:-1] + (core[-1] + 1,))), ValueError)
+            refused(with_arg(args, index, filled(row, index, (5,) + core[:-1] + (core[-1] + 1,))), ValueError)
         refused(with_arg(args, index, args[index].astype(complex)), TypeError)
         refused(with_arg(args, index, args[index][:3]), ValueError)  # loop shape (3,) against out's (5,)
     refused([a.astype(np.int64) for a in args], TypeError, casting="no")
@@ -188,6 +194,7 @@ OVERLAPS = [
     (key, index, k)
     for key, row in REGISTRY.items()
     for index in range(len(row.arguments))
+    if not is_index(row, index)  # an integer input never shares memory with a float out
     for k in range(len(row.outputs))
 ]
 

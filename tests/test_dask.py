@@ -18,7 +18,7 @@ import pytest
 
 import quatkit as qk
 import quatkit._dispatch as dispatch
-from conftest import DTYPES, FUNCTIONS, OUTPUTS, SIGNATURES, quats, sample_args, vectors
+from conftest import DTYPES, FUNCTIONS, OUTPUTS, REGISTRY, SIGNATURES, batched, cast_args, quats, sample_args, vectors
 
 da = pytest.importorskip("dask.array", reason="dask is optional: pip install 'quatkit[dask]'")
 
@@ -79,7 +79,7 @@ def test_holds_dask_looks_only_at_dask_arrays():
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 @pytest.mark.parametrize("name", FUNCTIONS)
 def test_every_function_on_dask_arrays_matches_numpy(name, dtype, rng):
-    args = [a.astype(dtype) for a in sample_args(rng, name, (7, 5))]
+    args = cast_args(REGISTRY[name], sample_args(rng, name, (7, 5)), dtype)
     expected = getattr(qk, name)(*args)
     lazy = getattr(qk, name)(*[split(a) for a in args])
     for out, core in zip(as_tuple(lazy), OUTPUTS[name]):
@@ -92,7 +92,7 @@ def test_every_function_on_dask_arrays_matches_numpy(name, dtype, rng):
 def test_dask_mixed_with_numpy_lists_and_broadcasting(name, rng):
     """Only the last argument lazy, the others numpy with one element (broadcast) or lists."""
     args = sample_args(rng, name, (6,))
-    first = [a[0] for a in args[:-1]]
+    first = [a[0] if i in batched(REGISTRY[name]) else a for i, a in enumerate(args[:-1])]
     expected = getattr(qk, name)(*first, args[-1])
     assert_lazy_equal(getattr(qk, name)(*first, split(args[-1], 4)), expected)
     listed = [a.tolist() for a in first]

@@ -16,9 +16,13 @@ import quatkit as qk
 import reference as ref
 from conftest import (
     REGISTRY,
+    SAMPLERS,
     as_tuple,
     assert_close,
     defaults_to_none,
+    cast_args,
+    index_dtype_message,
+    is_index,
     one_or_tuple,
     quats,
     unit_quats,
@@ -58,6 +62,9 @@ def integer_args(row, dtype):
         shape = np.shape(value)
         return len(shape) == len(core) and all(isinstance(d, str) or d == s for d, s in zip(core, shape))
 
+    if row.name in SAMPLERS:  # valid values need the function's sampler: its integers cast
+        sampled = valid_args(np.random.default_rng(0), row, (2,))
+        return [a if is_index(row, i) else np.abs(np.round(a)).astype(dtype) for i, a in enumerate(sampled)]
     args = []
     for arg, c in row.arguments.items():
         args.append(np.array(values[arg] if arg in values and fits(values[arg], c) else by_core[c]).astype(dtype))
@@ -87,7 +94,7 @@ def test_loop_selection_follows_numpy_casting(key, in_dtype, loop_dtype):
     row = REGISTRY[key]
     args = integer_args(row, in_dtype)
     got = as_tuple(row(*args))
-    expected = as_tuple(row(*(a.astype(loop_dtype) for a in args)))
+    expected = as_tuple(row(*cast_args(row, args, loop_dtype)))
     for g, e in zip(got, expected):
         assert g.dtype == loop_dtype
         np.testing.assert_array_equal(g, e)
@@ -155,6 +162,8 @@ def test_non_real_dtype_names_function_argument_and_dtype(key, arg, shown, bad, 
     args = valid_args(rng, row, (2,))
     index = list(row.arguments).index(arg)
     message = f"{row.name}: `{arg}` must be a real number array (computed in float32 or float64), got {shown}"
+    if is_index(row, arg):
+        message = index_dtype_message(row, arg, shown)
     with pytest.raises(TypeError, match=re.escape(message) + "$"):
         row(*with_arg(args, index, bad(args[index].shape)))
 
@@ -169,8 +178,11 @@ def test_python_objects_that_are_no_numbers_raise_type_error_naming_the_argument
     values = [Decimal("1.5"), np.full(args[index].shape, Decimal("1.5"), object).tolist()]
     if not defaults_to_none(row, arg):
         values.append(None)
+    expected = index_dtype_message(row, arg, "object") if is_index(row, arg) else f"{row.name}: `{arg}` must be a real number array"
     for value in values:
-        with pytest.raises(TypeError, match=re.escape(f"{row.name}: `{arg}` must be a real number array")):
+        if is_index(row, arg) and value is None:
+            continue  # None is no array of indices: np.asarray makes it an object array too
+        with pytest.raises(TypeError, match=re.escape(expected)):
             row(*with_arg(args, index, value))
 
 
@@ -195,7 +207,9 @@ def test_longdouble_names_function_argument_and_dtype(key, arg, rng):
     row(*given.values())  # the float64 arguments are fine
     given[arg] = np.asarray(given[arg], np.longdouble)
     message = (
-        f"{row.name}: `{arg}` must be float32 or float64 (or a type that casts safely to them), got longdouble"
+        index_dtype_message(row, arg, str(np.dtype(np.longdouble)))
+        if is_index(row, arg)
+        else f"{row.name}: `{arg}` must be float32 or float64 (or a type that casts safely to them), got longdouble"
     )
     with pytest.raises(TypeError, match="^" + re.escape(message) + "$"):
         row(*given.values())

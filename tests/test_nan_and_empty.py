@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from conftest import (
+    DEFINED_WHEN_EMPTY,
     DTYPES,
     NON_NEGATIVE,
     REGISTRY,
@@ -24,9 +25,11 @@ from conftest import (
     concrete,
     defaults_to_none,
     emptied,
+    is_index,
     keep_checked,
     one_or_tuple,
     out_shapes,
+    spoilable,
     spoiled,
     valid_args,
     varying,
@@ -86,7 +89,7 @@ def test_empty_sequences_give_empty_paths_and_nan_reductions(key, lead, rng, dty
         assert [g.shape for g in got] == [lead + concrete(c, 0) for c in row.outputs]
         for g, c in zip(got, row.outputs):
             assert g.dtype == dtype
-            if not any(isinstance(d, str) for d in c):
+            if not any(isinstance(d, str) for d in c) and row.name not in DEFINED_WHEN_EMPTY:
                 assert np.isnan(g).all(), (key, g)
 
 
@@ -106,7 +109,7 @@ def test_nan_in_nan_out(key, rng, dtype):
     # conftest.CHECKED); the other rows of the batch are unaffected. (Values only: the
     # warning is the next test's business.)
     row = REGISTRY[key]
-    for index in batched(row):
+    for index in spoilable(row):
         args, clean = _with_nan_row(row, rng, dtype, index)
         with np.errstate(all="ignore"):
             got = as_tuple(row(*args))
@@ -122,7 +125,7 @@ def test_nan_input_raises_no_warning(key, rng, dtype):
     # filterwarnings), so the kernels' comparisons and rescaling must not raise it for
     # quiet NaN input, in a whole element or in a single component of each.
     row = REGISTRY[key]
-    for index in batched(row):
+    for index in spoilable(row):
         args, _ = _with_nan_row(row, rng, dtype, index)
         row(*args)
         row(*spoiled(row, valid_args(rng, row, (3,), dtype), index, np.nan, "one"))
@@ -157,6 +160,8 @@ def test_special_values_neither_crash_nor_hang(key, dtype, rng):
     for (index, arg), (label, value), mode in itertools.product(
         enumerate(row.arguments), special_values(dtype).items(), ("all", "one")
     ):
+        if is_index(row, arg):
+            continue  # integers: test_dtypes.py refuses floats there
         bad = spoiled(row, args, index, value, mode)
         if arg in NON_NEGATIVE and value < 0:
             with pytest.raises(ValueError, match=f"^{row.name}: `{arg}` must be non-negative"):
@@ -183,7 +188,7 @@ def spoilt_large_batch(row, dtype, rng, n=20_000):
     rows = np.sort(rng.choice(n, 60, replace=False))
     values = list(special_values(dtype).values())
     spoilt = [a.copy() for a in args]
-    names, indices = list(row.arguments), batched(row)
+    names, indices = list(row.arguments), spoilable(row)
     for j, element in enumerate(rows):
         index = indices[j % len(indices)]
         a = spoilt[index].reshape(n, -1)

@@ -23,6 +23,7 @@ from conftest import (
     batched,
     concrete,
     emptied,
+    filled,
     one_or_tuple,
     sentinel_outs,
     valid_args,
@@ -91,7 +92,7 @@ SHAPE_CASES = [
 @pytest.mark.parametrize("key, arg, shape", SHAPE_CASES, ids=[f"{k}-{a}-{s}" for k, a, s in SHAPE_CASES])
 def test_wrong_core_shape_names_function_and_argument(key, arg, shape, rng):
     row = REGISTRY[key]
-    args = with_arg(valid_args(rng, row, ()), list(row.arguments).index(arg), np.ones(shape))
+    args = with_arg(valid_args(rng, row, ()), list(row.arguments).index(arg), filled(row, arg, shape))
     with pytest.raises(ValueError, match=shape_error(row, arg, shape)):
         row(*args)
 
@@ -119,12 +120,12 @@ def test_zero_size_core_dimensions(key, arg, shape, sequence, rng):
     index = list(row.arguments).index(arg)
     args = valid_args(rng, row, ())
     if sequence:  # an empty sequence in every argument along it: results of n = 0
-        args = with_arg(emptied(row, args), index, np.ones(shape))
+        args = with_arg(emptied(row, args), index, filled(row, arg, shape))
         lead = shape[: len(shape) - len(row.arguments[arg])]
         assert [g.shape for g in as_tuple(row(*args))] == [lead + concrete(c, 0) for c in row.outputs]
         return
     with pytest.raises(ValueError, match=shape_error(row, arg, shape)):
-        row(*with_arg(args, index, np.ones(shape)))
+        row(*with_arg(args, index, filled(row, arg, shape)))
 
 
 ARGUMENTS = [(key, arg) for key, row in REGISTRY.items() for arg in row.arguments]
@@ -141,7 +142,7 @@ def test_python_scalars_and_ragged_lists(key, arg, rng):
     args = valid_args(rng, row, ())
     if core and arg not in SCALAR_ALONG_N:  # a Python number where an array of core shape is wanted
         with pytest.raises(ValueError, match=shape_error(row, arg, ())):
-            row(*with_arg(args, index, 1.5))
+            row(*with_arg(args, index, filled(row, arg, (), 1.5)[()]))
     else:  # a Python number is a valid scalar argument (or the value of every item), computed as an array of it
         got, expected = row(*with_arg(args, index, 0.5)), row(*with_arg(args, index, np.full(core, 0.5)))
         for g, e in zip(as_tuple(got), as_tuple(expected)):

@@ -25,6 +25,7 @@ from conftest import (
     SIGNATURES,
     assert_same_results,
     call,
+    is_index,
     quats,
     sample_args,
     unit_quats,
@@ -50,7 +51,9 @@ def test_raw_ufunc_signature_and_loops(name):
     assert uf.signature == signature_of(name)
     assert uf.nin == len(SIGNATURES[name]) and uf.nout == len(OUTPUTS[name])
     # float32 loop first, then float64 (so numpy's casting rules pick the loop as for np.sin)
-    f, d = "f" * uf.nin + "->" + "f" * uf.nout, "d" * uf.nin + "->" + "d" * uf.nout
+    # (an index argument, conftest.INDICES, is npy_intp in both)
+    ins = [np.dtype(np.intp).char if is_index(REGISTRY[name], i) else "{}" for i in range(uf.nin)]
+    f, d = ("".join(ins).format(*c * uf.nin) + "->" + c * uf.nout for c in "fd")
     assert uf.types == [f, d]
 
 
@@ -66,7 +69,7 @@ def test_facade_function_exists_and_passes_through(name, rng):
     assert callable(func) and func.__doc__
     assert name in qk.__all__
     args = sample_args(rng, name, (3, 2))
-    assert_same_results(func(*args), getattr(qk.ufuncs, name)(*args))
+    assert_same_results(REGISTRY[name](*args), getattr(qk.ufuncs, name)(*args))
 
 
 def test_the_registry_has_a_row_for_every_public_function():

@@ -6,7 +6,8 @@
 //   T, vec3<T>, quat<T>                 is an input of core shape (), (3), (4)
 //   sequence<T>, sequence<vec3<T>>, ... is an input of core shape (n), (n,3), (n,4)
 //   sequence_out<quat<T>>, ...          is an output of core shape (n,4), ...
-// and a non-void return value is one more output (after the sequence_out ones). All
+// and a non-void return value is one more output (after the sequence_out ones), or one
+// output per member of a returned std::tuple (a pose: quat<T> and vec3<T>). All
 // sequences of one kernel share the one dimension n, so numpy checks that their
 // lengths agree. For example
 //   void integrate_path(quat<T>, sequence<vec3<T>>, sequence<T>, sequence_out<quat<T>>)
@@ -56,6 +57,20 @@ template <class V> struct operand<quatkit::sequence_out<V>> {
   static quatkit::sequence_out<V> make(char* p, index_t n, const index_t* cs) { return {p, n, cs[0], cs + 1}; }
 };
 
+// A kernel's return value as the tuple of its outputs: none for void, one for a value,
+// the members of a std::tuple.
+template <class R> struct results {
+  using type = std::tuple<R>;
+  static type wrap(R r) { return type(r); }
+};
+template <> struct results<void> {
+  using type = std::tuple<>;
+};
+template <class... R> struct results<std::tuple<R...>> {
+  using type = std::tuple<R...>;
+  static type wrap(std::tuple<R...> r) { return r; }
+};
+
 template <class F> struct function_parts;
 template <class R, class... A> struct function_parts<R (*)(A...)> {
   using result = R;
@@ -72,6 +87,8 @@ template <class F> struct sequence_signature {
   using result = typename parts::result;
   static constexpr int nparams = std::tuple_size_v<params>;
   static constexpr bool has_result = !std::is_void_v<result>;
+  using result_tuple = typename results<result>::type;
+  static constexpr int nresults = std::tuple_size_v<result_tuple>;
 
   template <std::size_t... I> static constexpr int count_outputs(std::index_sequence<I...>) {
     return (0 + ... + int(operand<std::tuple_element_t<I, params>>::is_output));
@@ -88,7 +105,7 @@ template <class F> struct sequence_signature {
   }
 
   using all = std::make_index_sequence<nparams>;
-  static constexpr int nout = count_outputs(all{}) + int(has_result);
+  static constexpr int nout = count_outputs(all{}) + nresults;
   static constexpr int nin = nparams - count_outputs(all{});
   static constexpr int nargs = nin + nout;
   static_assert(outputs_last(all{}), "sequence_out parameters come after every input");
@@ -100,7 +117,7 @@ template <class F> struct sequence_signature {
   static std::string signature() {
     std::string s = join_from<0>(std::make_index_sequence<nin>{}) + "->";
     std::string outs = join_from<nin>(std::make_index_sequence<nparams - nin>{});
-    if constexpr (has_result) outs += (outs.empty() ? "" : ",") + operand<result>::signature();
+    outs += join_results(std::make_index_sequence<nresults>{}, outs.empty());
     return s + outs;
   }
 
@@ -129,12 +146,24 @@ template <class F> struct sequence_signature {
     return (0 + ... + operand<std::tuple_element_t<I, params>>::core_ndim);
   }
   template <std::size_t K> static constexpr int core_offset() { return sum_core_ndim(std::make_index_sequence<K>{}); }
+  // Offset of result R's core strides: after every parameter's and the results' before R.
+  template <std::size_t... I> static constexpr int sum_result_core_ndim(std::index_sequence<I...>) {
+    return (0 + ... + operand<std::tuple_element_t<I, result_tuple>>::core_ndim);
+  }
+  template <std::size_t R> static constexpr int result_core_offset() {
+    return core_offset<nparams>() + sum_result_core_ndim(std::make_index_sequence<R>{});
+  }
 
  private:
   // The signatures of parameters First, First + 1, ..., comma-separated.
   template <std::size_t First, std::size_t... I> static std::string join_from(std::index_sequence<I...>) {
     std::string s;
     ((s += (I ? "," : ""), s += operand<std::tuple_element_t<First + I, params>>::signature()), ...);
+    return s;
+  }
+  template <std::size_t... R> static std::string join_results(std::index_sequence<R...>, bool first) {
+    std::string s;
+    ((s += (R || !first ? "," : ""), s += operand<std::tuple_element_t<R, result_tuple>>::signature()), ...);
     return s;
   }
 };
@@ -146,6 +175,8 @@ template <auto Kernel> struct sequence_gufunc : sequence_signature<decltype(Kern
   using base::has_result;
   using base::nargs;
   using base::nparams;
+  using base::nresults;
+  using typename base::result_tuple;
 
   // The ufunc inner loop: dims[0] outer iterations, then the size of each distinct
   // core dimension in the order of its first appearance in the signature (fixed sizes
@@ -170,14 +201,25 @@ template <auto Kernel> struct sequence_gufunc : sequence_signature<decltype(Kern
                         std::index_sequence<I...>) {
     for (index_t k = begin; k < end; ++k) {
       if constexpr (has_result) {
-        const result r = Kernel(operand<std::tuple_element_t<I, params>>::make(
-            args[I] + k * step[I], n, core + base::template core_offset<I>())...);
-        strided<result>::store(args[nargs - 1] + k * step[nargs - 1], core + base::template core_offset<nparams>(), r);
+        const result_tuple r = results<result>::wrap(Kernel(operand<std::tuple_element_t<I, params>>::make(
+            args[I] + k * step[I], n, core + base::template core_offset<I>())...));
+        store_results(args, k, step, core, r, std::make_index_sequence<nresults>{});
       } else {
         Kernel(operand<std::tuple_element_t<I, params>>::make(args[I] + k * step[I], n,
                                                                core + base::template core_offset<I>())...);
       }
     }
+  }
+
+  // The results go to the last nresults operands, in order.
+  template <std::size_t... R>
+  static void store_results(char** args, index_t k, const index_t* step, const index_t* core, const result_tuple& r,
+                            std::index_sequence<R...>) {
+    constexpr int first = nargs - nresults;
+    (strided<std::tuple_element_t<R, result_tuple>>::store(args[first + R] + k * step[first + R],
+                                                           core + base::template result_core_offset<R>(),
+                                                           std::get<R>(r)),
+     ...);
   }
 };
 

@@ -186,15 +186,22 @@ template <class T> inline quat<T> from_double(const quat<double>& q) {
 // over the normalized qᵢ, which minimizes Σ wᵢ ‖R(q) − R(qᵢ)‖²_F. M is the same for
 // ±qᵢ, so the mean is blind to each sign. Unit with w >= 0; zero weights skip their
 // item; no items (or all weights zero) give NaN.
-template <class T> inline quat<T> mean(sequence<quat<T>> q, sequence<T> weights) {
-  // Weights scaled by one power of two, the largest into [1, 4) (exact; the mean
-  // depends on their ratios only): M's sums then neither overflow nor underflow.
+// The power of two that brings the largest |weight| into [1, 4): weights scaled by it
+// (exactly) keep their ratios, and sums of products with them neither overflow nor
+// underflow.
+template <class T> inline double weight_scale_of(sequence<T> weights) {
   typename float_bits<T>::uint weight_bits = 0;
-  for (std::ptrdiff_t i = 0; i < q.size(); ++i) {
+  for (std::ptrdiff_t i = 0; i < weights.size(); ++i) {
     const auto bits = magnitude_bits(weights[i]);
     weight_bits = bits > weight_bits ? bits : weight_bits;
   }
-  const double weight_scale = unit_scale_of_bits<T>(weight_bits);
+  return unit_scale_of_bits<T>(weight_bits);
+}
+
+template <class T> inline quat<T> mean(sequence<quat<T>> q, sequence<T> weights) {
+  // The mean depends on the weights' ratios only: scaled, M's sums neither overflow
+  // nor underflow.
+  const double weight_scale = weight_scale_of(weights);
   double m[4][4] = {};
   for (std::ptrdiff_t i = 0; i < q.size(); ++i) {
     const double w = double(weights[i]) * weight_scale;

@@ -182,6 +182,23 @@ class _GUFunc2to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
     ) -> tuple[FloatArray, FloatArray]: ...
 
 @type_check_only
+class _GUFunc3to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
+    @property
+    def nin(self) -> Literal[3]: ...
+    @property
+    def nout(self) -> Literal[2]: ...
+    @property
+    def nargs(self) -> Literal[5]: ...
+    @overload
+    def __call__(
+        self, x1: NDArray[FloatT], x2: NDArray[FloatT], x3: NDArray[FloatT], /, **kwargs: Unpack[KeepDtype]
+    ) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+    @overload
+    def __call__(
+        self, x1: ArrayLike, x2: ArrayLike, x3: ArrayLike, /, **kwargs: Unpack[UFuncKeywords]
+    ) -> tuple[FloatArray, FloatArray]: ...
+
+@type_check_only
 class _GUFunc4to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
     @property
     def nin(self) -> Literal[4]: ...
@@ -254,6 +271,7 @@ invert_pose: _GUFunc2to2[Literal["invert_pose"], Literal["(4),(3)->(4),(3)"]]
 log: _GUFunc1to1[Literal["log"], Literal["(4)->(4)"]]
 magnitude: _GUFunc1to1[Literal["magnitude"], Literal["(4)->()"]]
 mean: _GUFunc2to1[Literal["mean"], Literal["(n,4),(n)->(4)"]]
+mean_pose: _GUFunc3to2[Literal["mean_pose"], Literal["(n,4),(n,3),(n)->(4),(3)"]]
 multiply: _GUFunc2to1[Literal["multiply"], Literal["(4),(4)->(4)"]]
 nlerp: _GUFunc3to1[Literal["nlerp"], Literal["(4),(4),()->(4)"]]
 norm: _GUFunc1to1[Literal["norm"], Literal["(4)->()"]]
@@ -264,6 +282,8 @@ pose_to_matrix: _GUFunc2to1[Literal["pose_to_matrix"], Literal["(4),(3)->(4,4)"]
 power: _GUFunc2to1[Literal["power"], Literal["(4),()->(4)"]]
 rotate: _GUFunc2to1[Literal["rotate"], Literal["(4),(3)->(3)"]]
 similarity: _GUFunc2to1[Literal["similarity"], Literal["(4),(4)->()"]]
+skin: _GUFunc5to1[Literal["skin"], Literal["(b,4),(b,3),(k),(k),(3)->(3)"]]
+skin_linear: _GUFunc5to1[Literal["skin_linear"], Literal["(b,4),(b,3),(k),(k),(3)->(3)"]]
 slerp: _GUFunc3to1[Literal["slerp"], Literal["(4),(4),()->(4)"]]
 slerp_spins: _GUFunc4to1[Literal["slerp_spins"], Literal["(4),(4),(),()->(4)"]]
 squad: _GUFunc5to1[Literal["squad"], Literal["(4),(4),(4),(4),()->(4)"]]

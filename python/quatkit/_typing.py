@@ -22,9 +22,17 @@ from __future__ import annotations
 from typing import Any, Literal, Tuple, TypedDict, TypeVar, Union
 
 import numpy as np
-from numpy.typing import DTypeLike, NDArray
+from numpy.typing import ArrayLike, DTypeLike, NDArray
 
-__all__ = ["FloatT", "FloatArray", "KeepDtype", "UFuncKeywords", "KeepDtypeNoAxis", "UFuncKeywordsNoAxis"]
+__all__ = [
+    "FloatT",
+    "FloatArray",
+    "IndexArrayLike",
+    "KeepDtype",
+    "UFuncKeywords",
+    "KeepDtypeNoAxis",
+    "UFuncKeywordsNoAxis",
+]
 
 #: The two dtypes quatkit computes in.
 FloatT = TypeVar("FloatT", np.float32, np.float64)
@@ -32,6 +40,10 @@ FloatT = TypeVar("FloatT", np.float32, np.float64)
 #: What a quatkit function returns for inputs of no single float dtype: a float32 or
 #: float64 array, as numpy's casting rules pick.
 FloatArray = NDArray[np.floating[Any]]
+
+#: An integer array-like of indices (``bones`` of :func:`~quatkit.skin`): kept as it is
+#: in both overloads, whatever the float dtype of the other arguments.
+IndexArrayLike = Union[NDArray[np.integer[Any]], ArrayLike]
 
 
 class _Placement(TypedDict, total=False):

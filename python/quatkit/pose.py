@@ -14,19 +14,28 @@ is (..., 8): the real part ``[x, y, z, w]``, then the dual part ``½ [t, 0] ⊗ 
 from __future__ import annotations
 
 import functools
-from typing import TYPE_CHECKING, Any, Mapping, overload
+from typing import TYPE_CHECKING, Any, Literal, Mapping, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call, holds_dask, raw_first
+from ._dispatch import as_array, call, holds_dask, raw_first, variants
+from ._sequence import apart_from_out, weights_like
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
     from typing_extensions import Unpack
 
-    from ._typing import FloatArray, FloatT, KeepDtype, UFuncKeywords
+    from ._typing import (
+        FloatArray,
+        FloatT,
+        IndexArrayLike,
+        KeepDtype,
+        KeepDtypeNoAxis,
+        UFuncKeywords,
+        UFuncKeywordsNoAxis,
+    )
 
 __all__ = [
     "compose_poses",
@@ -37,6 +46,8 @@ __all__ = [
     "to_dual_quaternion",
     "from_dual_quaternion",
     "normalize_dual_quaternion",
+    "skin",
+    "mean_pose",
 ]
 
 
@@ -443,3 +454,310 @@ def _checked_chunk(function: str, axes: tuple[int, int], chunk: Any, block_info:
     offset = tuple(start for k, (start, _) in enumerate(location) if k not in axes) if location else ()
     _check_last_rows(function, np.asarray(chunk), axes, offset)
     return chunk
+
+
+# ------------------------------------------------------------------- skinning
+
+_SKIN = variants("skin", "method", {"dual_quaternion": _core.skin, "linear": _core.skin_linear})
+
+
+@overload
+def skin(
+    q: NDArray[FloatT],
+    t: NDArray[FloatT],
+    bones: IndexArrayLike,
+    weights: NDArray[FloatT],
+    points: NDArray[FloatT],
+    *,
+    method: Literal["dual_quaternion", "linear"] = ...,
+    **kwargs: Unpack[KeepDtype],
+) -> NDArray[FloatT]: ...
+@overload
+def skin(
+    q: ArrayLike,
+    t: ArrayLike,
+    bones: IndexArrayLike,
+    weights: ArrayLike,
+    points: ArrayLike,
+    *,
+    method: Literal["dual_quaternion", "linear"] = ...,
+    **kwargs: Unpack[UFuncKeywords],
+) -> FloatArray: ...
+def skin(
+    q: ArrayLike,
+    t: ArrayLike,
+    bones: IndexArrayLike,
+    weights: ArrayLike,
+    points: ArrayLike,
+    *,
+    method: Literal["dual_quaternion", "linear"] = "dual_quaternion",
+    **kwargs: Unpack[UFuncKeywords],
+) -> FloatArray:
+    """Mesh skinning: ``points`` moved by weighted blends of the bone poses ``(q, t)``.
+
+    Vertex ``i`` blends the ``K`` bones ``bones[i]`` with the weights ``weights[i]``.
+    ``"dual_quaternion"`` is dual-quaternion linear blending (Kavan, Collins, Žára &
+    O'Sullivan 2008): the weighted sum of the bones' unit dual quaternions
+    (:func:`to_dual_quaternion`), each negated where its real part lies in the other
+    hemisphere from the vertex's first bone's, normalized, then applied to the point
+    as a pose. It keeps the volume where bones twist apart. ``"linear"`` is linear
+    blend skinning, ``Σ w_k (rotate(q_k, p) + t_k) / Σ w_k``, which collapses a joint
+    twisted by half a turn to its axis (the candy wrapper). Weights need not sum to 1:
+    both blends are divided by their sum, and a vertex whose weights sum to 0 is left
+    where it is. Each bone is prepared (its rotation matrix or its dual quaternion)
+    once per call, then the vertices are blended in one pass.
+
+    Parameters
+    ----------
+    q, t : array_like, shapes (B, 4) and (B, 3)
+        The bone poses, acting as ``rotate(q, x) + t``; any non-zero ``q``. One
+        table of bones for every vertex.
+    bones : array_like of int, shape (..., K)
+        Each vertex's bone indices into the ``B`` bones, ``0 <= bones < B``.
+    weights : array_like, shape (..., K)
+        Each vertex's non-negative weights of those bones.
+    points : array_like, shape (..., 3)
+        The rest positions.
+    method : {"dual_quaternion", "linear"}
+        The blend.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        The skinned positions. A NaN in a bone pose makes every vertex it influences
+        NaN.
+
+    Raises
+    ------
+    IndexError
+        If a bone index is negative or not below ``B``: the message names the first
+        such entry of ``bones``.
+    TypeError
+        If ``bones`` is not an integer array.
+    ValueError
+        If a weight is negative, or ``q`` and ``t`` are not one table (B, 4), (B, 3).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q = [[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]]
+    >>> t = [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    >>> qk.skin(q, t, [[0, 1], [1, 0]], [[1.0, 0.0], [0.5, 0.5]], [[1.0, 0, 0], [1.0, 0, 0]]).round(6)
+    array([[1.      , 0.      , 0.      ],
+           [0.707107, 0.707107, 0.5     ]])
+    >>> qk.skin(q, t, [[2, 0]], [[1.0, 0.0]], [[1.0, 0, 0]])
+    Traceback (most recent call last):
+    ...
+    IndexError: skin: `bones` must index the B = 2 bones, got bones[0, 0] = 2
+    """
+    ufunc = _SKIN.pick(method)
+    if kwargs.get("axes") is None:
+        q, t = _bone_table("skin", q, t)
+    indices = _bone_indices("skin", bones, q, kwargs)
+    checked = None if weights is None else weights_like("skin", weights, points, 1, kwargs)  # None: the call refuses it
+    return call("skin", ufunc, *apart_from_out((q, t, indices, checked, points), kwargs), **kwargs)
+
+
+def _bone_table(function: str, q: Any, t: Any) -> tuple[Any, Any]:
+    """``q`` (B, 4) and ``t`` (B, 3) as arrays (dask ones as given), their shapes
+    checked: one table of bones for the whole call."""
+    qa = q if holds_dask(q) else as_array(function, "q", q)
+    ta = t if holds_dask(t) else as_array(function, "t", t)
+    if any(d != d for d in qa.shape + ta.shape) or qa.dtype.kind not in "fiub" or ta.dtype.kind not in "fiub":
+        return qa, ta  # a dask shape of unknown length, or no numbers: the ufunc call says so
+    if qa.ndim != 2 or qa.shape[1] != 4:
+        raise ValueError(f"{function}: `q` must have shape (B, 4), got {qa.shape}")
+    if ta.shape != (qa.shape[0], 3):
+        raise ValueError(f"{function}: `t` must have shape (B, 3) with B = {qa.shape[0]} as in `q`, got {ta.shape}")
+    return qa, ta
+
+
+def _bone_count(q: Any, kwargs: Mapping[str, Any]) -> int | None:
+    """B, the length of ``q``'s bone axis (the first of its core axes); None when it
+    cannot be told (the ufunc call then names what is wrong)."""
+    shape = np.shape(q) if not holds_dask(q) else q.shape
+    axes: Any = kwargs.get("axes")
+    try:
+        b = int(shape[tuple(axes[0])[0]] if axes is not None else shape[-2])
+    except Exception:
+        return None
+    return b if b == b else None  # a dask shape of unknown length is NaN
+
+
+def _bone_indices(function: str, bones: Any, q: Any, kwargs: Mapping[str, Any]) -> Any:
+    """``bones`` as npy_intp indices, checked to be integers (TypeError) in [0, B)
+    (IndexError naming the first entry that is not): at once for numpy input, chunk by
+    chunk as they are computed for a dask array (which stays lazy)."""
+    count = _bone_count(q, kwargs)
+    if holds_dask(bones):
+        _integer_kind(function, bones.dtype)
+        if count is None:
+            return bones.astype(np.intp)
+        checked = bones.map_blocks(functools.partial(_checked_bone_chunk, function, count), dtype=bones.dtype)
+        return checked.astype(np.intp)
+    array = as_array(function, "bones", bones)
+    _integer_kind(function, array.dtype)
+    if count is not None:
+        _check_bone_range(function, array, count)
+    return array.astype(np.intp, copy=False)
+
+
+def _integer_kind(function: str, dtype: np.dtype[Any]) -> None:
+    if dtype.kind not in "iu":
+        raise TypeError(f"{function}: `bones` must be an integer array (bone indices), got {dtype}")
+
+
+def _check_bone_range(function: str, bones: np.ndarray[Any, Any], count: int, offset: tuple[int, ...] = ()) -> None:
+    """Raises the IndexError naming the first entry of ``bones`` (by its index, plus
+    ``offset``: a chunk's place in its array) outside [0, count)."""
+    if bones.size == 0 or (int(bones.min()) >= 0 and int(bones.max()) < count):
+        return  # two reductions over everything; the elementwise test only to name the entry
+    bad = (bones < 0) | (bones >= count)
+    index = tuple(int(i) for i in np.unravel_index(int(np.argmax(bad)), bones.shape))
+    where = ", ".join(str(i + o) for i, o in zip(index, offset or (0,) * len(index)))
+    raise IndexError(f"{function}: `bones` must index the B = {count} bones, got bones[{where}] = {bones[index]}")
+
+
+def _checked_bone_chunk(function: str, count: int, chunk: Any, block_info: Any = None) -> Any:
+    """A dask chunk of ``bones``, checked as :func:`_check_bone_range` checks numpy input."""
+    location = block_info[0]["array-location"] if block_info else None
+    offset = tuple(start for start, _ in location) if location else ()
+    _check_bone_range(function, np.asarray(chunk), count, offset)
+    return chunk
+
+
+# -------------------------------------------------------------- mean of poses
+
+
+@overload
+def mean_pose(
+    q: NDArray[FloatT],
+    t: NDArray[FloatT],
+    weights: NDArray[FloatT] | None = ...,
+    axis: int | tuple[int, ...] | None = ...,
+    **kwargs: Unpack[KeepDtypeNoAxis],
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def mean_pose(
+    q: ArrayLike,
+    t: ArrayLike,
+    weights: ArrayLike | None = ...,
+    axis: int | tuple[int, ...] | None = ...,
+    **kwargs: Unpack[UFuncKeywordsNoAxis],
+) -> tuple[FloatArray, FloatArray]: ...
+def mean_pose(
+    q: ArrayLike,
+    t: ArrayLike,
+    weights: ArrayLike | None = None,
+    axis: int | tuple[int, ...] | None = None,
+    **kwargs: Unpack[UFuncKeywordsNoAxis],
+) -> tuple[FloatArray, FloatArray]:
+    """The mean pose, as SciPy's ``RigidTransform.mean``: the chordal L2 mean of the
+    rotations (:func:`mean`, its bits) and the weighted mean of the translations.
+
+    The poses' batch shape is the broadcast of ``q.shape[:-1]``, ``t.shape[:-1]``
+    and ``weights.shape``. ``axis`` picks the batch axes averaged over, as SciPy's rules
+    say: all of them (None), one (an int) or several (a tuple), negative ones counted
+    from the end; the others stay. The translation is ``Σ wᵢ tᵢ / Σ wᵢ``, summed in
+    float64 for either dtype.
+
+    Parameters
+    ----------
+    q, t : array_like, shapes (..., 4) and (..., 3)
+        The poses, any non-zero ``q`` and any signs.
+    weights : array_like, shape (...,), optional
+        Non-negative weights over the batch shape (broadcasting); all 1 when omitted.
+    axis : None, int or tuple of ints
+        The batch axes to average over (all by default).
+    **kwargs
+        numpy ufunc keywords (``out`` is a pair of arrays, ``dtype``, ``casting``, ...).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+        The mean rotations, unit with ``w >= 0``.
+    t : ndarray, shape (..., 3)
+        The mean translations. No poses, or all weights zero, give NaN.
+
+    Raises
+    ------
+    ValueError
+        If a weight is negative, an axis is out of range or repeated, or the shapes do
+        not broadcast.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q = qk.from_rotvec([[0.0, 0.0, 0.1], [0.0, 0.0, 0.3]])
+    >>> mq, mt = qk.mean_pose(q, [[0.0, 0.0, 0.0], [2.0, 4.0, 0.0]])
+    >>> qk.to_rotvec(mq).round(12), mt
+    (array([0. , 0. , 0.2]), array([1., 2., 0.]))
+    """
+    if axis is not None and _is_last_batch_axis(axis):
+        qa, ta, wa = q, t, weights  # the ufunc's own sequence axis n
+    else:
+        qa, ta, wa = _pose_sequence("mean_pose", q, t, weights, axis)
+    w = weights_like("mean_pose", wa, qa, 2, kwargs)
+    args = apart_from_out((qa, ta, w), kwargs)
+    return call("mean_pose", _core.mean_pose, *args, **kwargs)
+
+
+def _is_last_batch_axis(axis: Any) -> bool:
+    """Whether ``axis`` is -1 alone (as an int or a 1-tuple)."""
+    given = axis if isinstance(axis, tuple) and len(axis) == 1 else (axis,)
+    return isinstance(given[0], (int, np.integer)) and not isinstance(given[0], bool) and int(given[0]) == -1
+
+
+def _pose_sequence(function: str, q: Any, t: Any, weights: Any, axis: Any) -> tuple[Any, Any, Any]:
+    """``q`` (..., n, 4), ``t`` (..., n, 3) and ``weights`` (..., n) with the batch axes
+    named by ``axis`` moved to the end and merged into one axis n of the poses averaged
+    over (numpy or dask alike)."""
+    qa = q if holds_dask(q) else as_array(function, "q", q)
+    ta = t if holds_dask(t) else as_array(function, "t", t)
+    if qa.ndim < 1 or ta.ndim < 1 or qa.shape[-1] != 4 or ta.shape[-1] != 3:
+        return qa, ta, weights  # the ufunc call names the argument
+    wa = None if weights is None else weights if holds_dask(weights) else as_array(function, "weights", weights)
+    try:
+        batch = tuple(np.broadcast_shapes(qa.shape[:-1], ta.shape[:-1]))
+    except ValueError:
+        raise ValueError(
+            f"{function}: cannot broadcast `q` with shape {qa.shape} against `t` with shape {ta.shape}"
+        ) from None
+    if wa is not None:
+        try:
+            batch = tuple(np.broadcast_shapes(batch, wa.shape))
+        except ValueError:
+            raise ValueError(
+                f"{function}: cannot broadcast `weights` with shape {wa.shape} against the poses' shape {batch}"
+            ) from None
+    axes = _mean_axes(function, axis, len(batch))
+    kept = [a for a in range(len(batch)) if a not in axes]
+    order = kept + list(axes)
+    n = int(np.prod([batch[a] for a in axes], dtype=np.int64))
+    lead = tuple(batch[a] for a in kept)
+
+    def gathered(x: Any, core: tuple[int, ...]) -> Any:
+        full = np.broadcast_to(x, batch + core)
+        moved = np.transpose(full, order + list(range(len(batch), len(batch) + len(core))))
+        return moved.reshape(lead + (n,) + core)
+
+    return gathered(qa, (4,)), gathered(ta, (3,)), None if wa is None else gathered(wa, ())
+
+
+def _mean_axes(function: str, axis: Any, ndim: int) -> tuple[int, ...]:
+    """The batch axes ``axis`` names, each in [0, ndim), in increasing order."""
+    if axis is None:
+        return tuple(range(ndim))
+    given = (axis,) if isinstance(axis, (int, np.integer)) else tuple(axis)
+    axes = []
+    for a in given:
+        if not isinstance(a, (int, np.integer)) or not -ndim <= a < ndim:
+            raise ValueError(f"{function}: `axis` must name axes of the batch shape (ndim {ndim}), got {axis!r}")
+        axes.append(int(a) % ndim)
+    if len(set(axes)) != len(axes):
+        raise ValueError(f"{function}: `axis` must not repeat an axis, got {axis!r}")
+    return tuple(sorted(axes))
