@@ -9,10 +9,18 @@ from __future__ import annotations
 
 import inspect
 
-from benchmarks import bench_algebra, bench_convert, bench_euler, bench_interpolate, bench_motion, bench_rotation
+from benchmarks import (
+    bench_algebra,
+    bench_convert,
+    bench_euler,
+    bench_interpolate,
+    bench_motion,
+    bench_rotation,
+    bench_skin,
+)
 from benchmarks.suite import Case
 
-FAMILIES = (bench_rotation, bench_algebra, bench_convert, bench_interpolate, bench_euler, bench_motion)
+FAMILIES = (bench_rotation, bench_algebra, bench_convert, bench_interpolate, bench_euler, bench_motion, bench_skin)
 
 
 def family_cases(module) -> list[Case]:

@@ -224,7 +224,8 @@ class Case(abc.ABC):
     #: sign; the algebra's outputs have a defined sign and are compared as they are.
     rotation_valued = False
     #: Which of the project's targets applies: "memory" (a fraction of the copy limit),
-    #: "transcendental" (speed-ups over NumPy and the best peer) or None.
+    #: "transcendental" (speed-ups over NumPy and the best peer), "skinning" (the
+    #: speed-up over NumPy) or None.
     target: str | None = None
 
     def __init_subclass__(cls, **kwargs):

@@ -11,6 +11,9 @@ MEMORY_TARGETS = {10**7: 0.9, 10**4: 0.5}
 #: Transcendental kernels (Case.target "transcendental"): at N, at least these times
 #: faster than the NumPy baseline and than the best peer.
 TRANSCENDENTAL_TARGET = (10**6, 15.0, 5.0)
+#: Skinning (Case.target "skinning"): at N, at least this many times faster than the
+#: NumPy baseline.
+SKINNING_TARGET = (10**6, 20.0)
 #: One rotate on one quaternion and one point (float64): the raw ufunc's µs per call,
 #: and what the façade may add to it.
 SMALL_CALL_TARGET_US, FACADE_OVERHEAD_TARGET_US = 1.0, 0.2
@@ -33,6 +36,10 @@ def row_verdict(target: str | None, row: dict) -> str | None:
         if row["speedup_vs_best_peer"] is not None and row["speedup_vs_best_peer"] < vs_peer:
             misses.append(f"peer<{vs_peer:g}x")
         return "MISS " + ",".join(misses) if misses else "ok"
+    if target == "skinning" and n == SKINNING_TARGET[0] and row["compared"]:
+        goal = SKINNING_TARGET[1]
+        speedup = row["speedup_vs_numpy"]
+        return "ok" if speedup is None or speedup >= goal else f"MISS numpy<{goal:g}x"
     return None
 
 

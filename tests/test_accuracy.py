@@ -533,6 +533,39 @@ def mp_inverse_transform(q, t, v):
     return [mp_rotate(mp_conjugate(q), [a - b for a, b in zip(v, t)]) + [mp_length(v) + mp_length(t)]]
 
 
+def mp_skin(flat_q, flat_t, weights, p, method):
+    """One vertex blended from its own K bones (flat_q: K quaternions, flat_t: K
+    translations), in units of |p| + max |t_k|. "linear": Σ w_k (rotate(q_k, p) + t_k) /
+    Σ w_k. "dual_quaternion": Σ w_k s_k [q̂_k | ½ [t_k, 0] ⊗ q̂_k], s_k the sign of
+    q̂_0 · q̂_k, then rotate(b_0, p) + 2 vec(b_ε ⊗ b_0*) / N(b_0)."""
+    k = len(weights)
+    qs = [flat_q[4 * j : 4 * j + 4] for j in range(k)]
+    ts = [flat_t[3 * j : 3 * j + 3] for j in range(k)]
+    scale = mp_length(p) + max(mp_length(t) for t in ts)
+    total = sum(weights)
+    if total == 0:
+        return [list(p) + [scale]]
+    if method == "linear":
+        moved = [mp_transform(q, t, p) for q, t in zip(qs, ts)]
+        return [[sum(w * m[i] for w, m in zip(weights, moved)) / total for i in range(3)] + [scale]]
+    units = [mp_normalize(q) for q in qs]
+    real, dual = [ZERO] * 4, [ZERO] * 4
+    for w, r, t in zip(weights, units, ts):
+        signed = -w if mp_dot(units[0], r) < 0 else w
+        real = [a + signed * c for a, c in zip(real, r)]
+        dual = [a + signed * c for a, c in zip(dual, mp_dual_part(r, t))]
+    translation = [2 * c / mp_norm(real) for c in mp_multiply(dual, mp_conjugate(real))[:3]]
+    return [mp_transform(real, translation, p) + [scale]]
+
+
+def mp_mean_pose(flat_q, flat_t, weights):
+    """mean's rotation (in units of its condition κ) and Σ wᵢ tᵢ / Σ wᵢ, in units of max |tᵢ|."""
+    ts = [flat_t[3 * i : 3 * i + 3] for i in range(len(weights))]
+    total = sum(weights)
+    translation = [sum(w * t[c] for w, t in zip(weights, ts)) / total for c in range(3)]
+    return mp_mean(flat_q, weights) + [translation + [max(mp_length(t) for t in ts)]]
+
+
 def mp_pose_to_matrix(q, t):
     """The blocks of [R t; 0 1]: R, t and the last row."""
     return [mp_to_matrix(q), list(t), [ZERO, ZERO, ZERO, ONE]]
@@ -953,6 +986,54 @@ def pose_edges(rng, dtype):
     (q,) = quats_and_edges()(rng, dtype)
     t = scaled_vectors(rng, dtype, len(q) // 4 + 1)[: len(q)]
     return [q, rng.permutation(t)]
+
+
+SKIN_INFLUENCES = 4
+
+
+def skin_call(method):
+    """skin of n vertices, each with its own K bones: one table of n K bones, vertex i
+    indexing bones K i .. K i + K − 1."""
+
+    def call(args):
+        q, t, weights, points = args
+        n, k = weights.shape
+        bones = np.arange(n * k).reshape(n, k)
+        return (qk.skin(q.reshape(-1, 4), t.reshape(-1, 3), bones, weights, points, method=method),)
+
+    return call
+
+
+def skin_sample(rng, n, dtype):
+    """K bones per vertex turned by up to 1 rad from a common pose, any signs and norms;
+    weights in [0, 1), points and translations Gaussian."""
+    q = cluster(rng, n, np.ones(n))[:, :SKIN_INFLUENCES]
+    return [q, vectors(rng, (n, SKIN_INFLUENCES)), rng.uniform(0.0, 1.0, (n, SKIN_INFLUENCES)), vectors(rng, n)]
+
+
+def skin_edges(rng, dtype):
+    """Bones twisted nearly half a turn apart (the candy wrapper; at exactly half a turn the
+    hemisphere of the second bone is rounding's choice), q with −q beside it, a single
+    weight, weights of extreme and zero sums, points far from the bones' origins."""
+    n = 16
+    q, t, w, p = skin_sample(rng, 5 * n, dtype)
+    q[:n, 1] = turned(rng, q[:n, 0], np.full(n, np.pi * (1 - 1e-6)))
+    q[n : 2 * n, 1] = -q[n : 2 * n, 0] * 1.5
+    w[2 * n : 3 * n, 1:] = 0.0
+    w[3 * n : 4 * n] *= 10.0 ** rng.uniform(-30, 30, (n, 1))
+    w[3 * n :: 4] = 0.0
+    p[4 * n :] *= 1e3
+    return [q, t, w, p]
+
+
+def mean_pose_sample(rng, n, dtype):
+    return [cluster(rng, n, 10.0 ** rng.uniform(-3, 0.5, n)), vectors(rng, (n, MEAN_ITEMS)),
+            rng.uniform(0.1, 1, (n, MEAN_ITEMS))]
+
+
+def mean_pose_edges(rng, dtype):
+    q, w = mean_edges(rng, dtype)
+    return [q, vectors(rng, (len(q), MEAN_ITEMS)) * 10.0 ** rng.uniform(-3, 3, (len(q), 1, 1)), w]
 
 
 def compose_edges(rng, dtype):
@@ -1421,6 +1502,31 @@ ACCURACY = {
         mp_normalize_dual_quaternion,
         (4, 4),
     ),
+    "mean_pose": Row(
+        lambda a: qk.mean_pose(*a, axis=-1),
+        mean_pose_sample,
+        mean_pose_edges,
+        mp_mean_pose,
+        (4, 4),
+        1.0,
+        True,
+        n_random=200,
+    ),
+    # ---- skinning: each vertex's own K = 4 bones, in units of |p| + max |t|
+    "skin": Row(
+        skin_call("dual_quaternion"),
+        skin_sample,
+        skin_edges,
+        lambda q, t, w, p: mp_skin(q, t, w, p, "dual_quaternion"),
+        (4, 4),
+    ),
+    "skin (linear)": Row(
+        skin_call("linear"),
+        skin_sample,
+        skin_edges,
+        lambda q, t, w, p: mp_skin(q, t, w, p, "linear"),
+        (3, 3),
+    ),
 }
 
 #: Rows whose reference output carries its own scale as an extra, last component
@@ -1429,7 +1535,7 @@ ACCURACY = {
 SCALED_BY_LAST = {"dot", "rotate", "transform", "from_rotvec"} | {
     "integrate", "angular_velocity", "integrate_path (per step)", "from_two_vectors", "arcball_point", "swing_twist",
     "mean", "align_vectors", "compose_poses", "invert_pose", "inverse_transform", "to_dual_quaternion",
-    "from_dual_quaternion", "normalize_dual_quaternion",
+    "from_dual_quaternion", "normalize_dual_quaternion", "mean_pose", "skin", "skin (linear)",
 }  # fmt: skip
 
 
@@ -1813,9 +1919,10 @@ SECTIONS = {
     "Motion": ["integrate", "angular_velocity", "integrate_path (per step)",
                "integrate_path (10⁵ steps at constant ω, per step)", "from_two_vectors",
                "from_two_vectors (opposite, backward)", "arcball", "arcball_point", "swing_twist"],
-    "Statistics of rotations": ["mean", "align_vectors", "random (distance from unit length)"],
+    "Statistics of rotations": ["mean", "align_vectors", "random (distance from unit length)", "mean_pose"],
     "Poses": ["compose_poses", "invert_pose", "inverse_transform", "pose_to_matrix", "pose_from_matrix",
               "to_dual_quaternion", "from_dual_quaternion", "normalize_dual_quaternion"],
+    "Skinning": ["skin", "skin (linear)"],
 }  # fmt: skip
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "accuracy.md"

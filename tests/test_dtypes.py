@@ -15,8 +15,8 @@ import pytest
 import quatkit as qk
 import reference as ref
 from conftest import (
+    INDICES,
     REGISTRY,
-    SAMPLERS,
     as_tuple,
     assert_close,
     defaults_to_none,
@@ -62,7 +62,7 @@ def integer_args(row, dtype):
         shape = np.shape(value)
         return len(shape) == len(core) and all(isinstance(d, str) or d == s for d, s in zip(core, shape))
 
-    if row.name in SAMPLERS:  # valid values need the function's sampler: its integers cast
+    if row.name in INDICES:  # valid indices need the function's sampler: its other values rounded
         sampled = valid_args(np.random.default_rng(0), row, (2,))
         return [a if is_index(row, i) else np.abs(np.round(a)).astype(dtype) for i, a in enumerate(sampled)]
     args = []
