@@ -44,13 +44,20 @@ template <class T> struct linear_skin_kernel {
 };
 
 // Dual-quaternion linear blending (Kavan, Collins, Žára & O'Sullivan 2008, "Geometric
-// Skinning with Approximate Dual Quaternion Blending"): b = Σ w_k s_k d_k over the bones'
-// unit dual quaternions d_k (to_dual_quaternion), s_k = −1 where d_k's real part is in
-// the other hemisphere from the first influence's (their dot product below 0), else 1;
-// then the pose of b (from_dual_quaternion: the rotation of b's real part normalized,
-// the translation 2 vec(b_ε ⊗ b_0*) / N(b_0)) applied to p. Homogeneous of degree 0 in
-// b, so the weights are not divided by their sum. A blended real part of zero (possible
-// only with negative weights) is the identity rotation, as for from_dual_quaternion.
+// Skinning with Approximate Dual Quaternion Blending"): b = Σ w_k s_k d_k / Σ w_k over the
+// bones' unit dual quaternions d_k (to_dual_quaternion), s_k = −1 where d_k's real part
+// is in the other hemisphere from the first influence's (their dot product below 0),
+// else 1; then the pose of b, as from_dual_quaternion reads it, applied to p. For
+// b = [b₀ | b_ε], v and w the vector and scalar parts of b₀, u and d_w those of b_ε and
+// n = N(b₀): R(b₀ / |b₀|) p = p + (2 / n) (w v × p + v × (v × p)) and the translation is
+// 2 (w u − d_w v + v × u) / n (translation_of), so in one step
+//   p' = p + (2 / n) (v × (w p + v × p + u) + w u − d_w v):
+// two cross products and 12 multiply-adds past the blend, one division, no square root. The
+// division by Σ w_k (the blend is homogeneous of degree 0) keeps |b₀| <= 1, so n neither
+// overflows nor, for bones within a quarter turn of each other, underflows. A zero b₀
+// (bones that cancel, through the signs of non-positive weights) is the identity
+// rotation, as for from_dual_quaternion. A NaN in an influencing bone, a weight or p
+// makes the vertex NaN throughout.
 template <class T> struct dual_quaternion_skin_kernel {
   using bone = dual_quat<T>;
   static bone prepare(quat<T> q, vec3<T> t) { return to_dual_quaternion(q, t); }
@@ -67,8 +74,14 @@ template <class T> struct dual_quaternion_skin_kernel {
       total += w;
     }
     if (total == T(0)) return p;
-    const auto [q, t] = from_dual_quaternion(dual_quat<T>{real, dual});
-    return transform_kernel<T>::apply(q, t, p);
+    const T scale = T(1) / total;
+    const quat<T> b0 = real_or_identity(real * scale);
+    const vec3<T> v = vector_part(b0), u = vector_part(dual) * scale;
+    const T w = b0.w, dual_w = dual.w * scale;
+    const vec3<T> e = w * p + glm::cross(v, p) + u;
+    const vec3<T> g = glm::cross(v, e) + w * u - dual_w * v;
+    const vec3<T> moved = p + g * (T(2) / norm_of(b0));
+    return select(any_nan(p), nan_vec3<T>(), moved);
   }
 };
 
