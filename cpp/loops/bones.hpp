@@ -23,6 +23,16 @@
 #include "loops/pool.hpp"
 #include "quatkit/sequence_view.hpp"
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(QUATKIT_NO_CLONES)
+#if defined(QUATKIT_NO_AVX512)
+#define QUATKIT_BONES_LOOP __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#else
+#define QUATKIT_BONES_LOOP __attribute__((target_clones("avx512f", "arch=x86-64-v3", "default"), flatten))
+#endif
+#else
+#define QUATKIT_BONES_LOOP
+#endif
+
 namespace quatkit::loops {
 
 template <class Kernel, class T> struct bones_gufunc {
@@ -40,9 +50,7 @@ template <class Kernel, class T> struct bones_gufunc {
     const index_t* cs = steps + nargs;
     if (steps[0] == 0 && steps[1] == 0) {
       const std::vector<bone> table = prepare(args[0], args[1], nb, cs);
-      parallel_for(outer, 256, [&](index_t begin, index_t end) {
-        for (index_t v = begin; v < end; ++v) vertex(args, steps, cs, table, nb, k, v);
-      });
+      parallel_for(outer, 256, [&](index_t begin, index_t end) { vertices(args, steps, cs, table, nb, k, begin, end); });
     } else {
       parallel_for(outer, 64, [&](index_t begin, index_t end) {
         std::vector<bone> table;
@@ -57,6 +65,15 @@ template <class Kernel, class T> struct bones_gufunc {
   }
 
  private:
+  // The vertices [begin, end) over one table: one clone per instruction set, as the fast
+  // loops of adapters.hpp, but with trapping maths as written, so every clone computes
+  // the same operations (no contraction, no reordering) and gives the same bits.
+  QUATKIT_BONES_LOOP static void vertices(char** args, const index_t* steps, const index_t* cs,
+                                          const std::vector<bone>& table, index_t nb, index_t k, index_t begin,
+                                          index_t end) {
+    for (index_t v = begin; v < end; ++v) vertex(args, steps, cs, table, nb, k, v);
+  }
+
   static std::vector<bone> prepare(const char* q, const char* t, index_t nb, const index_t* cs) {
     std::vector<bone> table;
     table.reserve(static_cast<std::size_t>(nb));
