@@ -17,10 +17,13 @@ from benchmarks import (
     bench_motion,
     bench_pose,
     bench_rotation,
+    bench_skin,
 )
 from benchmarks.suite import Case
 
-FAMILIES = (bench_rotation, bench_algebra, bench_convert, bench_interpolate, bench_euler, bench_motion, bench_pose)
+FAMILIES = (
+    bench_rotation, bench_algebra, bench_convert, bench_interpolate, bench_euler, bench_motion, bench_pose, bench_skin,
+)
 
 
 def family_cases(module) -> list[Case]:

@@ -26,6 +26,10 @@
 #include "loops/track.hpp"
 #include "quatkit/interpolate.hpp"
 #include "quatkit/motion.hpp"
+#include "quatkit/pose_mean.hpp"
+// skinning: a shared bone table indexed per vertex
+#include "loops/bones.hpp"
+#include "quatkit/skin.hpp"
 
 namespace py = pybind11;
 
@@ -74,6 +78,18 @@ template <auto KernelF, auto KernelD>
 ufunc_row sequence_row(const char* name, const char* arguments, const char* doc) {
   return row_of<quatkit::loops::sequence_gufunc<KernelF>, quatkit::loops::sequence_gufunc<KernelD>>(name, arguments,
                                                                                                     doc);
+}
+
+// A skinning row (loops/bones.hpp): float32 and float64 loops whose bone-index
+// operand is npy_intp in both.
+template <template <class> class Kernel>
+ufunc_row bones_row(const char* name, const char* arguments, const char* doc) {
+  using F = quatkit::loops::bones_gufunc<Kernel<float>, float>;
+  using D = quatkit::loops::bones_gufunc<Kernel<double>, double>;
+  ufunc_row r = row_of<F, D>(name, arguments, doc);
+  r.types[F::index_operand] = NPY_INTP;
+  r.types[F::nargs + D::index_operand] = NPY_INTP;
+  return r;
 }
 
 #define QK_SEQUENCE_ROW(kernel, arguments, doc) \
@@ -203,6 +219,13 @@ std::deque<ufunc_row>& table() {
       QK_POSE_TRACK_ROW(sclerp, "times, q_keys, t_keys, t", "Sclerp keyframe track of poses (consistent keys) at t."),
       QK_POSE_TRACK_ROW(slerp_and_lerp, "times, q_keys, t_keys, t",
                         "Keyframe track of poses, rotations slerped and translations lerped, at t."),
+      // pose_mean.hpp
+      QK_SEQUENCE_ROW(mean_pose, "q, t, weights", "Mean of n poses: the chordal L2 mean rotation, the weighted mean translation."),
+      // skin.hpp
+      bones_row<quatkit::dual_quaternion_skin_kernel>("skin", "q, t, bones, weights, points",
+                                                      "Dual-quaternion linear blending of bone poses at points."),
+      bones_row<quatkit::linear_skin_kernel>("skin_linear", "q, t, bones, weights, points",
+                                             "Linear blend skinning Σ w (rotate(q, p) + t) / Σ w at points."),
       // euler.hpp: 6 Tait–Bryan, then 6 proper sequences, each extrinsic and intrinsic
       QK_EULER(x, y, z, X, Y, Z), QK_EULER(x, z, y, X, Z, Y), QK_EULER(y, x, z, Y, X, Z),
       QK_EULER(y, z, x, Y, Z, X), QK_EULER(z, x, y, Z, X, Y), QK_EULER(z, y, x, Z, Y, X),

@@ -531,6 +531,15 @@ def test_multiprocessing_pool_with_fork(shared, pool_threads):
 # ------------------------------------------------------------- interrupts
 
 
+@pytest.fixture
+def sigint_handled():
+    """Python's own SIGINT handler for the test: a process started in the background
+    inherits SIGINT ignored, and then interrupt_main() does nothing."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def interrupt_after(seconds):
     timer = threading.Timer(seconds, _thread.interrupt_main)
     timer.daemon = True
@@ -538,7 +547,7 @@ def interrupt_after(seconds):
     return timer
 
 
-def test_keyboard_interrupt_is_delivered_when_a_long_call_returns(pool_threads):
+def test_keyboard_interrupt_is_delivered_when_a_long_call_returns(pool_threads, sigint_handled):
     f, args, expected, seconds = long_call()
     out = np.full(expected.shape, np.nan, expected.dtype)
     timer = interrupt_after(seconds / 3)
