@@ -8,26 +8,14 @@ canonicalized, so a sequence of results stays continuous.
 from __future__ import annotations
 
 import functools
-import math
-from typing import TYPE_CHECKING, Any, Literal, Mapping, overload
+from typing import TYPE_CHECKING, Literal, overload
 
-import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import (
-    loop_dtypes,
-    named,
-    no_lazy_out,
-    apply_gufunc,
-    as_array,
-    call,
-    dtype_problem,
-    holds_dask,
-    raw_first,
-    variants,
-)
+from ._dispatch import call, dtype_problem, holds_dask, raw_first, variants
 from ._sequence import apart_from_out
+from ._tracks import consistent_hemispheres, increasing_times, track_arrays, track_lazily
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -324,15 +312,15 @@ def interpolate(
     array([0.      , 0.      , 0.707107, 0.707107])
     """
     track = _TRACKS.pick(method)
-    times_array, (keys_array,) = _track_arrays("interpolate", times, {"keys": (keys, 4)})
+    times_array, (keys_array,) = track_arrays("interpolate", times, {"keys": (keys, 4)})
     operands = (times_array, keys_array, keys_array, t) if track.nin == 4 else (times_array, keys_array, t)
     if holds_dask(times_array, keys_array):  # (a dask `t` alone goes lazy in the track's call)
         function = functools.partial(interpolate, method=method)
         arguments = {"times": times_array, "keys": keys_array, "t": t}
-        lazy = _track_lazily("interpolate", function, track, "(n),(n,4),()->(4)", arguments, operands, kwargs)
+        lazy = track_lazily("interpolate", function, track, "(n),(n,4),()->(4)", arguments, operands, kwargs)
         return lazy  # type: ignore[no-any-return]
-    times_array = _increasing_times("interpolate", track, times_array, operands, kwargs)
-    consistent = _consistent_hemispheres(keys_array)
+    times_array = increasing_times("interpolate", track, times_array, operands, kwargs)
+    consistent = consistent_hemispheres(keys_array)
     if track is _core.track_squad:
         # The control points are computed first: a dtype no loop takes is named as the
         # track's call would name it, not as squad_control's arguments.
@@ -345,110 +333,3 @@ def interpolate(
             call("interpolate", _core.squad_control, *inner, out=controls[1:-1])
         return call("interpolate", track, *apart_from_out((times_array, consistent, controls, t), kwargs), **kwargs)
     return call("interpolate", track, *apart_from_out((times_array, consistent, t), kwargs), **kwargs)
-
-
-def _track_arrays(function: str, times: Any, keys: Mapping[str, tuple[Any, int]]) -> tuple[Any, list[Any]]:
-    """times (K,) and each of ``keys`` (name: (array, width)) of shape (K, width), their
-    kinds and shapes checked: numpy arrays, keys of a float dtype, or the dask arrays as
-    given (checked from their metadata)."""
-    arrays = {"times": times, **{name: value for name, (value, _) in keys.items()}}
-    arrays = {arg: value if holds_dask(value) else as_array(function, arg, value) for arg, value in arrays.items()}
-    for arg, value in arrays.items():
-        if value.dtype.kind not in "fiub":
-            raise TypeError(
-                f"{function}: `{arg}` must be a real number array (computed in float32 or float64), got {value.dtype}"
-            )
-    times_array = arrays["times"]
-    if times_array.ndim != 1:
-        raise ValueError(f"{function}: `times` must have shape (K,), got {times_array.shape}")
-    key_arrays = []
-    for name, (_, width) in keys.items():
-        key = arrays[name]
-        if key.shape != (times_array.shape[0], width) and not any(map(math.isnan, key.shape + times_array.shape)):
-            raise ValueError(
-                f"{function}: `{name}` must have shape (K, {width}) with K = {times_array.shape[0]} as in `times`, "
-                f"got {key.shape}"
-            )
-        if key.dtype.kind != "f" and not holds_dask(key):
-            key = key.astype(np.result_type(key.dtype, np.float32))
-        key_arrays.append(key)
-    return times_array, key_arrays
-
-
-def _increasing_times(
-    function: str, track: np.ufunc, times: np.ndarray[Any, Any], operands: tuple[Any, ...], kwargs: Mapping[str, Any]
-) -> np.ndarray[Any, Any]:
-    """``times`` as the kernel sees them, in the loop's dtype, checked there to be
-    strictly increasing and finite. ``operands`` are the track's call's (``times``
-    first), for the loop numpy picks for them (``dtype=`` and ``casting=`` included).
-
-    Without ``dtype=`` or ``signature=``, float times go to a loop at least as wide
-    as theirs, which holds them exactly: they are checked as given, sparing the
-    loop's resolution (which costs more than the check itself).
-    """
-    loop = times.dtype
-    if times.dtype.kind != "f" or "dtype" in kwargs or "signature" in kwargs:
-        try:
-            loop = loop_dtypes(track, operands, dict(kwargs))[-1]
-        except TypeError:  # no loop for these dtypes: the track's call says which argument
-            pass
-    seen = times
-    if loop != times.dtype:
-        with np.errstate(over="ignore"):  # a time beyond float32's range: reported as infinite below
-            seen = times.astype(loop)
-    increasing = seen[1:] > seen[:-1]
-    if not increasing.all():
-        i = int(np.argmin(increasing))
-        if times[i] < times[i + 1]:  # distinct as given: the conversion made them equal
-            raise ValueError(
-                f"{function}: `times` must be strictly increasing in {seen.dtype}, the loop's precision; "
-                f"times[{i}] == times[{i + 1}] after conversion from {times.dtype}"
-            )
-        raise ValueError(
-            f"{function}: `times` must be strictly increasing, got times[{i}] = {times[i]}, "
-            f"times[{i + 1}] = {times[i + 1]}"
-        )
-    for i in (0, len(seen) - 1) if len(seen) else ():  # increasing: only an end can be infinite
-        if not math.isfinite(seen[i]):
-            converted = f" after conversion from {times.dtype}" if math.isfinite(times[i]) else ""
-            raise ValueError(f"{function}: `times` must be finite, got times[{i}] = {seen[i]}{converted}")
-    return seen
-
-
-def _track_lazily(
-    function: str,
-    evaluate: Any,
-    track: np.ufunc,
-    signature: str,
-    arguments: Mapping[str, Any],
-    loop_operands: tuple[Any, ...],
-    kwargs: Mapping[str, Any],
-) -> Any:
-    """The track function ``evaluate`` (``function``'s public name, ``signature`` its
-    gufunc signature over ``arguments``: the track, then the queries ``t``) as a dask
-    graph over the chunks of ``t``, each chunk given the whole track: shapes and dtypes
-    are checked now (the loop ``track`` would run for ``loop_operands``), times when a
-    chunk is computed."""
-    if kwargs.get("out") is not None:
-        raise no_lazy_out(function)
-    names, values = tuple(arguments), list(arguments.values())
-    try:
-        loop = loop_dtypes(track, loop_operands, dict(kwargs))[-1]
-    except TypeError as exc:
-        problem = dtype_problem(function, names, values)
-        raise problem or named(function, exc, track) from None
-    t = values[-1]
-    values[-1] = np.asarray(t, dtype=loop) if type(t) in (int, float) else t  # a weak scalar, as in _dispatch
-    return apply_gufunc(evaluate, signature, values, dict(kwargs), [loop] * track.nout, name=function)
-
-
-def _consistent_hemispheres(keys: np.ndarray[Any, Any]) -> np.ndarray[Any, Any]:
-    """keys with each one negated where needed so that neighbours have p·q >= 0: the
-    parity of the sign changes up to each key says whether it flips."""
-    flips = np.einsum("ij,ij->i", keys[1:], keys[:-1]) < 0
-    if not flips.any():
-        return keys
-    sign = np.where(np.logical_xor.accumulate(flips), -1, 1).astype(keys.dtype)
-    consistent = keys.copy()
-    consistent[1:] *= sign[:, None]
-    return consistent

@@ -8,7 +8,7 @@ return unit quaternions with ``w >= 0``; operations on given quaternions keep si
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Literal, Mapping, Sequence, Union, overload
+from typing import TYPE_CHECKING, Literal, Sequence, Union, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike

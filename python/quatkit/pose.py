@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike
 from . import _core
 from ._dispatch import as_array, call, holds_dask, raw_first, variants
 from ._sequence import apart_from_out, weights_like
-from .interpolation import _consistent_hemispheres, _increasing_times, _track_arrays, _track_lazily
+from ._tracks import consistent_hemispheres, increasing_times, track_arrays, track_lazily
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -665,18 +665,18 @@ def interpolate_poses(
     array([0., 0., 1.])
     """
     track = _POSE_TRACKS.pick(method)
-    times_array, (q_array, t_array) = _track_arrays("interpolate_poses", times, {"q_keys": (q_keys, 4), "t_keys": (t_keys, 3)})
+    times_array, (q_array, t_array) = track_arrays("interpolate_poses", times, {"q_keys": (q_keys, 4), "t_keys": (t_keys, 3)})
     operands = (times_array, q_array, t_array, t)
     if holds_dask(times_array, q_array, t_array):  # (a dask `t` alone goes lazy in the track's call)
         arguments = {"times": times_array, "q_keys": q_array, "t_keys": t_array, "t": t}
         function = functools.partial(interpolate_poses, method=method)
         signature = "(n),(n,4),(n,3),()->(4),(3)"
-        lazy: tuple[FloatArray, FloatArray] = _track_lazily(
+        lazy: tuple[FloatArray, FloatArray] = track_lazily(
             "interpolate_poses", function, track, signature, arguments, operands, kwargs
         )
         return lazy
-    times_array = _increasing_times("interpolate_poses", track, times_array, operands, kwargs)
-    consistent = _consistent_hemispheres(q_array)
+    times_array = increasing_times("interpolate_poses", track, times_array, operands, kwargs)
+    consistent = consistent_hemispheres(q_array)
     pose = call("interpolate_poses", track, *apart_from_out((times_array, consistent, t_array, t), kwargs), **kwargs)
     return cast("tuple[FloatArray, FloatArray]", pose)  # the track's two outputs (a ufunc picked from the table)
 
