@@ -25,8 +25,20 @@ if(NOT TARGET glm::glm)
   add_library(glm::glm ALIAS glm_headers)
 endif()
 
-pybind11_add_module(_core MODULE cpp/module.cpp)
-target_include_directories(_core PRIVATE cpp)
+# The registration table: a translation unit per family, cpp/register/<family>.cpp, each
+# defining add_<family>_rows (register/rows.hpp); module.cpp calls every one listed in the
+# generated register_families.inc. Families compile in parallel, and a change to one
+# recompiles only it.
+file(GLOB QUATKIT_FAMILY_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/register/*.cpp)
+list(SORT QUATKIT_FAMILY_SOURCES)
+set(QUATKIT_FAMILY_LINES "")
+foreach(source IN LISTS QUATKIT_FAMILY_SOURCES)
+  get_filename_component(family ${source} NAME_WE)
+  string(APPEND QUATKIT_FAMILY_LINES "QK_FAMILY(${family})\n")
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/generated/register_families.inc CONTENT "${QUATKIT_FAMILY_LINES}")
+pybind11_add_module(_core MODULE cpp/module.cpp ${QUATKIT_FAMILY_SOURCES})
+target_include_directories(_core PRIVATE cpp ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(_core PRIVATE glm::glm Python::NumPy)
 target_compile_definitions(_core PRIVATE
   # Built against numpy 2 headers but loadable by every numpy from 1.23 on (pyproject).

@@ -1,6 +1,6 @@
 """Write the files derived from the registration table, the one spec of every gufunc.
 
-cpp/module.cpp's table names each ufunc and its arguments; its signature (core
+The registration table (cpp/register/) names each ufunc and its arguments; its signature (core
 shapes) and its float32/float64 loops come from the kernel's C++ types. The built
 module carries all of it (``_core.<name>.signature``, ``.nin``, ``.nout``, ``.types``,
 ``_core.ARGUMENTS``). From it, and from the signatures of the façade functions,

@@ -82,7 +82,7 @@ def test_sdist_contains_no_build_products(sdist_names):
 
 def test_sdist_contains_what_a_build_needs(sdist_names):
     needed = {
-        "pyproject.toml", "CMakeLists.txt", "README.md", "CHANGELOG.md", "cpp/module.cpp",
+        "pyproject.toml", "CMakeLists.txt", "README.md", "CHANGELOG.md", "cpp/module.cpp", "cpp/register/rows.hpp", "cpp/register/algebra.cpp",
         "python/quatkit/__init__.py", "python/quatkit/_version.py", "python/quatkit/_core.pyi",
         "python/quatkit/py.typed", "PKG-INFO",
     }

@@ -1,6 +1,6 @@
 """The files scripts/generate.py writes are the ones committed.
 
-The registration table (cpp/module.cpp, as the built extension reports it) is the
+The registration table (cpp/register/, as the built extension reports it) is the
 one spec of every gufunc; ``_core.pyi``, ``quatkit.ufuncs`` and the façade's
 ``@overload`` pairs are generated from it and from the façade's signatures. A
 committed copy that differs from what the script writes now fails here: rerun

@@ -1,0 +1,26 @@
+// The algebra family's rows of the registration table (register/rows.hpp).
+#include "register/rows.hpp"
+#include "quatkit/algebra.hpp"
+
+namespace quatkit::registry {
+
+void add_algebra_rows(table_t& rows) {
+  rows.insert(rows.end(), {
+      // algebra.hpp
+      QK_ROW(multiply, "p, q", "Hamilton product p ⊗ q of quaternions [x, y, z, w] (q applied first)."),
+      QK_ROW(conjugate, "q", "Conjugate [-v, w] of quaternions [x, y, z, w]."),
+      QK_ROW(inverse, "q", "Inverse conjugate(q) / norm(q) of quaternions [x, y, z, w]."),
+      QK_ROW(norm, "q", "Norm x² + y² + z² + w² (sum of squares) of quaternions."),
+      QK_ROW(magnitude, "q", "Magnitude sqrt(norm(q)) of quaternions, without overflow."),
+      QK_ROW(normalize, "q", "Unit quaternions q / |q|."),
+      QK_ROW(dot, "p, q", "4-D dot product of quaternions."),
+      QK_ROW(similarity, "p, q", "|p·q| / (|p| |q|) of quaternions."),
+      QK_ROW(angular_distance, "p, q", "Angle in [0, π] of the rotation taking p to q."),
+      QK_ROW(canonical, "q", "±q with the first non-zero of (w, x, y, z) positive."),
+      QK_ROW(exp, "q", "Quaternion exponential."),
+      QK_ROW(log, "q", "Quaternion logarithm (principal branch)."),
+      QK_ROW(power, "q, t", "Quaternion power exp(t log q)."),
+  });
+}
+
+}  // namespace quatkit::registry
