@@ -67,7 +67,9 @@ print(*ast.literal_eval(re.search(r"requires\s*=\s*(\[.*?\])", text, re.S).group
 fi
 
 case "$task" in
-  test)  exec "$VPY" -m pytest "$@" ;;
+  # The suite runs on every core (pytest-xdist; `-n 1` or `-p no:xdist` for one process);
+  # pytest-benchmark, where installed, would refuse to run beside xdist.
+  test)  exec "$VPY" -m pytest -n auto -p no:benchmark "$@" ;;
   bench) exec "$VPY" -m benchmarks.run "$@" ;;
   sanitize)  # the ASan + UBSan build and test run; it builds with CMake itself
     PATH="$PWD/.venv/bin:$PATH" PYTHON="$VPY" exec bash scripts/sanitize.sh "$@" ;;

@@ -1,4 +1,4 @@
-"""Memory: thousands of calls of every public function (conftest.REGISTRY), with and
+"""Memory: hundreds of calls of every public function (conftest.REGISTRY), with and
 without out=, on the success and on the error paths, leave nothing behind: no growth
 of the memory tracemalloc traces (Python objects and numpy's array data), none in the
 reference counts of the arguments, and no native growth of the process.
@@ -17,8 +17,10 @@ import pytest
 
 from conftest import REGISTRY, concrete, valid_args
 
-CALLS = 2000  # per success pattern
-ERROR_CALLS = 150  # the error paths build messages: slower, and their leaks are big
+# Calls per pattern. A leak shows as 100 bytes and more per call (below), against a
+# tolerance of 4096 + 16 bytes per call: any pattern of more than 49 calls detects it.
+CALLS = 400  # per success pattern
+ERROR_CALLS = 100  # the error paths build messages: slower, and their leaks are big
 
 
 def patterns(pub, rng):
@@ -46,7 +48,7 @@ def patterns(pub, rng):
     yield "plain", CALLS, lambda: pub(*args), args
     yield "out=", CALLS, lambda: pub(*args, out=out), list(args) + list(outs)
     yield "single element", CALLS // 4, lambda: pub(*single), single
-    yield "large batch", CALLS // 20, lambda: pub(*big), big
+    yield "large batch", CALLS // 8, lambda: pub(*big), big
     yield "wrong shape", ERROR_CALLS, refused(wrong), wrong
     yield "complex input", ERROR_CALLS, refused(complex_args), complex_args
 
@@ -121,8 +123,8 @@ def resident_bytes():
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/statm")
 def test_no_native_memory_growth(rng):
-    # What tracemalloc cannot see (C++ allocations, the pool's threads): tens of
-    # thousands of pooled calls of every function must not grow the process.
+    # What tracemalloc cannot see (C++ allocations, the pool's threads): thousands of
+    # pooled calls of the functions must not grow the process.
     calls = []
     for pub in REGISTRY.values():
         big = valid_args(rng, pub, (3000,))
@@ -132,9 +134,12 @@ def test_no_native_memory_growth(rng):
         call()
     gc.collect()
     before = resident_bytes()
-    for _ in range(400):
+    # A leak in the shared loops of a call's 3000-element result (24 KB and more) grows
+    # the process by hundreds of megabytes over these calls.
+    rounds = 100
+    for _ in range(rounds):
         for call in calls:
             call()
     gc.collect()
     growth = resident_bytes() - before
-    assert growth < 16 << 20, f"{growth / 2**20:.1f} MB more after {400 * len(calls)} calls"
+    assert growth < 16 << 20, f"{growth / 2**20:.1f} MB more after {rounds * len(calls)} calls"

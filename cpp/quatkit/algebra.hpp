@@ -51,7 +51,9 @@ template <class T> inline T magnitude(quat<T> q) {
 }
 
 // q / |q|; finite and exact in direction for huge q. Zero gives 0/0 (NaN, warning).
-// One division and four multiplies rather than four divisions: within 1.5 ulp.
+// One division and four multiplies rather than four divisions: each component within
+// 3 ulp of the exact quotient (the sum of squares, its root, the reciprocal and the
+// product each round once).
 template <class T> inline quat<T> normalize(quat<T> q) {
   const quat<T> s = safe_direction(q);
   return s * (T(1) / std::sqrt(norm_of(s)));

@@ -164,7 +164,7 @@ template <class T> inline std::tuple<quat<T>, quat<T>> swing_twist(quat<T> q, ve
   // stands in for a zero raw before normalizing, which would divide by zero.
   const bool no_axis = max_abs_bits(axis) == 0, zero_raw = max_abs_bits(raw) == 0;
   const bool none = !no_axis & zero_raw;
-  // ±1 rather than normalize's w / |w| (within 1.5 ulp); NaN for a NaN q.
+  // ±1 rather than normalize's w / |w| (within 3 ulp); NaN for a NaN q.
   const quat<T> sign_of_w = make_quat(T(0), T(0), T(0), std::copysign(T(1), q.w) + (q.w - q.w));
   // normalize, not raw / |raw|: near the half turn raw is tiny and its sum of squares
   // would underflow (a float32 twist off unit length by 1e-5).

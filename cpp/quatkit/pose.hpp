@@ -37,7 +37,7 @@ template <class T> inline quat<T> real_or_identity(quat<T> q) {
   return select(max_abs_bits(q) == 0, identity_quat<T>(), q);
 }
 
-// The unit quaternion q / |q| that q acts as (normalize: its sign kept, within 1.5 ulp);
+// The unit quaternion q / |q| that q acts as (normalize: its sign kept, within 3 ulp);
 // [0, 0, 0, 1] for zero q.
 template <class T> inline quat<T> unit_rotation(quat<T> q) { return normalize(real_or_identity(q)); }
 
