@@ -4,6 +4,7 @@
 #   bash scripts/run.sh test  [pytest flags]      build, then the test suite
 #   bash scripts/run.sh sanitize [pytest flags]   the test suite on an ASan + UBSan build
 #   bash scripts/run.sh avx2 [pytest flags]       the test suite on a build without AVX-512 code
+#   bash scripts/run.sh docs [sphinx flags]       the documentation site, into docs/_build/html
 # It installs what the machine lacks (GLM headers, a virtual environment with the
 # Python dependencies), builds quatkit into .venv and runs from there.
 set -euo pipefail
@@ -41,6 +42,7 @@ VPY=.venv/bin/python
 pip_install() { "$VPY" -m pip install -q --disable-pip-version-check "$@"; }
 extras=test
 [ "$task" = bench ] && extras=test,bench
+[ "$task" = docs ] && extras=docs
 
 # quatkit is reinstalled only when what it is built from has changed: the sources, the
 # build configuration, the interpreter, the extras asked for. The build has no build
@@ -73,5 +75,7 @@ case "$task" in
     PATH="$PWD/.venv/bin:$PATH" PYTHON="$VPY" exec bash scripts/sanitize.sh "$@" ;;
   avx2)  # the test run on the AVX2 and baseline code; it builds with CMake itself
     PATH="$PWD/.venv/bin:$PATH" PYTHON="$VPY" exec bash scripts/avx2.sh "$@" ;;
-  *) echo "usage: bash scripts/run.sh {test|bench|sanitize|avx2} [args...]" >&2; exit 2 ;;
+  docs)  # warnings are errors (numpydoc's validation, unresolved references, broken links)
+    exec "$VPY" -m sphinx -b html -W --keep-going -n "$@" docs docs/_build/html ;;
+  *) echo "usage: bash scripts/run.sh {test|bench|sanitize|avx2|docs} [args...]" >&2; exit 2 ;;
 esac

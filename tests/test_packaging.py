@@ -76,7 +76,8 @@ def test_sdist_contains_no_glm(sdist_names):
 
 
 def test_sdist_contains_no_build_products(sdist_names):
-    built = [n for n in sdist_names if n.startswith(("build/", ".venv/", "dist/")) or n.endswith((".so", ".pyd", ".o"))]
+    products = ("build/", ".venv/", "dist/", "docs/_build/", "docs/api/", "docs/auto_examples/")
+    built = [n for n in sdist_names if n.startswith(products) or n.endswith((".so", ".pyd", ".o"))]
     assert not built, built
 
 

@@ -467,7 +467,7 @@ def identity(shape: int | tuple[int, ...] = (), dtype: DTypeLike = np.float64) -
 
     Returns
     -------
-    ndarray, shape (*shape, 4)
+    ndarray, shape ``(*shape, 4)``
 
     Raises
     ------

@@ -91,7 +91,7 @@ def from_euler(angles: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: 
 
     See Also
     --------
-    to_euler : the inverse conversion.
+    to_euler : The inverse conversion.
 
     Examples
     --------
@@ -173,7 +173,7 @@ def to_euler(q: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: Unpack[
 
     See Also
     --------
-    from_euler : the inverse conversion.
+    from_euler : The inverse conversion.
 
     References
     ----------

@@ -159,10 +159,12 @@ def squad(
 
     Parameters
     ----------
-    q1, q2 : array_like, shape (..., 4)
-        The keys at ``t = 0`` and ``t = 1``.
+    q1 : array_like, shape (..., 4)
+        The key at ``t = 0``.
     a1, b2 : array_like, shape (..., 4)
         The control points after ``q1`` and before ``q2``.
+    q2 : array_like, shape (..., 4)
+        The key at ``t = 1``.
     t : array_like, shape (...)
         Interpolation parameter.
     **kwargs

@@ -949,8 +949,10 @@ def mean_pose(
     axis: int | tuple[int, ...] | None = None,
     **kwargs: Unpack[UFuncKeywordsNoAxis],
 ) -> tuple[FloatArray, FloatArray]:
-    """The mean pose, as SciPy's ``RigidTransform.mean``: the chordal L2 mean of the
-    rotations (:func:`mean`, its bits) and the weighted mean of the translations.
+    """The mean pose, as SciPy's ``RigidTransform.mean``.
+
+    The chordal L2 mean of the rotations (:func:`mean`, its bits) and the weighted
+    mean of the translations.
 
     The poses' batch shape is the broadcast of ``q.shape[:-1]``, ``t.shape[:-1]``
     and ``weights.shape``. ``axis`` picks the batch axes averaged over, as SciPy's rules

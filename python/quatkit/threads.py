@@ -34,7 +34,7 @@ def set_num_threads(n: SupportsIndex) -> None:
 
     Parameters
     ----------
-    n : int or numpy integer
+    n : int
         The number of threads, ``1 <= n <= MAX_NUM_THREADS``.
 
     Raises
