@@ -6,13 +6,13 @@ A kernel that reads its inputs and writes its outputs once cannot beat ``np.copy
 the same number of bytes: that copy's throughput is the roofline of the benchmark
 (``bash scripts/run.sh bench``, :doc:`/performance`). This page runs a small piece of
 that benchmark when the documentation is built, with the benchmark's own code
-(``benchmarks/``): four kernels at N = 10² to 10⁶ in float64, quatkit writing into
+(``benchmarks/``): three kernels at N = 10² to 10⁶ in float64, quatkit writing into
 ``out=`` arrays, the pure-NumPy formula and the copy limit. The full run, every kernel
 up to N = 10⁷ in both dtypes, is the picture of :doc:`/performance`.
 
-Memory-bound kernels (``rotate``, ``multiply``) reach the roofline at large N (one
-that streams its output past the cache can even pass it); transcendental ones
-(``slerp``, ``from_euler``) stay below it, bound by arithmetic.
+A memory-bound kernel (``rotate``) reaches the roofline at large N (one that streams
+its output past the cache can even pass it); transcendental ones (``slerp``,
+``from_euler``) stay below it, bound by arithmetic.
 The machine building the documentation is shared, so the numbers vary between builds.
 """
 
@@ -26,7 +26,7 @@ from benchmarks.roofline import CopyLimit
 from benchmarks.run import Layout, SizeCache, measure_case
 from quatkit import ufuncs
 
-names = ("rotate (N q)", "multiply", "slerp", "from_euler (xyz)")  # cases of benchmarks/bench_*.py
+names = ("rotate (N q)", "slerp", "from_euler (xyz)")  # cases of benchmarks/bench_*.py
 chosen = [case for case in CASES if case.name in names]
 sizes = [10**2, 10**3, 10**4, 10**5, 10**6]
 timing = Timing(budget=0.01)  # a tenth of the benchmark's budget per measurement
