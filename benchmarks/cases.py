@@ -13,6 +13,7 @@ from benchmarks import (
     bench_algebra,
     bench_convert,
     bench_euler,
+    bench_groups,
     bench_interpolate,
     bench_motion,
     bench_pose,
@@ -23,6 +24,7 @@ from benchmarks.suite import Case
 
 FAMILIES = (
     bench_rotation, bench_algebra, bench_convert, bench_interpolate, bench_euler, bench_motion, bench_pose, bench_skin,
+    bench_groups,
 )
 
 

@@ -148,7 +148,7 @@ def _arity_class(nin: int, nout: int) -> str:
 
     def call(array: str, keywords: str, result: str) -> str:
         params = ["self", *(f"{x}: {array}" for x in names), "/", f"**kwargs: Unpack[{keywords}]"]
-        result = result if nout == 1 else f"tuple[{result}, {result}]"
+        result = result if nout == 1 else f"tuple[{', '.join([result] * nout)}]"
         return "    @overload\n" + definition("__call__", params, result, indent="    ")
 
     lines = [

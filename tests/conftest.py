@@ -314,11 +314,20 @@ def _variant_rows() -> dict[str, Public]:
 VARIANTS = _variant_rows()
 
 #: The public names that are no array function of the registry, each for a reason:
-#: a constructor from a shape (``identity``, ``random``: their own tests), the thread
-#: pool's setters and their bound (the threads contract's own tests), the version and
-#: the raw ufuncs.
+#: a constructor from a shape (``identity``, ``random``: their own tests) or from a name
+#: (``rotation_group``: test_groups.py), the thread pool's setters and their bound (the
+#: threads contract's own tests), the version and the raw ufuncs.
 NOT_ARRAY_FUNCTIONS = frozenset(
-    {"__version__", "ufuncs", "identity", "random", "set_num_threads", "get_num_threads", "MAX_NUM_THREADS"}
+    {
+        "__version__",
+        "ufuncs",
+        "identity",
+        "random",
+        "rotation_group",
+        "set_num_threads",
+        "get_num_threads",
+        "MAX_NUM_THREADS",
+    }
 )
 
 #: Every public array function: SIGNATURES' rows (no options) and VARIANTS' rows. The
@@ -369,18 +378,25 @@ def _skinning(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
     ]
 
 
+def _groups(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
+    """Rotations ``q`` of shape ``lead`` and two sets of unit quaternions to reduce them
+    by, ``left`` of SEQUENCE_LENGTH and ``right`` of one fewer (each one set for all)."""
+    return [quats(rng, lead), unit_quats(rng, SEQUENCE_LENGTH), unit_quats(rng, SEQUENCE_LENGTH - 1)]
+
+
 #: Samplers of valid arguments for functions that need more than the generic ones
 #: below (increasing times, points in a disk, indices into a table, ...): ``name ->
 #: f(rng, lead) -> list``. An integer sample (indices) stays integer in every dtype.
-SAMPLERS: dict = {"interpolate": _track, "interpolate_poses": _pose_track, "skin": _skinning}
+SAMPLERS: dict = {"interpolate": _track, "interpolate_poses": _pose_track, "skin": _skinning, "reduce": _groups}
 
 #: Arguments that are one value for the whole call, not a batch: a keyframe track is
 #: one track for all its queries, so only ``t`` carries the leading shape; a skinned
-#: mesh has one bone table for all its vertices.
+#: mesh has one bone table for all its vertices; a reduction, one pair of groups.
 UNBATCHED = {
     "interpolate": frozenset({"times", "keys"}),
     "interpolate_poses": frozenset({"times", "q_keys", "t_keys"}),
     "skin": frozenset({"q", "t"}),
+    "reduce": frozenset({"left", "right"}),
 }
 
 

@@ -68,7 +68,8 @@ def integer_args(row, dtype):
         return [a if is_index(row, i) else np.abs(np.round(a)).astype(dtype) for i, a in enumerate(sampled)]
     args = []
     for arg, c in row.arguments.items():
-        args.append(np.array(values[arg] if arg in values and fits(values[arg], c) else by_core[c]).astype(dtype))
+        sequence = tuple("n" if isinstance(d, str) else d for d in c)  # any named length: a sequence of two
+        args.append(np.array(values[arg] if arg in values and fits(values[arg], c) else by_core[sequence]).astype(dtype))
     return args
 
 

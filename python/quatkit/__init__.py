@@ -7,11 +7,12 @@ Every function broadcasts like a numpy ufunc and takes the ufunc keywords.
 """
 
 # Each family module's __all__ is its public functions; quatkit re-exports them all.
-from . import algebra, convert, euler, interpolation, motion, pose, rotation, threads, ufuncs
+from . import algebra, convert, euler, groups, interpolation, motion, pose, rotation, threads, ufuncs
 from ._version import __version__
 from .algebra import *  # noqa: F403
 from .convert import *  # noqa: F403
 from .euler import *  # noqa: F403
+from .groups import *  # noqa: F403
 from .interpolation import *  # noqa: F403
 from .motion import *  # noqa: F403
 from .pose import *  # noqa: F403
@@ -27,3 +28,4 @@ __all__ += rotation.__all__
 __all__ += pose.__all__
 __all__ += threads.__all__
 __all__ += euler.__all__
+__all__ += groups.__all__

@@ -252,6 +252,23 @@ class _GUFunc5to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
         **kwargs: Unpack[UFuncKeywords],
     ) -> tuple[FloatArray, FloatArray]: ...
 
+@type_check_only
+class _GUFunc3to3(_GUFunc[_Name, _Signature]):  # type: ignore[misc]
+    @property
+    def nin(self) -> Literal[3]: ...
+    @property
+    def nout(self) -> Literal[3]: ...
+    @property
+    def nargs(self) -> Literal[6]: ...
+    @overload
+    def __call__(
+        self, x1: NDArray[FloatT], x2: NDArray[FloatT], x3: NDArray[FloatT], /, **kwargs: Unpack[KeepDtype]
+    ) -> tuple[NDArray[FloatT], NDArray[FloatT], NDArray[FloatT]]: ...
+    @overload
+    def __call__(
+        self, x1: ArrayLike, x2: ArrayLike, x3: ArrayLike, /, **kwargs: Unpack[UFuncKeywords]
+    ) -> tuple[FloatArray, FloatArray, FloatArray]: ...
+
 align_vectors: _GUFunc3to1[Literal["align_vectors"], Literal["(n,3),(n,3),(n)->(4)"]]
 angular_distance: _GUFunc2to1[Literal["angular_distance"], Literal["(4),(4)->()"]]
 angular_velocity: _GUFunc3to1[Literal["angular_velocity"], Literal["(4),(4),()->(3)"]]
@@ -314,6 +331,8 @@ pose_log: _GUFunc2to1[Literal["pose_log"], Literal["(4),(3)->(6)"]]
 pose_power: _GUFunc3to2[Literal["pose_power"], Literal["(4),(3),()->(4),(3)"]]
 pose_to_matrix: _GUFunc2to1[Literal["pose_to_matrix"], Literal["(4),(3)->(4,4)"]]
 power: _GUFunc2to1[Literal["power"], Literal["(4),()->(4)"]]
+reduce: _GUFunc3to1[Literal["reduce"], Literal["(4),(l,4),(r,4)->(4)"]]
+reduce_indices: _GUFunc3to3[Literal["reduce_indices"], Literal["(4),(l,4),(r,4)->(4),(),()"]]
 rotate: _GUFunc2to1[Literal["rotate"], Literal["(4),(3)->(3)"]]
 sclerp: _GUFunc5to2[Literal["sclerp"], Literal["(4),(3),(4),(3),()->(4),(3)"]]
 similarity: _GUFunc2to1[Literal["similarity"], Literal["(4),(4)->()"]]
