@@ -583,8 +583,8 @@ def test_interpolate_rejects_bad_times(times, message):
 def test_interpolate_rejects_bad_keys_and_methods():
     with pytest.raises(ValueError, match=r"interpolate: `keys` must have shape \(K, 4\) with K = 3 as in `times`, got \(3, 3\)"):
         qk.interpolate([0.0, 1, 2], np.zeros((3, 3)), 0.5)
-    with pytest.raises(ValueError, match=r"interpolate: `method` must be 'slerp', 'nlerp' or 'squad', got 'cubic'"):
-        qk.interpolate([0.0, 1], np.tile([0.0, 0, 0, 1], (2, 1)), 0.5, method="cubic")
+    with pytest.raises(ValueError, match=r"interpolate: `method` must be 'slerp', 'nlerp', 'squad' or 'cubic', got 'bspline'"):
+        qk.interpolate([0.0, 1], np.tile([0.0, 0, 0, 1], (2, 1)), 0.5, method="bspline")
     with pytest.raises(TypeError, match="interpolate: `keys` must be a real number array"):
         qk.interpolate([0.0, 1], np.ones((2, 4), complex), 0.5)
 

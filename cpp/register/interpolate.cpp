@@ -2,6 +2,7 @@
 #include "register/rows.hpp"
 #include "quatkit/algebra.hpp"
 #include "quatkit/interpolate.hpp"
+#include "quatkit/spline.hpp"
 
 namespace quatkit::registry {
 
@@ -16,6 +17,20 @@ void add_interpolate_rows(table_t& rows) {
       QK_TRACK_ROW(slerp, false, "times, keys, t", "Slerp keyframe track (consistent keys) at times t."),
       QK_TRACK_ROW(nlerp, false, "times, keys, t", "Nlerp keyframe track (consistent keys) at times t."),
       QK_TRACK_ROW(squad, true, "times, keys, controls, t", "Squad keyframe track with its control points at t."),
+      // spline.hpp
+      QK_SEQUENCE_ROW(spline_coefficients, "times, keys",
+                      "Cubic rotation spline coefficients per segment; returns its Newton steps (-1: no convergence)."),
+      QK_SEQUENCE_ROW(track_cubic, "times, keys, c1, c2, c3, t", "Cubic rotation spline at times t."),
+      QK_SEQUENCE_ROW(track_cubic_rate, "times, c1, c2, c3, t", "Body-frame angular rate of the cubic spline at t."),
+      QK_SEQUENCE_ROW(track_cubic_acceleration, "times, c1, c2, c3, t",
+                      "Body-frame angular acceleration of the cubic spline at t."),
+      QK_SEQUENCE_ROW(track_slerp_rate, "times, keys, t", "Body-frame angular rate of the Slerp track at t."),
+      QK_SEQUENCE_ROW(track_slerp_acceleration, "times, keys, t", "Angular acceleration of the Slerp track at t (zero)."),
+      QK_SEQUENCE_ROW(track_nlerp_rate, "times, keys, t", "Body-frame angular rate of the Nlerp track at t."),
+      QK_SEQUENCE_ROW(track_nlerp_acceleration, "times, keys, t",
+                      "Body-frame angular acceleration of the Nlerp track at t."),
+      QK_SEQUENCE_ROW(track_squad_rate, "times, keys, controls, t",
+                      "Body-frame angular rate of the Squad track with its control points at t."),
   });
 }
 

@@ -150,6 +150,39 @@ class _GUFunc5to1(_GUFunc[_Name, _Signature]):  # type: ignore[misc]
     ) -> FloatArray: ...
 
 @type_check_only
+class _GUFunc6to1(_GUFunc[_Name, _Signature]):  # type: ignore[misc]
+    @property
+    def nin(self) -> Literal[6]: ...
+    @property
+    def nout(self) -> Literal[1]: ...
+    @property
+    def nargs(self) -> Literal[7]: ...
+    @overload
+    def __call__(
+        self,
+        x1: NDArray[FloatT],
+        x2: NDArray[FloatT],
+        x3: NDArray[FloatT],
+        x4: NDArray[FloatT],
+        x5: NDArray[FloatT],
+        x6: NDArray[FloatT],
+        /,
+        **kwargs: Unpack[KeepDtype],
+    ) -> NDArray[FloatT]: ...
+    @overload
+    def __call__(
+        self,
+        x1: ArrayLike,
+        x2: ArrayLike,
+        x3: ArrayLike,
+        x4: ArrayLike,
+        x5: ArrayLike,
+        x6: ArrayLike,
+        /,
+        **kwargs: Unpack[UFuncKeywords],
+    ) -> FloatArray: ...
+
+@type_check_only
 class _GUFunc1to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
     @property
     def nin(self) -> Literal[1]: ...
@@ -252,6 +285,23 @@ class _GUFunc5to2(_TwoOutputs[_Name, _Signature]):  # type: ignore[misc]
         **kwargs: Unpack[UFuncKeywords],
     ) -> tuple[FloatArray, FloatArray]: ...
 
+@type_check_only
+class _GUFunc2to4(_GUFunc[_Name, _Signature]):  # type: ignore[misc]
+    @property
+    def nin(self) -> Literal[2]: ...
+    @property
+    def nout(self) -> Literal[4]: ...
+    @property
+    def nargs(self) -> Literal[6]: ...
+    @overload
+    def __call__(
+        self, x1: NDArray[FloatT], x2: NDArray[FloatT], /, **kwargs: Unpack[KeepDtype]
+    ) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+    @overload
+    def __call__(
+        self, x1: ArrayLike, x2: ArrayLike, /, **kwargs: Unpack[UFuncKeywords]
+    ) -> tuple[FloatArray, FloatArray]: ...
+
 align_vectors: _GUFunc3to1[Literal["align_vectors"], Literal["(n,3),(n,3),(n)->(4)"]]
 angular_distance: _GUFunc2to1[Literal["angular_distance"], Literal["(4),(4)->()"]]
 angular_velocity: _GUFunc3to1[Literal["angular_velocity"], Literal["(4),(4),()->(3)"]]
@@ -321,6 +371,7 @@ skin: _GUFunc5to1[Literal["skin"], Literal["(b,4),(b,3),(k),(k),(3)->(3)"]]
 skin_linear: _GUFunc5to1[Literal["skin_linear"], Literal["(b,4),(b,3),(k),(k),(3)->(3)"]]
 slerp: _GUFunc3to1[Literal["slerp"], Literal["(4),(4),()->(4)"]]
 slerp_spins: _GUFunc4to1[Literal["slerp_spins"], Literal["(4),(4),(),()->(4)"]]
+spline_coefficients: _GUFunc2to4[Literal["spline_coefficients"], Literal["(n),(n,4)->(n,3),(n,3),(n,3),()"]]
 squad: _GUFunc5to1[Literal["squad"], Literal["(4),(4),(4),(4),()->(4)"]]
 squad_control: _GUFunc3to1[Literal["squad_control"], Literal["(4),(4),(4)->(4)"]]
 swing_twist: _GUFunc2to2[Literal["swing_twist"], Literal["(4),(3)->(4),(4)"]]
@@ -352,9 +403,17 @@ to_euler_zyz_extrinsic: _GUFunc1to1[Literal["to_euler_zyz_extrinsic"], Literal["
 to_euler_zyz_intrinsic: _GUFunc1to1[Literal["to_euler_zyz_intrinsic"], Literal["(4)->(3)"]]
 to_matrix: _GUFunc1to1[Literal["to_matrix"], Literal["(4)->(3,3)"]]
 to_rotvec: _GUFunc1to1[Literal["to_rotvec"], Literal["(4)->(3)"]]
+track_cubic: _GUFunc6to1[Literal["track_cubic"], Literal["(n),(n,4),(n,3),(n,3),(n,3),()->(4)"]]
+track_cubic_acceleration: _GUFunc5to1[Literal["track_cubic_acceleration"], Literal["(n),(n,3),(n,3),(n,3),()->(3)"]]
+track_cubic_rate: _GUFunc5to1[Literal["track_cubic_rate"], Literal["(n),(n,3),(n,3),(n,3),()->(3)"]]
 track_nlerp: _GUFunc3to1[Literal["track_nlerp"], Literal["(n),(n,4),()->(4)"]]
+track_nlerp_acceleration: _GUFunc3to1[Literal["track_nlerp_acceleration"], Literal["(n),(n,4),()->(3)"]]
+track_nlerp_rate: _GUFunc3to1[Literal["track_nlerp_rate"], Literal["(n),(n,4),()->(3)"]]
 track_sclerp: _GUFunc4to2[Literal["track_sclerp"], Literal["(n),(n,4),(n,3),()->(4),(3)"]]
 track_slerp: _GUFunc3to1[Literal["track_slerp"], Literal["(n),(n,4),()->(4)"]]
+track_slerp_acceleration: _GUFunc3to1[Literal["track_slerp_acceleration"], Literal["(n),(n,4),()->(3)"]]
 track_slerp_and_lerp: _GUFunc4to2[Literal["track_slerp_and_lerp"], Literal["(n),(n,4),(n,3),()->(4),(3)"]]
+track_slerp_rate: _GUFunc3to1[Literal["track_slerp_rate"], Literal["(n),(n,4),()->(3)"]]
 track_squad: _GUFunc4to1[Literal["track_squad"], Literal["(n),(n,4),(n,4),()->(4)"]]
+track_squad_rate: _GUFunc4to1[Literal["track_squad_rate"], Literal["(n),(n,4),(n,4),()->(3)"]]
 transform: _GUFunc3to1[Literal["transform"], Literal["(4),(3),(3)->(3)"]]

@@ -8,12 +8,15 @@ canonicalized, so a sequence of results stays continuous.
 from __future__ import annotations
 
 import functools
-from typing import TYPE_CHECKING, Literal, overload
+import numbers
+from typing import TYPE_CHECKING, Any, Literal, overload
+
+import numpy as np
 
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call, dtype_problem, holds_dask, raw_first, variants
+from ._dispatch import call, dtype_problem, holds_dask, loop_dtypes, raw_first, variants
 from ._sequence import apart_from_out
 from ._tracks import consistent_hemispheres, increasing_times, track_arrays, track_lazily
 
@@ -221,8 +224,68 @@ def squad_control(prev: ArrayLike, cur: ArrayLike, next: ArrayLike, **kwargs: Un
 
 
 _TRACKS = variants(
-    "interpolate", "method", {"slerp": _core.track_slerp, "nlerp": _core.track_nlerp, "squad": _core.track_squad}
+    "interpolate",
+    "method",
+    {"slerp": _core.track_slerp, "nlerp": _core.track_nlerp, "squad": _core.track_squad, "cubic": _core.track_cubic},
 )
+
+# The ufuncs of interpolate's derivatives: (method, derivative) -> ufunc.
+_DERIVATIVES = {
+    ("slerp", 1): _core.track_slerp_rate,
+    ("slerp", 2): _core.track_slerp_acceleration,
+    ("nlerp", 1): _core.track_nlerp_rate,
+    ("nlerp", 2): _core.track_nlerp_acceleration,
+    ("squad", 1): _core.track_squad_rate,
+    ("cubic", 1): _core.track_cubic_rate,
+    ("cubic", 2): _core.track_cubic_acceleration,
+}
+
+_Method = Literal["slerp", "nlerp", "squad", "cubic"]
+
+
+def _derivative_order(derivative: object) -> int:
+    """``derivative`` checked: the int 0, 1 or 2 (a bool or a float is refused)."""
+    if isinstance(derivative, (bool, np.bool_)) or not isinstance(derivative, numbers.Integral):
+        raise TypeError(f"interpolate: `derivative` must be an integer (0, 1 or 2), got {type(derivative).__name__}")
+    if int(derivative) not in (0, 1, 2):
+        raise ValueError(f"interpolate: `derivative` must be 0, 1 or 2, got {int(derivative)}")
+    return int(derivative)
+
+
+def _track_ufunc(method: str, derivative: int) -> np.ufunc:
+    """The ufunc evaluating ``method``'s track (``derivative = 0``) or its derivative."""
+    track = _TRACKS.pick(method)
+    if derivative == 0:
+        return track
+    ufunc = _DERIVATIVES.get((method, derivative))
+    if ufunc is None:
+        raise ValueError(f"interpolate: `derivative` must be 0 or 1 with method={method!r}, got {derivative}")
+    return ufunc
+
+
+def _track_operands(ufunc: np.ufunc, times: Any, keys: Any, extra: Any, t: Any) -> tuple[Any, ...]:
+    """The operands of a track ufunc by its arguments: the times, then the keys, the
+    Squad control points or the spline's three coefficient arrays (``extra``: the
+    control points (K, 4) or the coefficients' tuple), then ``t``."""
+    names = _core.ARGUMENTS[ufunc.__name__]
+    pieces = {"times": (times,), "keys": (keys,), "controls": (extra,), "c1": tuple(extra)[:1]}
+    pieces.update({"c2": tuple(extra)[1:2], "c3": tuple(extra)[2:3], "t": (t,)})
+    return tuple(value for name in names for value in pieces[name])
+
+
+def _spline(times: Any, keys: Any, loop: np.dtype[Any]) -> tuple[Any, Any, Any]:
+    """The cubic spline's coefficients (three (K, 3) arrays, in ``loop``) from ``times``
+    and hemisphere-consistent ``keys``; ``ValueError`` when its continuity equations do
+    not converge."""
+    c1, c2, c3, steps = call(
+        "interpolate", _core.spline_coefficients, times.astype(loop, copy=False), keys.astype(loop, copy=False)
+    )
+    if steps < 0:
+        raise ValueError(
+            "interpolate: `keys` must give a cubic spline whose continuity equations converge, got no convergence "
+            "in 64 Newton steps (keys far apart at very unequal time steps)"
+        )
+    return c1, c2, c3
 
 
 @overload
@@ -231,7 +294,8 @@ def interpolate(
     keys: NDArray[FloatT],
     t: NDArray[FloatT] | float,
     *,
-    method: Literal["slerp", "nlerp", "squad"] = ...,
+    method: _Method = ...,
+    derivative: Literal[0, 1, 2] = ...,
     **kwargs: Unpack[KeepDtype],
 ) -> NDArray[FloatT]: ...
 @overload
@@ -240,7 +304,8 @@ def interpolate(
     keys: ArrayLike,
     t: ArrayLike,
     *,
-    method: Literal["slerp", "nlerp", "squad"] = ...,
+    method: _Method = ...,
+    derivative: Literal[0, 1, 2] = ...,
     **kwargs: Unpack[UFuncKeywords],
 ) -> FloatArray: ...
 def interpolate(
@@ -248,20 +313,40 @@ def interpolate(
     keys: ArrayLike,
     t: ArrayLike,
     *,
-    method: Literal["slerp", "nlerp", "squad"] = "slerp",
+    method: _Method = "slerp",
+    derivative: Literal[0, 1, 2] = 0,
     **kwargs: Unpack[UFuncKeywords],
 ) -> FloatArray:
-    """A keyframe track: the rotation at times ``t`` through ``keys`` at ``times``.
+    """A keyframe track: the rotation at times ``t`` through ``keys`` at ``times``,
+    or its angular rate or acceleration.
 
     The keys' hemispheres are made consistent once (each key negated where needed
     so that neighbours have non-negative dot products), and for ``"squad"`` the
-    control points are computed once per call (:func:`squad_control`; the end keys
-    are their own control points). Each query then finds its segment by a binary
-    search started where evenly spaced keys would put it (an exponential search:
-    O(1) steps for evenly or smoothly spaced times, at most about twice a plain
-    bisection for any spacing), so ``K`` keys and ``M`` queries cost
-    ``O((K + M) log K)``; a million queries into 10⁵ keys take a fraction of a
-    second. Outside ``[times[0], times[-1]]`` the end keys hold.
+    control points, for ``"cubic"`` the spline, are computed once per call
+    (:func:`squad_control`; the end keys are their own control points). Each query
+    then finds its segment by a binary search started where evenly spaced keys would
+    put it (an exponential search: O(1) steps for evenly or smoothly spaced times, at
+    most about twice a plain bisection for any spacing), so ``K`` keys and ``M``
+    queries cost ``O((K + M) log K)``; a million queries into 10⁵ keys take a
+    fraction of a second. Outside ``[times[0], times[-1]]`` the end keys hold, except
+    for ``"cubic"``, whose end cubics continue.
+
+    ``"cubic"`` is SciPy's ``RotationSpline``: on each segment the rotation is
+    ``keys[i] ⊗ exp(θ(t − times[i]) / 2)`` with ``θ`` a cubic in rotation vectors
+    from ``0`` to the rotation vector of ``keys[i]⁻¹ ⊗ keys[i + 1]``, and the angular
+    rate and acceleration are continuous at the keys; the end rates are the first and
+    the last segment's mean rates. Its continuity equations (nonlinear in the rates)
+    are solved by Newton's method to convergence, in O(K) per step, so the
+    acceleration is continuous to rounding even for keys far apart.
+
+    ``derivative=1`` gives the angular rate and ``derivative=2`` the angular
+    acceleration, body-frame vectors (``ω = 2 vec(q⁻¹ ⊗ dq/dt)`` and ``dω/dt``), as
+    ``RotationSpline(times, rotations)(t, order)`` returns them. For ``"slerp"`` the
+    rate is constant on each segment (the acceleration zero); ``"nlerp"`` and
+    ``"squad"`` give their analytic rates, ``"nlerp"`` also its acceleration. Where an
+    end key holds (before ``times[0]``, and from ``times[-1]`` on) they are zero; a
+    query at a key time takes the segment that starts there, the one the rotation's
+    search picks.
 
     ``times`` are checked as the kernel sees them, in the loop's dtype (float32 or
     float64, from numpy's casting rules and ``dtype=``): int64 nanosecond stamps
@@ -270,7 +355,8 @@ def interpolate(
 
     With a dask array among ``times``, ``keys`` and ``t`` the result is a dask array
     and nothing is computed until it is. A dask track is checked (and its Squad
-    control points computed) in each chunk of ``t``, which sees the whole track.
+    control points or spline computed) in each chunk of ``t``, which sees the whole
+    track.
 
     Parameters
     ----------
@@ -279,24 +365,33 @@ def interpolate(
     keys : array_like, shape (K, 4)
         The rotations at those times, any non-zero norm and any signs.
     t : array_like, any shape
-        Query times: ``±inf`` gives the end keys, NaN gives NaN (with no warning).
-    method : {"slerp", "nlerp", "squad"}
-        Per segment: constant-speed Slerp, normalized lerp, or Shoemake's Squad,
-        which passes through every key and is C¹ at the keys for uniformly spaced
-        times.
+        Query times: ``±inf`` gives the end keys (NaN for ``"cubic"``), NaN gives NaN
+        (with no warning).
+    method : {"slerp", "nlerp", "squad", "cubic"}
+        Per segment: constant-speed Slerp, normalized lerp, Shoemake's Squad, which
+        passes through every key and is C¹ at the keys for uniformly spaced times, or
+        the cubic rotation spline, C² at the keys.
+    derivative : {0, 1, 2}
+        The rotation (0), its angular rate (1) or its angular acceleration (2).
+        ``"squad"`` takes 0 and 1.
     **kwargs
         numpy ufunc keywords for the queries (``out``, ``dtype``, ``casting``, ...).
 
     Returns
     -------
-    ndarray, shape t.shape + (4,)
-        Unit quaternions, signs continuous along the track. No keys give NaN.
+    ndarray, shape t.shape + (4,) or, for a derivative, t.shape + (3,)
+        Unit quaternions, signs continuous along the track, or rates (rad per unit of
+        time) or accelerations. No keys give NaN; one key holds (zero derivatives).
 
     Raises
     ------
     ValueError
         If ``times`` is not finite and strictly increasing in the loop's dtype, the
-        shapes do not fit, or ``method`` is not one of the three.
+        shapes do not fit, ``method`` is not one of the four, ``derivative`` is not
+        0, 1 or 2 (or 2 with ``"squad"``), or the cubic spline's equations do not
+        converge.
+    TypeError
+        If ``derivative`` is not an integer.
 
     Examples
     --------
@@ -310,26 +405,57 @@ def interpolate(
            [0.      , 0.      , 1.      , 0.      ]])
     >>> qk.interpolate([0.0, 1.0, 2.0], keys, 1.0, method="squad").round(6)
     array([0.      , 0.      , 0.707107, 0.707107])
+    >>> qk.interpolate([0.0, 1.0, 2.0], keys, [0.5, 2.0], derivative=1).round(6)  # π/2 per unit; held at the end
+    array([[0.      , 0.      , 1.570796],
+           [0.      , 0.      , 0.      ]])
+
+    The cubic spline through keys turning about z at a constant rate turns at that
+    rate throughout, beyond the keys too, with no acceleration:
+
+    >>> times, rates = [0.0, 1.0, 3.0, 4.0], [0.0, 0.0, 0.5]
+    >>> keys = qk.from_rotvec(np.multiply.outer(times, rates))
+    >>> qk.to_rotvec(qk.interpolate(times, keys, [2.0, 5.0], method="cubic")).round(12)
+    array([[0. , 0. , 1. ],
+           [0. , 0. , 2.5]])
+    >>> qk.interpolate(times, keys, 2.0, method="cubic", derivative=1).round(12)
+    array([0. , 0. , 0.5])
+    >>> qk.interpolate(times, keys, 2.0, method="cubic", derivative=2).round(12)
+    array([0., 0., 0.])
     """
-    track = _TRACKS.pick(method)
+    order = _derivative_order(derivative)
+    ufunc = _track_ufunc(method, order)
     times_array, (keys_array,) = track_arrays("interpolate", times, {"keys": (keys, 4)})
-    operands = (times_array, keys_array, keys_array, t) if track.nin == 4 else (times_array, keys_array, t)
+    placeholder = (keys_array[:, :3],) * 3 if method == "cubic" else keys_array
+    operands = _track_operands(ufunc, times_array, keys_array, placeholder, t)
     if holds_dask(times_array, keys_array):  # (a dask `t` alone goes lazy in the track's call)
-        function = functools.partial(interpolate, method=method)
+        function = functools.partial(interpolate, method=method, derivative=order)
         arguments = {"times": times_array, "keys": keys_array, "t": t}
-        lazy = track_lazily("interpolate", function, track, "(n),(n,4),()->(4)", arguments, operands, kwargs)
+        signature = "(n),(n,4),()->(4)" if order == 0 else "(n),(n,4),()->(3)"
+        lazy = track_lazily("interpolate", function, ufunc, signature, arguments, operands, kwargs)
         return lazy  # type: ignore[no-any-return]
-    times_array = increasing_times("interpolate", track, times_array, operands, kwargs)
+    times_array = increasing_times("interpolate", ufunc, times_array, operands, kwargs)
     consistent = consistent_hemispheres(keys_array)
-    if track is _core.track_squad:
-        # The control points are computed first: a dtype no loop takes is named as the
-        # track's call would name it, not as squad_control's arguments.
+    extra: Any = consistent
+    if method in ("squad", "cubic"):
+        # The control points or the spline are computed first: a dtype no loop takes is
+        # named as the track's call would name it, not as their own ufunc's arguments.
         problem = dtype_problem("interpolate", ("times", "keys", "t"), (times_array, consistent, t))
         if problem is not None:
             raise problem
-        controls = consistent.copy()  # the end keys are their own control points
+    if method == "squad":
+        extra = consistent.copy()  # the end keys are their own control points
         if len(consistent) >= 3:
             inner = consistent[:-2], consistent[1:-1], consistent[2:]
-            call("interpolate", _core.squad_control, *inner, out=controls[1:-1])
-        return call("interpolate", track, *apart_from_out((times_array, consistent, controls, t), kwargs), **kwargs)
-    return call("interpolate", track, *apart_from_out((times_array, consistent, t), kwargs), **kwargs)
+            call("interpolate", _core.squad_control, *inner, out=extra[1:-1])
+    elif method == "cubic":
+        try:
+            loop = loop_dtypes(ufunc, _track_operands(ufunc, times_array, consistent, placeholder, t), dict(kwargs))[-1]
+        except TypeError:  # no loop for these dtypes: the track's call says why
+            loop = None
+        if loop is not None:
+            extra = _spline(times_array, consistent, loop)
+            times_array = times_array.astype(loop, copy=False)
+        else:
+            extra = placeholder
+    arguments = _track_operands(ufunc, times_array, consistent, extra, t)
+    return call("interpolate", ufunc, *apart_from_out(arguments, kwargs), **kwargs)
