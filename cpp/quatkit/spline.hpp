@@ -129,7 +129,7 @@ inline dquat half_exp(dvec theta) {
 
 template <class T> inline dquat unit_key(const sequence<quat<T>>& keys, std::ptrdiff_t i) {
   const quat<T> k = keys[i];
-  return glm::normalize(make_quat<double>(k.x, k.y, k.z, k.w));
+  return quatkit::normalize(make_quat<double>(k.x, k.y, k.z, k.w));  // (quiet on NaN, unlike glm's)
 }
 
 template <class T> inline vec3<T> rounded(dvec v) { return vec3<T>(T(v.x), T(v.y), T(v.z)); }
