@@ -30,7 +30,7 @@
 // ω = 0 (its first step is the linear solution): N at key j depends on ω_j alone, so the
 // Jacobian is the same block tridiagonal with ∂N/∂ω_j added to the diagonal, one block
 // Thomas solve per step, O(n). It stops when a step changes no rate by more than a few
-// rounding errors of the largest.
+// rounding errors of the largest, or where the rounding floors the steps above that.
 //
 // Everything is computed in double and the results rounded to T.
 #pragma once
@@ -178,7 +178,7 @@ inline T spline_coefficients(sequence<T> times, sequence<quat<T>> keys, sequence
                              sequence_out<vec3<T>> c2, sequence_out<vec3<T>> c3) {
   using namespace spline_detail;
   constexpr int max_steps = 64;
-  constexpr double tolerance = 64 * std::numeric_limits<double>::epsilon();
+  constexpr double tolerance = 64 * std::numeric_limits<double>::epsilon(), floor = 1e-9;
   const std::ptrdiff_t n = times.size();
   const vec3<T> zero(T(0));
   for (std::ptrdiff_t i = std::max<std::ptrdiff_t>(n - 1, 0); i < n; ++i) c1.set(i, zero), c2.set(i, zero), c3.set(i, zero);
@@ -212,6 +212,7 @@ inline T spline_coefficients(sequence<T> times, sequence<quat<T>> keys, sequence
       rhs[j - 1] = 6.0 * r[j - 1] / (hl * hl) + 6.0 * r[j] / (hr * hr);
     }
     bool converged = false;
+    double previous_step = std::numeric_limits<double>::infinity();
     while (!converged && steps < max_steps) {
       ++steps;
       for (std::ptrdiff_t j = 1; j <= m; ++j) {
@@ -241,7 +242,13 @@ inline T spline_coefficients(sequence<T> times, sequence<quat<T>> keys, sequence
         nan = true;
         break;
       }
-      converged = largest_step <= tolerance * largest_rate;
+      // Converged when a step changes no rate by more than a few rounding errors of the
+      // largest, or when the steps, already small, stop shrinking (Newton's steps shrink
+      // quadratically until the rounding of the residual, amplified by the system's
+      // condition, floors them).
+      converged = largest_step <= tolerance * largest_rate ||
+                  (largest_step <= floor * largest_rate && largest_step >= 0.5 * previous_step);
+      previous_step = largest_step;
     }
     if (!nan && !converged) return T(-1);
   }

@@ -419,8 +419,8 @@ def interpolate(
            [0. , 0. , 2.5]])
     >>> qk.interpolate(times, keys, 2.0, method="cubic", derivative=1).round(12)
     array([0. , 0. , 0.5])
-    >>> qk.interpolate(times, keys, 2.0, method="cubic", derivative=2).round(12)
-    array([0., 0., 0.])
+    >>> bool(np.abs(qk.interpolate(times, keys, 2.0, method="cubic", derivative=2)).max() < 1e-12)
+    True
     """
     order = _derivative_order(derivative)
     ufunc = _track_ufunc(method, order)
