@@ -457,5 +457,5 @@ def interpolate(
             times_array = times_array.astype(loop, copy=False)
         else:
             extra = placeholder
-    arguments = _track_operands(ufunc, times_array, consistent, extra, t)
-    return call("interpolate", ufunc, *apart_from_out(arguments, kwargs), **kwargs)
+    evaluated = _track_operands(ufunc, times_array, consistent, extra, t)
+    return call("interpolate", ufunc, *apart_from_out(evaluated, kwargs), **kwargs)
