@@ -1972,12 +1972,75 @@ def test_from_matrix_returns_the_nearest_rotation_of_any_matrix_with_positive_de
 
 #: Bounds measured outside ACCURACY's per-element scheme, each by a function above and
 #: a test below: float64 and float32, in units of the dtype's eps.
+def spline_walk(rng, k, step):
+    """A track of k keys ``step`` rad apart (a random walk, any signs) at random unequal
+    times."""
+    keys = [unit_quats(rng, 1)[0]]
+    for _ in range(k - 1):
+        keys.append(turned(rng, keys[-1][None], np.array([step]))[0])
+    times = np.cumsum(rng.uniform(0.3, 1.7, k))
+    return times, np.array(keys) * rng.choice([-1.0, 1.0], (k, 1))
+
+
+def spline_scipy_error(dtype):
+    """interpolate(method="cubic") against SciPy's RotationSpline on keys 0.05 to 0.5 rad
+    apart (where SciPy's ten sweeps have converged), from before the first time to after
+    the last: the largest difference of rotations (up to sign), rates and accelerations,
+    each relative to the largest of its kind, in units of the dtype's eps. SciPy runs on
+    the inputs rounded to the dtype, so the measure is quatkit's own rounding."""
+    from scipy.spatial.transform import Rotation, RotationSpline
+
+    rng = np.random.default_rng(1224)
+    worst = 0.0
+    for step in (0.05, 0.2, 0.5):
+        times, keys = spline_walk(rng, 30, step)
+        t = rng.uniform(times[0] - 1.0, times[-1] + 1.0, 400)
+        times, keys, t = (np.asarray(a, dtype) for a in (times, keys, t))
+        spline = RotationSpline(times.astype(float), Rotation.from_quat(keys.astype(float)))
+        t64 = t.astype(float)
+        q, expected = qk.interpolate(times, keys, t, method="cubic").astype(float), spline(t64).as_quat()
+        worst = max(worst, np.minimum(np.abs(q - expected).max(-1), np.abs(q + expected).max(-1)).max())
+        for order in (1, 2):
+            got, expected = qk.interpolate(times, keys, t, method="cubic", derivative=order), spline(t64, order)
+            worst = max(worst, np.abs(got - expected).max() / np.abs(expected).max())
+    return float(worst) / float(np.finfo(dtype).eps)
+
+
+def spline_jump_error(dtype):
+    """The cubic spline's jumps in angular rate and acceleration at the inner keys (the
+    value at a key less the value one ulp before it), keys 1, 2.5 and 3 rad apart, each
+    relative to the largest acceleration (rate) of the track, in units of the dtype's
+    eps. SciPy's jump in acceleration there is about 4e-4 (2.5 rad) and 0.1 (3 rad), on
+    accelerations of about 20."""
+    rng = np.random.default_rng(2512)
+    worst = 0.0
+    for step in (1.0, 2.5, 3.0):
+        times, keys = (np.asarray(a, dtype) for a in spline_walk(rng, 40, step))
+        inner = times[1:-1]
+        for order in (1, 2):
+            at = qk.interpolate(times, keys, inner, method="cubic", derivative=order)
+            before = qk.interpolate(times, keys, np.nextafter(inner, dtype(-np.inf)), method="cubic", derivative=order)
+            worst = max(worst, np.abs(at - before).max() / np.abs(at).max())
+    return float(worst) / float(np.finfo(dtype).eps)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
+def test_cubic_spline_agrees_with_scipy_and_is_continuous_at_the_keys(dtype):
+    # 1e-10 relative against SciPy in float64 (SciPy's own convergence); continuous to
+    # rounding at the keys however far apart they are.
+    for name, measure_of in (("interpolate (cubic, against SciPy)", spline_scipy_error),
+                             ("interpolate (cubic, rate and acceleration jumps at keys)", spline_jump_error)):
+        assert measure_of(dtype) <= BEYOND[name][DTYPES.index(dtype)], name
+
+
 BEYOND = {
     "from_matrix (nearest rotation, angle)": (6, 6),
     "to_euler (at gimbal lock, backward)": (GIMBAL_LOCK_BOUND, GIMBAL_LOCK_BOUND),
     "from_two_vectors (opposite, backward)": (4, 4),
     "integrate_path (10⁵ steps at constant ω, per step)": (2, 2),
     "random (distance from unit length)": (4, 4),
+    "interpolate (cubic, against SciPy)": (450000, 16),
+    "interpolate (cubic, rate and acceleration jumps at keys)": (512, 512),
 }
 MEASURE_BEYOND = {
     "from_matrix (nearest rotation, angle)": (6, 6),
@@ -1985,6 +2048,8 @@ MEASURE_BEYOND = {
     "from_two_vectors (opposite, backward)": two_vectors_backward_error,
     "integrate_path (10⁵ steps at constant ω, per step)": long_path_error,
     "random (distance from unit length)": random_unit_error,
+    "interpolate (cubic, against SciPy)": spline_scipy_error,
+    "interpolate (cubic, rate and acceleration jumps at keys)": spline_jump_error,
 }
 
 
@@ -2100,7 +2165,8 @@ SECTIONS = {
     "Conversions": ["to_matrix", "from_matrix", "from_matrix (nearest rotation, angle)", "from_axis_angle", "to_axis_angle", "from_rotvec", "to_rotvec"],
     "Euler angles": ["from_euler", "to_euler", "to_euler (at gimbal lock, backward)"],
     "Interpolation": ["slerp", "nlerp", "squad", "squad_control", "interpolate (slerp)", "interpolate (nlerp)",
-                      "interpolate (squad)"],
+                      "interpolate (squad)", "interpolate (cubic, against SciPy)",
+                      "interpolate (cubic, rate and acceleration jumps at keys)"],
     "Motion": ["integrate", "angular_velocity", "integrate_path (per step)",
                "integrate_path (10⁵ steps at constant ω, per step)", "from_two_vectors",
                "from_two_vectors (opposite, backward)", "arcball", "arcball_point", "swing_twist"],
