@@ -13,7 +13,7 @@ import numpy as np
 from benchmarks.bench_algebra import conjugate, multiply, normalize
 from benchmarks.bench_convert import from_rotvec
 from benchmarks.numpy_helpers import exp_pure, log_unit, vdot
-from benchmarks.suite import Case, Rotation, npq_peer, scipy_peer
+from benchmarks.suite import Case, Peer, Rotation, npq_peer, scipy_peer
 
 
 def _scipy_slerp(p, q, t):
@@ -173,3 +173,41 @@ class SquadTrack(Case):
     def inputs(self, s):
         times, keys, t = _track(s)
         return times, keys, squad_controls(keys.astype(float)).astype(s.dtype), t
+
+
+def _cubic_track(s):
+    """_track's times, keys and queries with the cubic spline's coefficients (built by
+    quatkit's spline_coefficients, outside the timing, as the control points are)."""
+    from quatkit import ufuncs
+
+    times, keys, t = _track(s)
+    c1, c2, c3, _ = ufuncs.spline_coefficients(times, keys)
+    return times, keys, c1, c2, c3, t
+
+
+def cubic_along(times, keys, c1, c2, c3, t):
+    """The spline on each query's segment, keys[i] ⊗ exp(θ / 2) with
+    θ = ((c3 τ + c2) τ + c1) τ and τ = t − times[i], the end segments continued.
+    The arguments of quatkit.ufuncs.track_cubic."""
+    times, t = np.asarray(times), np.asarray(t)
+    i = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+    tau = (t - times[i])[..., None]
+    return multiply(normalize(keys[i]), from_rotvec(((c3[i] * tau + c2[i]) * tau + c1[i]) * tau))
+
+
+def _scipy_spline(times, keys, c1, c2, c3, t):
+    """SciPy's RotationSpline over the same track, built untimed (quatkit's coefficients
+    are too): the evaluation alone is timed."""
+    from scipy.spatial.transform import RotationSpline
+
+    return RotationSpline(np.asarray(times, float), Rotation.from_quat(np.asarray(keys, float))), np.asarray(t, float)
+
+
+class CubicTrack(Case):
+    name, kernel = "track_cubic (K = N/10)", "track_cubic"
+    target, rotation_valued = "transcendental", True
+    baseline = staticmethod(cubic_along)
+    peers = [Peer("scipy", lambda spline, t: spline(t).as_quat(), _scipy_spline)] if Rotation is not None else []
+
+    def inputs(self, s):
+        return _cubic_track(s)
