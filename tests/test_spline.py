@@ -263,3 +263,12 @@ def test_dask_tracks_and_queries_give_the_numpy_result(rng, method, order):
     for lazy in (lazy_t, lazy_track):
         assert isinstance(lazy, da.Array)
         np.testing.assert_array_equal(lazy.compute(), expected)
+
+
+def test_cubic_spline_that_does_not_converge_is_refused():
+    # Random keys (up to half a turn apart) at time steps from 0.01 to 1.5: Newton's
+    # method on the continuity equations does not settle.
+    rng = np.random.default_rng(3)
+    keys, times = rng.normal(size=(300, 4)), np.cumsum(rng.uniform(0.01, 1.5, 300))
+    with pytest.raises(ValueError, match=r"^interpolate: `keys` must give a cubic spline whose continuity equations"):
+        qk.interpolate(times, keys, 1.0, method="cubic")

@@ -267,10 +267,9 @@ def _track_operands(ufunc: np.ufunc, times: Any, keys: Any, extra: Any, t: Any) 
     """The operands of a track ufunc by its arguments: the times, then the keys, the
     Squad control points or the spline's three coefficient arrays (``extra``: the
     control points (K, 4) or the coefficients' tuple), then ``t``."""
-    names = _core.ARGUMENTS[ufunc.__name__]
-    pieces = {"times": (times,), "keys": (keys,), "controls": (extra,), "c1": tuple(extra)[:1]}
-    pieces.update({"c2": tuple(extra)[1:2], "c3": tuple(extra)[2:3], "t": (t,)})
-    return tuple(value for name in names for value in pieces[name])
+    c1, c2, c3 = extra if isinstance(extra, tuple) else (None, None, None)
+    pieces = {"times": times, "keys": keys, "controls": extra, "c1": c1, "c2": c2, "c3": c3, "t": t}
+    return tuple(pieces[name] for name in _core.ARGUMENTS[ufunc.__name__])
 
 
 def _spline(times: Any, keys: Any, loop: np.dtype[Any]) -> tuple[Any, Any, Any]:
@@ -283,7 +282,7 @@ def _spline(times: Any, keys: Any, loop: np.dtype[Any]) -> tuple[Any, Any, Any]:
     if steps < 0:
         raise ValueError(
             "interpolate: `keys` must give a cubic spline whose continuity equations converge, got no convergence "
-            "in 64 Newton steps (keys far apart at very unequal time steps)"
+            "within the Newton steps allowed (keys far apart at very unequal time steps)"
         )
     return c1, c2, c3
 
