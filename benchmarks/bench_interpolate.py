@@ -176,11 +176,15 @@ class SquadTrack(Case):
 
 
 def _cubic_track(s):
-    """_track's times, keys and queries with the cubic spline's coefficients (built by
-    quatkit's spline_coefficients, outside the timing, as the control points are)."""
+    """_track's times and queries, keys of a smooth walk (rotation vectors changing by at
+    most 0.26 rad per key, where SciPy's ten sweeps converge and the two agree), and the
+    cubic spline's coefficients (built by quatkit's spline_coefficients, outside the
+    timing, as the control points are)."""
     from quatkit import ufuncs
 
-    times, keys, t = _track(s)
+    times, _, t = _track(s)
+    walk = np.cumsum(np.resize(s.uniform(-0.15, 0.15), (len(times), 3)).astype(float), axis=0)
+    keys = consistent_hemispheres(from_rotvec(walk)).astype(s.dtype)
     c1, c2, c3, _ = ufuncs.spline_coefficients(times, keys)
     return times, keys, c1, c2, c3, t
 
