@@ -11,7 +11,9 @@ this script writes:
 - the ``@overload`` pair above every façade function that takes the ufunc keywords
   (``**kwargs: Unpack[UFuncKeywords]``): one that keeps a single float dtype
   (``NDArray[FloatT]`` in and out, ``float`` beside it for a scalar core ``()``), one
-  for any array-like, from the implementation's own parameters.
+  for any array-like, from the implementation's own parameters; a pair for each value
+  of a keyword-only ``return_<x>: bool = False`` flag when the implementation returns
+  ``A | B`` (``Literal[False]`` gives ``A``, ``Literal[True]`` gives ``B``).
 
 tests/internals/test_generated.py fails when a committed file differs from what
 this script writes now. After changing a registration row or a façade signature,
@@ -251,7 +253,19 @@ def overloads(source: str, node: ast.FunctionDef) -> str:
     def text(annotation: ast.expr | None) -> str:
         return "" if annotation is None else str(ast.get_source_segment(source, annotation))
 
-    def params(keep_dtype: bool) -> list[str]:
+    # A keyword-only ``return_<x>: bool = False`` whose implementation returns ``A | B``:
+    # the pair of overloads for each value, ``Literal[False]`` giving A and ``Literal[True]`` B.
+    flag = next(
+        (
+            arg.arg
+            for arg, default in zip(node.args.kwonlyargs, node.args.kw_defaults)
+            if arg.arg.startswith("return_") and text(arg.annotation) == "bool" and default is not None
+        ),
+        None,
+    )
+    split = isinstance(node.returns, ast.BinOp) and isinstance(node.returns.op, ast.BitOr)
+
+    def params(keep_dtype: bool, flag_value: bool | None = None) -> list[str]:
         a = node.args
         positional = a.posonlyargs + a.args
         defaults = [None] * (len(positional) - len(a.defaults)) + list(a.defaults)
@@ -259,6 +273,8 @@ def overloads(source: str, node: ast.FunctionDef) -> str:
 
         def one(arg: ast.arg, default: ast.expr | None) -> str:
             annotation = text(arg.annotation)
+            if flag_value is not None and arg.arg == flag:
+                return f"{arg.arg}: Literal[{flag_value}]" + (" = ..." if not flag_value else "")
             if keep_dtype and annotation == "ArrayLike":
                 annotation = "NDArray[FloatT] | float" if arg.arg in scalars else "NDArray[FloatT]"
             elif keep_dtype and annotation == "ArrayLike | None":
@@ -280,13 +296,17 @@ def overloads(source: str, node: ast.FunctionDef) -> str:
         return out
 
     returns = text(node.returns)
-    kept = returns.replace("FloatArray", "NDArray[FloatT]")
-    return (
-        "@overload\n"
-        + definition(node.name, params(True), kept)
-        + "@overload\n"
-        + definition(node.name, params(False), returns)
-    )
+    if flag is not None and split:
+        assert isinstance(node.returns, ast.BinOp)
+        pairs = [(False, text(node.returns.left)), (True, text(node.returns.right))]
+    else:
+        pairs = [(None, returns)]
+    stubs = ""
+    for value, result in pairs:
+        kept = result.replace("FloatArray", "NDArray[FloatT]")
+        stubs += "@overload\n" + definition(node.name, params(True, value), kept)
+        stubs += "@overload\n" + definition(node.name, params(False, value), result)
+    return stubs
 
 
 def facade_module(source: str) -> str:

@@ -326,8 +326,9 @@ NOT_ARRAY_FUNCTIONS = frozenset(
 #: function or in NOT_ARRAY_FUNCTIONS.
 #: Options under which a function's call is its ufunc's gufunc call: ``mean_pose``
 #: averages over every batch axis by default (SciPy's rule), and over the last one, as
-#: its ufunc's sequence axis n, with ``axis=-1``.
-AS_GUFUNC = {"mean_pose": {"axis": -1}}
+#: its ufunc's sequence axis n, with ``axis=-1``; ``make_continuous`` runs along axis 0
+#: by default, along its ufunc's n with ``axis=-2``.
+AS_GUFUNC = {"mean_pose": {"axis": -1}, "make_continuous": {"axis": -2}}
 
 REGISTRY = {name: Public(name, SIGNATURES[name], OUTPUTS[name], AS_GUFUNC.get(name, {})) for name in SIGNATURES}
 REGISTRY.update(VARIANTS)
@@ -355,6 +356,12 @@ def _pose_track(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
     return [times, keys, vectors(rng, SEQUENCE_LENGTH), t]
 
 
+def _sampled_track(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
+    """A sampled attitude history: strictly increasing sample ``times`` (n), one for
+    the whole batch, and orientations ``q`` (lead, n, 4) of any norms and signs."""
+    return [np.cumsum(rng.uniform(0.5, 1.5, SEQUENCE_LENGTH)), quats(rng, lead + (SEQUENCE_LENGTH,))]
+
+
 def _skinning(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
     """A table of SEQUENCE_LENGTH bone poses ``q`` (b, 4), ``t`` (b, 3), and vertices of
     shape ``lead``, each with SEQUENCE_LENGTH integer ``bones`` indexing the table,
@@ -372,7 +379,12 @@ def _skinning(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
 #: Samplers of valid arguments for functions that need more than the generic ones
 #: below (increasing times, points in a disk, indices into a table, ...): ``name ->
 #: f(rng, lead) -> list``. An integer sample (indices) stays integer in every dtype.
-SAMPLERS: dict = {"interpolate": _track, "interpolate_poses": _pose_track, "skin": _skinning}
+SAMPLERS: dict = {
+    "interpolate": _track,
+    "interpolate_poses": _pose_track,
+    "skin": _skinning,
+    "angular_velocity_of_track": _sampled_track,
+}
 
 #: Arguments that are one value for the whole call, not a batch: a keyframe track is
 #: one track for all its queries, so only ``t`` carries the leading shape; a skinned
@@ -381,7 +393,13 @@ UNBATCHED = {
     "interpolate": frozenset({"times", "keys"}),
     "interpolate_poses": frozenset({"times", "q_keys", "t_keys"}),
     "skin": frozenset({"q", "t"}),
+    "angular_velocity_of_track": frozenset({"times"}),
 }
+
+
+#: UNBATCHED arguments that may also carry leading axes, broadcast against the batch:
+#: sample times shared by every track, or one row of times per track.
+LEADING_AXES_TOO = {"angular_velocity_of_track": frozenset({"times"})}
 
 
 def batched(row: Public) -> list[int]:
@@ -430,6 +448,11 @@ def cast_args(row: "Public", args: list, dtype) -> list:
 #: Arguments whose valid values are non-negative: the generic sampler's values of
 #: these names are taken in absolute value.
 NON_NEGATIVE = frozenset({"weights"})
+
+#: Arguments of which one item per sequence may be infinite (align_vectors' weight that
+#: makes its pair a constraint), but no more: an infinity in every item is refused with
+#: a ValueError naming the argument.
+ONE_INFINITE = {"align_vectors": frozenset({"weights"})}
 
 def load_generator():
     """scripts/generate.py as a module: the generated files and the façade facts they

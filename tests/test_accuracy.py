@@ -1900,6 +1900,33 @@ def long_path_error(dtype):
     return worst / float(np.finfo(dtype).eps)
 
 
+def track_rate_error(dtype):
+    """angular_velocity_of_track on tracks turning at a constant ω (both frames, uneven
+    times): q(tₖ) = exp(ω (tₖ − t₀) / 2) ⊗ q₀ (world) or q₀ ⊗ exp(...) (body) at 50
+    digits, rounded to the dtype as the input, against ω itself. In units of eps / h,
+    h the shortest step: the error of an angle over a step (the inputs' own rounding
+    included, so the row measures the exactness for constant rates end to end)."""
+    rng = np.random.default_rng(219)
+    worst = 0.0
+    with mpmath.workdps(DIGITS):
+        for trial in range(16):
+            n = 12
+            times = np.cumsum(rng.uniform(0.3, 1.7, n) * 0.05).astype(dtype)
+            omega = (unit_vectors(rng, 1)[0] * rng.uniform(0.5, 8.0)).astype(dtype)
+            q0 = unit_quats(rng, 1)[0].astype(dtype)
+            frame = FRAMES[trial % 2]
+            start, w = mp_args(q0), mp_args(omega)
+            q = np.empty((n, 4), dtype)
+            for k in range(n):
+                e, _ = mp_half_step(w, mpf(float(times[k])) - mpf(float(times[0])))
+                q[k] = [float(c) for c in (mp_multiply(e, start) if frame == "world" else mp_multiply(start, e))]
+            got = qk.angular_velocity_of_track(times, q, frame=frame)
+            h = float(np.min(np.diff(times.astype(np.float64))))
+            err = max(abs(mpf(float(g)) - t) for row in got for g, t in zip(row, w))
+            worst = max(worst, float(err) * h)
+    return worst / float(np.finfo(dtype).eps)
+
+
 def random_unit_error(dtype):
     """||q| − 1| of random rotations at 50 digits, in units of the dtype's eps."""
     q = qk.random(4000, rng=216, dtype=dtype)
@@ -1978,6 +2005,7 @@ BEYOND = {
     "from_two_vectors (opposite, backward)": (4, 4),
     "integrate_path (10⁵ steps at constant ω, per step)": (2, 2),
     "random (distance from unit length)": (4, 4),
+    "angular_velocity_of_track (constant ω, in eps / h)": (4, 4),
 }
 MEASURE_BEYOND = {
     "from_matrix (nearest rotation, angle)": (6, 6),
@@ -1985,7 +2013,14 @@ MEASURE_BEYOND = {
     "from_two_vectors (opposite, backward)": two_vectors_backward_error,
     "integrate_path (10⁵ steps at constant ω, per step)": long_path_error,
     "random (distance from unit length)": random_unit_error,
+    "angular_velocity_of_track (constant ω, in eps / h)": track_rate_error,
 }
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
+def test_angular_velocity_of_track_is_exact_for_constant_rates(dtype):
+    worst = track_rate_error(dtype)
+    assert worst <= BEYOND["angular_velocity_of_track (constant ω, in eps / h)"][DTYPES.index(dtype)], worst
 
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
@@ -2103,7 +2138,8 @@ SECTIONS = {
                       "interpolate (squad)"],
     "Motion": ["integrate", "angular_velocity", "integrate_path (per step)",
                "integrate_path (10⁵ steps at constant ω, per step)", "from_two_vectors",
-               "from_two_vectors (opposite, backward)", "arcball", "arcball_point", "swing_twist"],
+               "from_two_vectors (opposite, backward)", "arcball", "arcball_point", "swing_twist",
+               "angular_velocity_of_track (constant ω, in eps / h)"],
     "Statistics of rotations": ["mean", "align_vectors", "random (distance from unit length)", "mean_pose"],
     "Poses": ["compose_poses", "invert_pose", "inverse_transform", "pose_to_matrix", "pose_from_matrix",
               "to_dual_quaternion", "from_dual_quaternion", "normalize_dual_quaternion"],

@@ -80,8 +80,8 @@ def test_holds_dask_looks_only_at_dask_arrays():
 @pytest.mark.parametrize("name", FUNCTIONS)
 def test_every_function_on_dask_arrays_matches_numpy(name, dtype, rng):
     args = cast_args(REGISTRY[name], sample_args(rng, name, (7, 5)), dtype)
-    expected = getattr(qk, name)(*args)
-    lazy = getattr(qk, name)(*[split(a) for a in args])
+    expected = REGISTRY[name](*args)  # with the options that make it its ufunc's call (AS_GUFUNC)
+    lazy = REGISTRY[name](*[split(a) for a in args])
     for out, core in zip(as_tuple(lazy), OUTPUTS[name]):
         # Core axes come out whole; loop axes keep (possibly finer) chunks.
         assert all(len(c) == 1 for c in out.chunks[out.ndim - len(core) :])

@@ -59,7 +59,8 @@ def sections(doc: str) -> dict[str, str]:
 def facade_of(ufunc_name: str) -> str:
     """The public function that calls a raw ufunc: its namesake, or the function one of
     whose options picks this variant (``skin_linear`` for ``method="linear"``, ``to_euler_zyx_intrinsic`` for ``to_euler(q, "ZYX")``,
-    ``integrate_body`` for ``frame="body"``, ``slerp_spins``, ``track_squad`` for ``interpolate``)."""
+    ``integrate_body`` for ``frame="body"``, ``slerp_spins``, ``track_squad`` for ``interpolate``,
+    ``align_vectors_sensitivity`` for ``return_sensitivity=True``)."""
     from quatkit import _dispatch
 
     for function, table in _dispatch.VARIANTS.items():  # the option tables (skin's method=)
@@ -69,7 +70,7 @@ def facade_of(ufunc_name: str) -> str:
         return ufunc_name.split("_", 2)[0] + "_euler"
     if ufunc_name.startswith("track_"):
         return "interpolate"
-    return re.sub(r"_(body|spins)$", "", ufunc_name)
+    return re.sub(r"_(body|spins|sensitivity)$", "", ufunc_name)
 
 
 def test_every_raw_ufunc_has_a_facade_function():

@@ -16,6 +16,7 @@ from conftest import (
     DEFINED_WHEN_EMPTY,
     DTYPES,
     NON_NEGATIVE,
+    ONE_INFINITE,
     REGISTRY,
     SCALAR_ALONG_N,
     UNBATCHED,
@@ -151,7 +152,8 @@ def special_values(dtype):
 def test_special_values_neither_crash_nor_hang(key, dtype, rng):
     # NaN, ±inf, ±0, subnormals and huge numbers in each argument, in all components
     # or in one: a result of the right shape and dtype, NaN in every output of a row
-    # with a NaN input. A negative value of a NON_NEGATIVE argument is refused; a
+    # with a NaN input. A negative value of a NON_NEGATIVE argument is refused, and so
+    # is an infinity in every item of a ONE_INFINITE one; a
     # track (UNBATCHED) is one value for every row, checked as a whole: it may be
     # refused, naming the argument. (The values' correctness: test_extreme_values and
     # test_accuracy.)
@@ -165,6 +167,10 @@ def test_special_values_neither_crash_nor_hang(key, dtype, rng):
         bad = spoiled(row, args, index, value, mode)
         if arg in NON_NEGATIVE and value < 0:
             with pytest.raises(ValueError, match=f"^{row.name}: `{arg}` must be non-negative"):
+                row(*bad)
+            continue
+        if arg in ONE_INFINITE.get(row.name, ()) and value == np.inf and mode == "all":
+            with pytest.raises(ValueError, match=f"^{row.name}: `{arg}` must have at most one infinite"):
                 row(*bad)
             continue
         try:

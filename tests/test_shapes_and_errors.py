@@ -14,6 +14,7 @@ import pytest
 
 import quatkit as qk
 from conftest import (
+    LEADING_AXES_TOO,
     REGISTRY,
     SCALAR_ALONG_N,
     SEQUENCE_LENGTH,
@@ -71,13 +72,14 @@ def wrong_shapes(row, arg):
         shapes += [c + (1,), c + (c[-1] - 1,), c + (c[-1] + 1,)]
     if len(c) > 1:
         shapes.append((int(np.prod(c)),))
-    if unbatched(row, arg):
+    leading_too = arg in LEADING_AXES_TOO.get(row.name, ())
+    if unbatched(row, arg) and not leading_too:
         shapes.append((2,) + c)
 
     def valid(s):
         if arg in SCALAR_ALONG_N and s == ():
             return True  # one value for every item
-        if unbatched(row, arg):
+        if unbatched(row, arg) and not leading_too:
             return s == c
         return s[len(s) - len(c) :] == c and len(s) >= len(c)
 

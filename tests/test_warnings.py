@@ -29,7 +29,7 @@ CASES = {
     "slerp-spins": ("slerp", lambda: qk.slerp(ZERO, ZERO, 0.5, spins=1)),
     "interpolate": ("interpolate", lambda: qk.interpolate([0.0, 1.0], np.zeros((2, 4)), 0.5)),
     "interpolate-squad": ("interpolate", lambda: qk.interpolate(np.arange(3.0), np.zeros((3, 4)), 0.5, method="squad")),
-    "align_vectors": ("align_vectors", lambda: qk.align_vectors(np.eye(3), np.eye(3), [np.inf, 1.0, 1.0])),
+    "align_vectors": ("align_vectors", lambda: qk.align_vectors(INF3, np.eye(3))),
     "integrate_path": ("integrate_path", lambda: qk.integrate_path(UNIT, INF3, 1.0)),
     "integrate-body": ("integrate", lambda: qk.integrate(UNIT, INF3[0], 1.0, frame="body")),
     "from_euler": ("from_euler", lambda: qk.from_euler(INF3[0], "xyz")),

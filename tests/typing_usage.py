@@ -109,6 +109,15 @@ assert_type(qk.normalize_dual_quaternion(dq32), NDArray[np.float32])
 assert_type(qk.pose_from_matrix(np.eye(4).tolist()), tuple[Float, Float])
 assert_type(ufuncs.pose_to_matrix.signature, Literal["(4),(3)->(4,4)"])
 
+# A return_ flag: one result when False (the default), a pair when True.
+assert_type(qk.align_vectors(v32, v32), NDArray[np.float32])
+rotation, sensitivity = qk.align_vectors(v64, v64, return_sensitivity=True)
+assert_type(sensitivity, NDArray[np.float64])
+assert sensitivity.shape == (3, 3)
+assert_type(qk.make_continuous(q32, axis=0), NDArray[np.float32])
+times64 = np.array([0.0, 1.0], dtype=np.float64)
+assert_type(qk.angular_velocity_of_track(times64, q64, frame="body"), NDArray[np.float64])
+
 # identity: float64 by default, the dtype given otherwise.
 assert_type(qk.identity(), NDArray[np.float64])
 assert_type(qk.identity(3, np.float32), NDArray[np.float32])

@@ -6,6 +6,8 @@
 // w >= 0; operations on given quaternions (integrate, swing_twist, ...) keep signs.
 #pragma once
 
+#include <cstddef>
+#include <limits>
 #include <tuple>
 
 #include "quatkit/algebra.hpp"
@@ -218,8 +220,69 @@ template <class T> inline quat<T> mean(sequence<quat<T>> q, sequence<T> weights)
   return from_double<T>(nonnegative_w(normalize(make_quat(e.x, e.y, e.z, e.w))));
 }
 
+// The scaling of a Wahba problem: a, b and the finite weights each scaled by one power
+// of two, their largest component into [1, 4) (exact; the rotation depends on directions
+// and ratios of weights only), so that sums over the pairs neither overflow nor underflow
+// on any float; and the pair with an infinite weight, if there is one.
+struct wahba_scales {
+  double a, b, w;
+  std::ptrdiff_t infinite_count = 0, infinite = -1;
+};
+
+template <class T>
+inline wahba_scales wahba_scales_of(sequence<vec3<T>> a, sequence<vec3<T>> b, sequence<T> weights) {
+  using U = typename float_bits<T>::uint;
+  U a_bits = 0, b_bits = 0, w_bits = 0;
+  const auto larger = [](U x, U y) { return x > y ? x : y; };
+  wahba_scales s{};
+  for (std::ptrdiff_t i = 0; i < a.size(); ++i) {
+    a_bits = larger(a_bits, max_abs_bits(a[i]));
+    b_bits = larger(b_bits, max_abs_bits(b[i]));
+    const T w = weights[i];
+    if (w == std::numeric_limits<T>::infinity()) {
+      s.infinite = s.infinite_count++ ? s.infinite : i;
+    } else {
+      w_bits = larger(w_bits, magnitude_bits(w));
+    }
+  }
+  s.a = unit_scale_of_bits<T>(a_bits), s.b = unit_scale_of_bits<T>(b_bits), s.w = unit_scale_of_bits<T>(w_bits);
+  return s;
+}
+
+// Wahba's problem with pair p a constraint (its weight infinite): the shortest arc q₀
+// turning b_p onto a_p exactly (from_two_vectors), then the turn φ about â_p that best
+// aligns the other pairs: with cᵢ = R(q₀) bᵢ, the loss restricted to turns about â_p is
+// least at φ = atan2(Σ wᵢ (cᵢ × aᵢ)·â_p, Σ wᵢ (cᵢ·aᵢ − (cᵢ·â_p)(aᵢ·â_p))) (the plane
+// normal to â_p, where the turn is a 2-D rotation); q = exp(φ â_p / 2) ⊗ q₀. For one
+// secondary pair this is the "align-constrain" solution. A zero primary vector has no
+// direction to hold: NaN. In double, as align_vectors_double.
+template <class T>
+inline quat<double> align_vectors_constrained(sequence<vec3<T>> a, sequence<vec3<T>> b, sequence<T> weights,
+                                              const wahba_scales& s) {
+  using dvec3 = vec3<double>;
+  const auto widen = [](vec3<T> v, double scale) { return dvec3(v.x, v.y, v.z) * scale; };
+  const std::ptrdiff_t p = s.infinite;
+  const dvec3 ap = widen(a[p], s.a), bp = widen(b[p], s.b);
+  if (max_abs_bits(ap) == 0 || max_abs_bits(bp) == 0) return nan_quat<double>();
+  const quat<double> q0 = from_two_vectors(bp, ap);
+  const mat3<double> r = to_matrix(q0);
+  const dvec3 u = unit_direction(ap);
+  double sin_sum = 0, cos_sum = 0;
+  for (std::ptrdiff_t i = 0; i < a.size(); ++i) {
+    if (i == p) continue;
+    const double w = double(weights[i]) * s.w;
+    if (w == 0) continue;
+    const dvec3 ai = widen(a[i], s.a), ci = r * widen(b[i], s.b);
+    sin_sum += w * glm::dot(glm::cross(ci, ai), u);
+    cos_sum += w * (glm::dot(ci, ai) - glm::dot(ci, u) * glm::dot(ai, u));
+  }
+  return normalize(exp_pure(u * (0.5 * std::atan2(sin_sum, cos_sum))) * q0);
+}
+
 // The rotation q minimizing Σ wᵢ |aᵢ − rotate(q, bᵢ)|² (Wahba's problem), unit with
-// w >= 0. One pair is from_two_vectors(b, a); no pairs, or no weight, give NaN.
+// w >= 0. One pair is from_two_vectors(b, a); no pairs, or no weight, give NaN. One
+// infinite weight makes its pair a constraint (align_vectors_constrained); more than
+// one gives NaN.
 //
 // Two stages, both in double:
 // 1. Davenport's q-method: the top eigenvector of K = [[S − σI, z], [zᵀ, σ]] built
@@ -236,24 +299,20 @@ template <class T> inline quat<T> mean(sequence<quat<T>> q, sequence<T> weights)
 //    ~1e-15 rad (quadratic convergence: 1–2 passes over the pairs, up to 5 with
 //    weights spanning 10¹⁰). Degenerate problems (all pairs parallel: H singular)
 //    keep stage 1's answer, one of the equally good rotations.
-template <class T> inline quat<T> align_vectors(sequence<vec3<T>> a, sequence<vec3<T>> b, sequence<T> weights) {
+// align_vectors_double is the solution in double, before its sign is chosen, for the
+// problem scaled by s (wahba_scales_of); align_vectors rounds it to T.
+template <class T>
+inline quat<double> align_vectors_double(sequence<vec3<T>> a, sequence<vec3<T>> b, sequence<T> weights,
+                                         const wahba_scales& s) {
   const std::ptrdiff_t n = a.size();
-  if (n == 0) return nan_quat<T>();
-  if (n == 1) return from_two_vectors(b[0], a[0]);
-  using dvec3 = vec3<double>;
-  // The a, the b and the weights each scaled by one power of two, their largest
-  // component into [1, 4) (exact; the rotation depends on directions and ratios of
-  // weights only): the sums below neither overflow nor underflow on any float.
-  using U = typename float_bits<T>::uint;
-  U a_bits = 0, b_bits = 0, w_bits = 0;
-  const auto larger = [](U x, U y) { return x > y ? x : y; };
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    a_bits = larger(a_bits, max_abs_bits(a[i]));
-    b_bits = larger(b_bits, max_abs_bits(b[i]));
-    w_bits = larger(w_bits, magnitude_bits(weights[i]));
+  if (n == 0 || s.infinite_count > 1) return nan_quat<double>();
+  if (n == 1) {
+    const quat<T> q = from_two_vectors(b[0], a[0]);
+    return make_quat<double>(q.x, q.y, q.z, q.w);
   }
-  const double a_scale = unit_scale_of_bits<T>(a_bits), b_scale = unit_scale_of_bits<T>(b_bits);
-  const double w_scale = unit_scale_of_bits<T>(w_bits);
+  if (s.infinite_count == 1) return align_vectors_constrained(a, b, weights, s);
+  using dvec3 = vec3<double>;
+  const double a_scale = s.a, b_scale = s.b, w_scale = s.w;
   auto weight = [&](std::ptrdiff_t i) { return double(weights[i]) * w_scale; };
   auto widen_a = [&](std::ptrdiff_t i) { const vec3<T> v = a[i]; return dvec3(v.x, v.y, v.z) * a_scale; };
   auto widen_b = [&](std::ptrdiff_t i) { const vec3<T> v = b[i]; return dvec3(v.x, v.y, v.z) * b_scale; };
@@ -267,7 +326,7 @@ template <class T> inline quat<T> align_vectors(sequence<vec3<T>> a, sequence<ve
       for (int c = 0; c < 3; ++c) bm[r][c] += w * ai[r] * bi[c];
     scale += w * safe_length(ai) * safe_length(bi);
   }
-  if (scale == 0 || !std::isfinite(scale)) return nan_quat<T>();
+  if (scale == 0 || !std::isfinite(scale)) return nan_quat<double>();
 
   double k[4][4];
   davenport_matrix(bm, k);
@@ -301,7 +360,62 @@ template <class T> inline quat<T> align_vectors(sequence<vec3<T>> a, sequence<ve
     // H slows the heavy-weight cases: below 1e-12 rad another pass gains nothing.
     if (size < 1e-12) break;
   }
+  return q;
+}
+
+template <class T> inline quat<T> align_vectors(sequence<vec3<T>> a, sequence<vec3<T>> b, sequence<T> weights) {
+  const quat<double> q = align_vectors_double(a, b, weights, wahba_scales_of(a, b, weights));
+  // (n = 1: from_two_vectors's own result, w >= 0 already, widened and rounded back exactly)
   return from_double<T>(nonnegative_w(q));
+}
+
+// The inverse of a symmetric 3×3 matrix by its cofactors (h symmetric: the adjugate is
+// too); all +inf for a singular h (no division by zero, no flag), NaN for a NaN one.
+inline mat3<double> inverse_symmetric(const double h[3][3]) {
+  const double c00 = h[1][1] * h[2][2] - h[1][2] * h[2][1], c01 = h[1][2] * h[2][0] - h[1][0] * h[2][2],
+               c02 = h[1][0] * h[2][1] - h[1][1] * h[2][0];
+  const double c11 = h[0][0] * h[2][2] - h[0][2] * h[2][0], c12 = h[0][2] * h[1][0] - h[0][0] * h[1][2],
+               c22 = h[0][0] * h[1][1] - h[0][1] * h[1][0];
+  const double det = h[0][0] * c00 + h[0][1] * c01 + h[0][2] * c02;
+  const glm::dvec3 inf(std::numeric_limits<double>::infinity());
+  if (det == 0) return mat3<double>(inf, inf, inf);
+  return mat3<double>(c00, c01, c02, c01, c11, c12, c02, c12, c22) * (1 / det);
+}
+
+// align_vectors and its sensitivity matrix (Markley & Crassidis, "Fundamentals of
+// Spacecraft Attitude Determination and Control", 2014, §5.5: the covariance of the
+// attitude error for measurement errors small against the vectors, up to the variance
+// factor): mean(w) H⁻¹ with H = Σ wᵢ ((aᵢ·R bᵢ) I − sym(aᵢ (R bᵢ)ᵀ)) at the optimum, the
+// Hessian of the loss in a rotation vector of frame A. With B Rᵀ = U S Uᵀ (S the singular
+// values of B = Σ w a bᵀ, the last signed by det) it is mean(w) U diag(1 / (s₂ + s₃),
+// 1 / (s₃ + s₁), 1 / (s₁ + s₂)) Uᵀ, SciPy's (κ I + B Bᵀ) mean(w) / ζ. Formed on the scaled
+// problem and scaled back. NaN where it has no meaning (an infinite weight, no pairs or
+// no weight, a NaN input); all +inf where H is singular (one pair, all pairs parallel).
+template <class T>
+inline std::tuple<quat<T>, mat3<T>> align_vectors_sensitivity(sequence<vec3<T>> a, sequence<vec3<T>> b,
+                                                              sequence<T> weights) {
+  using dvec3 = vec3<double>;
+  const wahba_scales s = wahba_scales_of(a, b, weights);
+  const quat<double> q = align_vectors_double(a, b, weights, s);
+  const std::ptrdiff_t n = a.size();
+  if (n == 0 || s.infinite_count > 0 || any_nan(q)) {
+    const vec3<T> nan(std::numeric_limits<T>::quiet_NaN());
+    return {from_double<T>(nonnegative_w(q)), mat3<T>(nan, nan, nan)};
+  }
+  const mat3<double> r = to_matrix(q);
+  double h[3][3] = {}, weight_sum = 0;
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const double w = double(weights[i]) * s.w;
+    weight_sum += w;
+    if (w == 0) continue;
+    const vec3<T> av = a[i], bv = b[i];
+    const dvec3 ai = dvec3(av.x, av.y, av.z) * s.a, ci = r * (dvec3(bv.x, bv.y, bv.z) * s.b);
+    const double c = glm::dot(ai, ci);
+    for (int j = 0; j < 3; ++j)
+      for (int l = 0; l < 3; ++l) h[j][l] += w * ((j == l ? c : 0) - 0.5 * (ai[j] * ci[l] + ci[j] * ai[l]));
+  }
+  const mat3<double> sensitivity = inverse_symmetric(h) * ((weight_sum / double(n)) * s.a * s.b);
+  return {from_double<T>(nonnegative_w(q)), mat3<T>(sensitivity)};
 }
 
 }  // namespace quatkit

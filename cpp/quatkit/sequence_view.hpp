@@ -3,8 +3,9 @@
 //
 // A kernel takes such an operand as a sequence<V> (read: size(), operator[](i) -> V)
 // and writes one as a sequence_out<V> (size(), set(i, v)), for V one of T, vec3<T>
-// and quat<T>. Both are views of numpy's strided memory: n elements `step` bytes
-// apart, each element's own scalars `inner` strides apart. The kernel only indexes;
+// and quat<T>; a kernel's result may also be a mat3<T>. Both are views of numpy's
+// strided memory: n elements `step` bytes apart, each element's own scalars `inner`
+// strides apart. The kernel only indexes;
 // the loop adapter (loops/sequence.hpp) builds the views from the ufunc's arguments,
 // and a kernel's C++ signature says its gufunc signature.
 #pragma once
@@ -56,6 +57,24 @@ template <class T> struct strided<quat<T>> {
   static void store(char* p, const std::ptrdiff_t* cs, quat<T> q) {
     strided<T>::store(p, cs, q.x), strided<T>::store(p + cs[0], cs, q.y), strided<T>::store(p + 2 * cs[0], cs, q.z),
         strided<T>::store(p + 3 * cs[0], cs, q.w);
+  }
+};
+
+// A (3, 3) matrix: rows then columns (numpy's m[..., r, c]), cs[0] the row stride and
+// cs[1] the column stride; GLM keeps columns, m[c][r].
+template <class T> struct strided<mat3<T>> {
+  using scalar = T;
+  static constexpr int core_ndim = 2;
+  static constexpr const char* shape = "3,3";
+  static mat3<T> load(const char* p, const std::ptrdiff_t* cs) {
+    mat3<T> m;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m[c][r] = strided<T>::load(p + r * cs[0] + c * cs[1]);
+    return m;
+  }
+  static void store(char* p, const std::ptrdiff_t* cs, const mat3<T>& m) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) strided<T>::store(p + r * cs[0] + c * cs[1], cs, m[c][r]);
   }
 };
 

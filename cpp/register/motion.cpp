@@ -1,6 +1,7 @@
 // The motion family's rows of the registration table (register/rows.hpp).
 #include "register/rows.hpp"
 #include "quatkit/motion.hpp"
+#include "quatkit/track_rates.hpp"
 
 namespace quatkit::registry {
 
@@ -19,6 +20,12 @@ void add_motion_rows(table_t& rows) {
       QK_ROW(swing_twist, "q, axis", "Decomposition q = swing ⊗ twist, twist about axis."),
       QK_SEQUENCE_ROW(mean, "q, weights", "Chordal L2 mean (Markley 2007) of n rotations, w >= 0."),
       QK_SEQUENCE_ROW(align_vectors, "a, b, weights", "Rotation minimizing Σ w |a − rotate(q, b)|², w >= 0."),
+      QK_SEQUENCE_ROW(align_vectors_sensitivity, "a, b, weights",
+                      "align_vectors and its sensitivity matrix mean(w) H⁻¹ (Markley & Crassidis)."),
+      // track_rates.hpp
+      QK_SEQUENCE_ROW(make_continuous, "q", "Signs flipped along n so that neighbours have q·p >= 0."),
+      QK_SEQUENCE_ROW(angular_velocity_of_track, "times, q", "World-frame ω at each sample of a sampled track."),
+      QK_SEQUENCE_ROW(angular_velocity_of_track_body, "times, q", "Body-frame ω at each sample of a sampled track."),
   });
 }
 

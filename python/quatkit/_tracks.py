@@ -50,7 +50,8 @@ def increasing_times(
     function: str, track: np.ufunc, times: np.ndarray[Any, Any], operands: tuple[Any, ...], kwargs: Mapping[str, Any]
 ) -> np.ndarray[Any, Any]:
     """``times`` as the kernel sees them, in the loop's dtype, checked there to be
-    strictly increasing and finite. ``operands`` are the track's call's (``times``
+    strictly increasing and finite along the last axis (a track's (K,), or (..., n)
+    sample times, each row on its own; a message indexes the row too). ``operands`` are the track's call's (``times``
     first), for the loop numpy picks for them (``dtype=`` and ``casting=`` included).
 
     Without ``dtype=`` or ``signature=``, float times go to a loop at least as wide
@@ -67,23 +68,41 @@ def increasing_times(
     if loop != times.dtype:
         with np.errstate(over="ignore"):  # a time beyond float32's range: reported as infinite below
             seen = times.astype(loop)
-    increasing = seen[1:] > seen[:-1]
+    # Along the last axis: a track's (K,) times, or a batch (..., n) of sample times.
+    increasing = seen[..., 1:] > seen[..., :-1]
     if not increasing.all():
-        i = int(np.argmin(increasing))
-        if times[i] < times[i + 1]:  # distinct as given: the conversion made them equal
+        *row, last = np.unravel_index(int(np.argmin(increasing)), increasing.shape)
+        i = int(last)
+        at = _indexer(row)
+        if times[at(i)] < times[at(i + 1)]:  # distinct as given: the conversion made them equal
             raise ValueError(
                 f"{function}: `times` must be strictly increasing in {seen.dtype}, the loop's precision; "
-                f"times[{i}] == times[{i + 1}] after conversion from {times.dtype}"
+                f"times[{_shown(row, i)}] == times[{_shown(row, i + 1)}] after conversion from {times.dtype}"
             )
         raise ValueError(
-            f"{function}: `times` must be strictly increasing, got times[{i}] = {times[i]}, "
-            f"times[{i + 1}] = {times[i + 1]}"
+            f"{function}: `times` must be strictly increasing, got times[{_shown(row, i)}] = {times[at(i)]}, "
+            f"times[{_shown(row, i + 1)}] = {times[at(i + 1)]}"
         )
-    for i in (0, len(seen) - 1) if len(seen) else ():  # increasing: only an end can be infinite
-        if not math.isfinite(seen[i]):
-            converted = f" after conversion from {times.dtype}" if math.isfinite(times[i]) else ""
-            raise ValueError(f"{function}: `times` must be finite, got times[{i}] = {seen[i]}{converted}")
+    n = seen.shape[-1] if seen.ndim else 0
+    for end in (0, n - 1) if n else ():  # increasing: only an end can be infinite
+        ends = np.isfinite(seen[..., end])
+        if not ends.all():
+            row = list(np.unravel_index(int(np.argmin(ends)), ends.shape))
+            at = _indexer(row)
+            converted = f" after conversion from {times.dtype}" if math.isfinite(times[at(end)]) else ""
+            raise ValueError(
+                f"{function}: `times` must be finite, got times[{_shown(row, end)}] = {seen[at(end)]}{converted}"
+            )
     return seen
+
+
+def _indexer(row: list[Any]) -> Any:
+    """The index of element i along the last axis in the batch row ``row`` of times."""
+    return lambda i: (*(int(r) for r in row), i)
+
+
+def _shown(row: list[Any], i: int) -> str:
+    return ", ".join(str(int(k)) for k in (*row, i))
 
 
 def track_lazily(

@@ -8,14 +8,17 @@ return unit quaternions with ``w >= 0``; operations on given quaternions keep si
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Literal, Sequence, Union, overload
+import functools
+import operator
+from typing import TYPE_CHECKING, Any, Literal, Sequence, Union, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
 from . import _core
-from ._dispatch import call, raw_first, variants
+from ._dispatch import as_array, call, holds_dask, raw_first, variants
 from ._sequence import apart_from_out, steps_like, weights_like
+from ._tracks import increasing_times
 from .algebra import _float_dtype, _leading_shape
 
 if TYPE_CHECKING:
@@ -35,6 +38,8 @@ __all__ = [
     "mean",
     "align_vectors",
     "random",
+    "make_continuous",
+    "angular_velocity_of_track",
 ]
 
 Frame = Literal["world", "body"]
@@ -45,6 +50,11 @@ _ANGULAR_VELOCITY = variants(
     "angular_velocity", "frame", {"world": _core.angular_velocity, "body": _core.angular_velocity_body}
 )
 _INTEGRATE_PATH = variants("integrate_path", "frame", {"world": _core.integrate_path, "body": _core.integrate_path_body})
+_ANGULAR_VELOCITY_OF_TRACK = variants(
+    "angular_velocity_of_track",
+    "frame",
+    {"world": _core.angular_velocity_of_track, "body": _core.angular_velocity_of_track_body},
+)
 
 
 @overload
@@ -409,15 +419,48 @@ def mean(q: ArrayLike, weights: ArrayLike | None = None, **kwargs: Unpack[UFuncK
 
 @overload
 def align_vectors(
-    a: NDArray[FloatT], b: NDArray[FloatT], weights: NDArray[FloatT] | None = ..., **kwargs: Unpack[KeepDtype]
+    a: NDArray[FloatT],
+    b: NDArray[FloatT],
+    weights: NDArray[FloatT] | None = ...,
+    *,
+    return_sensitivity: Literal[False] = ...,
+    **kwargs: Unpack[KeepDtype],
 ) -> NDArray[FloatT]: ...
 @overload
 def align_vectors(
-    a: ArrayLike, b: ArrayLike, weights: ArrayLike | None = ..., **kwargs: Unpack[UFuncKeywords]
+    a: ArrayLike,
+    b: ArrayLike,
+    weights: ArrayLike | None = ...,
+    *,
+    return_sensitivity: Literal[False] = ...,
+    **kwargs: Unpack[UFuncKeywords],
 ) -> FloatArray: ...
+@overload
 def align_vectors(
-    a: ArrayLike, b: ArrayLike, weights: ArrayLike | None = None, **kwargs: Unpack[UFuncKeywords]
-) -> FloatArray:
+    a: NDArray[FloatT],
+    b: NDArray[FloatT],
+    weights: NDArray[FloatT] | None = ...,
+    *,
+    return_sensitivity: Literal[True],
+    **kwargs: Unpack[KeepDtype],
+) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
+@overload
+def align_vectors(
+    a: ArrayLike,
+    b: ArrayLike,
+    weights: ArrayLike | None = ...,
+    *,
+    return_sensitivity: Literal[True],
+    **kwargs: Unpack[UFuncKeywords],
+) -> tuple[FloatArray, FloatArray]: ...
+def align_vectors(
+    a: ArrayLike,
+    b: ArrayLike,
+    weights: ArrayLike | None = None,
+    *,
+    return_sensitivity: bool = False,
+    **kwargs: Unpack[UFuncKeywords],
+) -> FloatArray | tuple[FloatArray, FloatArray]:
     """The rotation that best turns the vectors ``b`` onto ``a`` (Wahba's problem).
 
     ``q`` minimizing ``Σ wᵢ |aᵢ − rotate(q, bᵢ)|²``; as SciPy's
@@ -431,6 +474,10 @@ def align_vectors(
     and relative lengths and the ratios of the weights, over the whole float range
     (``a``, ``b`` and the weights are each scaled by a power of two, exactly).
 
+    One infinite weight makes its pair a constraint, as in SciPy: the shortest arc
+    turning that ``b`` onto that ``a`` exactly, then the turn about that ``a`` that
+    best aligns the other pairs (Σ of their weighted losses, in closed form).
+
     Parameters
     ----------
     a : array_like, shape (..., n, 3)
@@ -438,19 +485,32 @@ def align_vectors(
     b : array_like, shape (..., n, 3)
         Vectors to turn onto ``a``.
     weights : array_like, shape (..., n), optional
-        Non-negative weights; all 1 when omitted.
+        Non-negative weights, at most one of them infinite; all 1 when omitted.
+    return_sensitivity : bool
+        Also return the sensitivity matrix, as SciPy's ``return_sensitivity=True``:
+        ``mean(w) H⁻¹`` with ``H = Σ wᵢ ((aᵢ · R bᵢ) I − sym(aᵢ (R bᵢ)ᵀ))`` at the
+        optimum (Markley & Crassidis 2014, §5.5), the covariance of the attitude error
+        as a rotation vector of the frame of ``a`` up to the measurements' variance
+        (``U diag(1/(s₂+s₃), 1/(s₃+s₁), 1/(s₁+s₂)) Uᵀ mean(w)`` in the singular values
+        of ``Σ w a bᵀ``). All +inf where ``H`` is singular (all pairs parallel), NaN
+        where the rotation is.
     **kwargs
-        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+        numpy ufunc keywords (``out`` is a pair of arrays with ``return_sensitivity``,
+        ``dtype``, ``casting``, ``axes``, ...).
 
     Returns
     -------
-    ndarray, shape (..., 4)
+    q : ndarray, shape (..., 4)
         Unit quaternions with ``w >= 0``; NaN for ``n = 0`` or all weights zero.
+    sensitivity : ndarray, shape (..., 3, 3)
+        With ``return_sensitivity=True`` only; NaN for ``n = 0``.
 
     Raises
     ------
     ValueError
-        If a weight is negative.
+        If a weight is negative, more than one weight of a set is infinite, the pair
+        of the infinite weight has a zero vector, or ``return_sensitivity`` is asked
+        with an infinite weight or a single pair (where it has no meaning).
 
     Examples
     --------
@@ -460,9 +520,58 @@ def align_vectors(
     >>> b = np.eye(3)
     >>> qk.align_vectors(qk.rotate(q, b), b).round(12) == q.round(12)
     array([ True,  True,  True,  True])
+    >>> _, sensitivity = qk.align_vectors(b, b, return_sensitivity=True)
+    >>> sensitivity.round(12)  # mean(w) = 1, H = 2 I
+    array([[0.5, 0. , 0. ],
+           [0. , 0.5, 0. ],
+           [0. , 0. , 0.5]])
+    >>> qk.align_vectors([[0.0, 1, 0], [0, 0, 1]], [[1.0, 0, 0], [0, 1, 0]], [np.inf, 1]).round(12)
+    array([0.5, 0.5, 0.5, 0.5])
     """
-    args = apart_from_out((a, b, weights_like("align_vectors", weights, a, 2, kwargs)), kwargs)
+    w = weights_like("align_vectors", weights, a, 2, kwargs)
+    _check_constraints(a, b, w, return_sensitivity, kwargs)
+    args = apart_from_out((a, b, w), kwargs)
+    if return_sensitivity:
+        return call("align_vectors", _core.align_vectors_sensitivity, *args, **kwargs)
     return call("align_vectors", _core.align_vectors, *args, **kwargs)
+
+
+def _check_constraints(a: Any, b: Any, weights: Any, sensitivity: bool, kwargs: Any) -> None:
+    """align_vectors's checks on the infinite weights and on ``return_sensitivity``, as
+    SciPy's: numpy weights with at most one infinite weight per set, whose pair has
+    non-zero vectors; no sensitivity with an infinite weight or a single pair. A dask
+    argument, or ``axes=``, leaves them to the kernel (NaN results)."""
+    if sensitivity and "axes" not in kwargs and not holds_dask(a, b):
+        n = np.shape(a)[-2] if np.ndim(a) >= 2 else None
+        if n == 1:
+            raise ValueError(
+                "align_vectors: `return_sensitivity` needs at least 2 pairs (one pair leaves the turn about it "
+                "undetermined), got n = 1"
+            )
+    if holds_dask(weights, a, b) or "axes" in kwargs:
+        return
+    w = np.asarray(weights)
+    if w.dtype.kind != "f" or np.ndim(w) == 0:
+        return
+    infinite = np.isposinf(w)
+    if not infinite.any():
+        return
+    count = int(infinite.sum(axis=-1).max())
+    if count > 1:
+        raise ValueError(
+            f"align_vectors: `weights` must have at most one infinite weight per set of pairs, got {count}"
+        )
+    if sensitivity:
+        raise ValueError(
+            "align_vectors: `return_sensitivity` must be False with an infinite weight (the sensitivity of a "
+            "constrained pair has no meaning)"
+        )
+    for name, v in (("a", a), ("b", b)):
+        v = np.asarray(v)
+        if v.ndim >= 2 and v.dtype.kind in "fiub":
+            zero = ~np.any(v != 0, axis=-1)
+            if np.any(infinite & zero):
+                raise ValueError(f"align_vectors: `{name}` must be non-zero in the pair with the infinite weight")
 
 
 @overload
@@ -537,3 +646,180 @@ def random(
     r1, r2 = np.sqrt(1 - u[..., 0]), np.sqrt(u[..., 0])
     theta1, theta2 = kind.type(2 * np.pi) * u[..., 1], kind.type(2 * np.pi) * u[..., 2]
     return np.stack([r1 * np.sin(theta1), r1 * np.cos(theta1), r2 * np.sin(theta2), r2 * np.cos(theta2)], axis=-1)
+
+
+@overload
+def make_continuous(q: NDArray[FloatT], axis: int = ..., **kwargs: Unpack[KeepDtypeNoAxis]) -> NDArray[FloatT]: ...
+@overload
+def make_continuous(q: ArrayLike, axis: int = ..., **kwargs: Unpack[UFuncKeywordsNoAxis]) -> FloatArray: ...
+def make_continuous(q: ArrayLike, axis: int = 0, **kwargs: Unpack[UFuncKeywordsNoAxis]) -> FloatArray:
+    """``q`` with signs flipped along ``axis`` so that neighbours have ``qᵢ₋₁ · qᵢ >= 0``.
+
+    numpy-quaternion's ``unflip_rotors``: each quaternion is negated or not (the same
+    rotation either way) so that it has a non-negative dot product with the one before
+    it along ``axis``; the first keeps its sign. A track built from matrices or Euler
+    angles (whose signs are arbitrary) then interpolates and differentiates without
+    jumps. Sign changes are counted between the given neighbours: a zero dot product
+    (rotations a half turn apart) or a NaN one (a NaN neighbour) changes nothing, so
+    the quaternions after a NaN keep the sign the ones before it had. Exact: only signs
+    change. ``out=q`` works in place.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Quaternions, any norm, in sequence along ``axis``.
+    axis : int
+        The sequence axis (negative counts from the end); not the last axis, which
+        holds the components.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ...; not ``axes``).
+
+    Returns
+    -------
+    ndarray, the shape of ``q``
+
+    Raises
+    ------
+    ValueError
+        If ``axis`` is out of range or is the last axis.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> q = qk.from_rotvec([[0.0, 0, 3.0], [0, 0, 3.2]])  # w >= 0: the sign jumps across the half turn
+    >>> q.round(6)
+    array([[ 0.      ,  0.      ,  0.997495,  0.070737],
+           [-0.      , -0.      , -0.999574,  0.0292  ]])
+    >>> qk.make_continuous(q).round(6)
+    array([[ 0.      ,  0.      ,  0.997495,  0.070737],
+           [ 0.      ,  0.      ,  0.999574, -0.0292  ]])
+    """
+    q = q if holds_dask(q) else as_array("make_continuous", "q", q)
+    axes = _sequence_axes("make_continuous", q, axis, kwargs)
+    if axes is None:
+        return call("make_continuous", _core.make_continuous, q, **kwargs)
+    return call("make_continuous", _core.make_continuous, q, axes=axes, **kwargs)
+
+
+def _sequence_axes(function: str, q: Any, axis: Any, kwargs: Any) -> list[tuple[int, int]] | None:
+    """``axes=`` placing the sequence axis ``axis`` of ``q`` (..., 4) and of the result;
+    None where that is the ufunc's own (the last but one), or where ``q`` has too few
+    axes for one (the ufunc's call then names the shape ``q`` must have)."""
+    if "axes" in kwargs:
+        raise TypeError(f"{function}: `axes` cannot be given; `axis` names the sequence axis")
+    try:
+        index = operator.index(axis)
+    except TypeError:
+        raise TypeError(f"{function}: `axis` must be an integer, got {type(axis).__name__}") from None
+    shape = q.shape
+    ndim = len(shape)
+    if ndim < 2 and index in (0, -1, -2):
+        return None
+    if not -ndim <= index < ndim - 1 or index == -1:
+        raise ValueError(
+            f"{function}: `axis` must name an axis of `q` before its last (the components), "
+            f"in [{-ndim}, {ndim - 2}] without -1, got {axis} for shape {shape}"
+        )
+    return None if index % ndim == ndim - 2 else [(index % ndim, -1), (index % ndim, -1)]
+
+
+@overload
+def angular_velocity_of_track(
+    times: NDArray[FloatT], q: NDArray[FloatT], *, frame: Frame = ..., **kwargs: Unpack[KeepDtype]
+) -> NDArray[FloatT]: ...
+@overload
+def angular_velocity_of_track(
+    times: ArrayLike, q: ArrayLike, *, frame: Frame = ..., **kwargs: Unpack[UFuncKeywords]
+) -> FloatArray: ...
+def angular_velocity_of_track(
+    times: ArrayLike, q: ArrayLike, *, frame: Frame = "world", **kwargs: Unpack[UFuncKeywords]
+) -> FloatArray:
+    """The angular velocity at each sample of a sampled attitude history ``q`` at ``times``.
+
+    From the rates of the intervals, ``rₖ = angular_velocity(qₖ, qₖ₊₁, hₖ)`` with
+    ``hₖ = tₖ₊₁ − tₖ`` (the shorter arc, so the signs of the ``qᵢ`` do not matter: the
+    result is that of :func:`make_continuous`'s track), which are the mean rates of
+    their intervals to second order. At an inner sample the two are combined with the
+    weights of the second-order central difference on unequal spacing,
+    ``ωᵢ = (hᵢ rᵢ₋₁ + hᵢ₋₁ rᵢ) / (hᵢ₋₁ + hᵢ)``; at the ends one-sided, the linear
+    extrapolation of the two nearest interval rates. Second-order accurate everywhere,
+    and exact (to rounding) for a constant rate, with any spacing. ``frame="world"``
+    gives ``ω`` with ``dq/dt = ½ ω ⊗ q``, ``"body"`` with ``dq/dt = ½ q ⊗ ω``
+    (:func:`angular_velocity`'s frames). Neighbouring samples must be less than a half
+    turn apart (a faster turn is seen as the shorter one). Two samples give the one
+    interval's rate at both.
+
+    Parameters
+    ----------
+    times : array_like, shape (n,) or (..., n)
+        Sample times, finite and strictly increasing along ``n``.
+    q : array_like, shape (..., n, 4)
+        Orientations at those times, any norm and signs.
+    frame : {"world", "body"}
+        The frame to express ``ω`` in.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+
+    Returns
+    -------
+    ndarray, shape (..., n, 3)
+        ``n = 0`` gives an empty result.
+
+    Raises
+    ------
+    ValueError
+        If ``times`` is not finite and strictly increasing, or ``n = 1`` (one sample
+        has no rate).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> times = np.array([0.0, 0.1, 0.3, 0.4])
+    >>> q = qk.from_rotvec(np.outer(2.0 * times, [0.0, 0.0, 1.0]))  # 2 rad/s about z
+    >>> qk.angular_velocity_of_track(times, q * [[1.0], [-1.0], [1.0], [-1.0]]).round(12) + 0.0
+    array([[0., 0., 2.],
+           [0., 0., 2.],
+           [0., 0., 2.],
+           [0., 0., 2.]])
+    """
+    ufunc = _ANGULAR_VELOCITY_OF_TRACK.pick(frame)
+    times = _sample_times("angular_velocity_of_track", ufunc, times, q, kwargs)
+    return call("angular_velocity_of_track", ufunc, times, q, **kwargs)
+
+
+def _sample_times(function: str, ufunc: np.ufunc, times: Any, q: Any, kwargs: Any) -> Any:
+    """``times`` (..., n) checked finite and strictly increasing along ``n`` in the
+    loop's precision (:func:`._tracks.increasing_times`), with ``n != 1``: at once for
+    numpy, as each block is computed for dask (``n`` joined into one chunk). Other
+    problems (dtype, shape) are the ufunc call's to name."""
+    if holds_dask(times):
+        if times.ndim == 0 or times.dtype.kind not in "fiub":
+            return times
+        _enough_samples(function, times.shape[-1])
+        check = functools.partial(_increasing_samples, function, ufunc, q=_dtype_stand_in(q), kwargs=dict(kwargs))
+        return times.rechunk({times.ndim - 1: -1}).map_blocks(check, dtype=times.dtype)
+    if type(times) in (int, float):
+        return times
+    times = as_array(function, "times", times)
+    if times.ndim == 0 or times.dtype.kind not in "fiub" or "axes" in kwargs:
+        return times
+    _enough_samples(function, times.shape[-1])
+    return _increasing_samples(function, ufunc, times, q, dict(kwargs))
+
+
+def _enough_samples(function: str, n: Any) -> None:
+    if n == 1:
+        raise ValueError(f"{function}: `times` must have n != 1 samples (one sample has no rate), got n = 1")
+
+
+def _dtype_stand_in(q: Any) -> Any:
+    """A 0-d array of ``q``'s dtype: what the loop's resolution needs of it."""
+    dtype = getattr(q, "dtype", None)
+    return np.zeros((), dtype) if dtype is not None else np.asarray(q).dtype.type(0)
+
+
+def _increasing_samples(function: str, ufunc: np.ufunc, times: Any, q: Any, kwargs: Any) -> Any:
+    increasing_times(function, ufunc, times, (times, q), kwargs)
+    return times

@@ -11,9 +11,12 @@ prepared keyframe track (:func:`quatkit.interpolate`).
 
 from ._core import (
     align_vectors,
+    align_vectors_sensitivity,
     angular_distance,
     angular_velocity,
     angular_velocity_body,
+    angular_velocity_of_track,
+    angular_velocity_of_track_body,
     arcball,
     arcball_point,
     canonical,
@@ -59,6 +62,7 @@ from ._core import (
     invert_pose,
     log,
     magnitude,
+    make_continuous,
     mean,
     mean_pose,
     multiply,
@@ -120,9 +124,12 @@ from ._core import (
 
 __all__ = [
     "align_vectors",
+    "align_vectors_sensitivity",
     "angular_distance",
     "angular_velocity",
     "angular_velocity_body",
+    "angular_velocity_of_track",
+    "angular_velocity_of_track_body",
     "arcball",
     "arcball_point",
     "canonical",
@@ -168,6 +175,7 @@ __all__ = [
     "invert_pose",
     "log",
     "magnitude",
+    "make_continuous",
     "mean",
     "mean_pose",
     "multiply",
