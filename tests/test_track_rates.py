@@ -127,6 +127,8 @@ def test_make_continuous_zero_and_nan_dot_products_keep_the_running_sign():
     got = qk.make_continuous(q)
     np.testing.assert_array_equal(got[[0, 1, 3, 4]], [x, x, -x, -x])  # the sign before the NaN goes on
     assert np.isnan(got[2]).all()
+    q[2] = -np.nan  # a NaN's sign bit does not count either
+    np.testing.assert_array_equal(qk.make_continuous(q)[[0, 1, 3, 4]], [x, x, -x, -x])
 
 
 def test_make_continuous_in_place_and_out(rng):

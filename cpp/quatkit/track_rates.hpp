@@ -27,10 +27,13 @@ template <class T> inline void make_continuous(sequence<quat<T>> q, sequence_out
   bool flipped = false;
   for (std::ptrdiff_t i = 1; i < n; ++i) {
     const quat<T> qi = q[i];
-    // A quiet comparison: a NaN dot product raises no flag and counts as no change.
-    flipped ^= less(glm::dot(previous, qi), T(0));
+    // Quiet tests (a NaN dot product raises no flag and, whatever its sign bit, counts as
+    // no change), and a select rather than a branch (the signs of sampled tracks are
+    // often arbitrary, and a mispredicted branch per element costs more than the rest).
+    const T d = glm::dot(previous, qi);
+    flipped ^= less(d, T(0)) & !std::isnan(d);
     previous = qi;
-    out.set(i, flipped ? -qi : qi);
+    out.set(i, select(flipped, -qi, qi));
   }
 }
 
