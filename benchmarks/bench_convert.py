@@ -1,4 +1,5 @@
-"""Benchmark cases of the conversions: matrices, axis-angle pairs and rotation vectors.
+"""Benchmark cases of the conversions: matrices, axis-angle pairs, rotation vectors and
+modified Rodrigues parameters.
 
 Each case sits beside its pure-NumPy baseline, written for clarity, the way a careful
 NumPy user would write it from docs/conventions.md's formulas, not for speed (layout and
@@ -10,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from benchmarks.bench_algebra import normalize
-from benchmarks.numpy_helpers import from_parts, scalar_part, sin_over, vector_part, with_nonnegative_w
+from benchmarks.numpy_helpers import from_parts, scalar_part, sin_over, vdot, vector_part, with_nonnegative_w
 from benchmarks.suite import Case, Rotation, npq, npq_peer, scipy_peer
 
 
@@ -185,6 +186,39 @@ class ToRotvec(Case):
     baseline = staticmethod(to_rotvec)
     peers = (scipy_peer(lambda q: Rotation.from_quat(q).as_rotvec())
              + npq_peer(lambda q: npq.as_rotation_vector(q), quaternion_result=False, result=_shorter_rotvec))
+
+    def inputs(self, s):
+        return (s.quaternions(),)
+
+
+def from_mrp(p):
+    """[2p, 1 − |p|²] / (1 + |p|²): the quaternion of modified Rodrigues parameters
+    (w < 0 where |p| > 1, as SciPy)."""
+    t2 = vdot(p, p)
+    return from_parts(2 * p, 1 - t2) / (1 + t2)
+
+
+class FromMrp(Case):
+    name = kernel = "from_mrp"
+    target = "scipy"
+    baseline = staticmethod(from_mrp)
+    peers = scipy_peer(lambda p: Rotation.from_mrp(p).as_quat())
+
+    def inputs(self, s):
+        return (s.rotation_vectors(),)
+
+
+def to_mrp(q):
+    """v / (1 + w) of q / |q| on the sign with w >= 0: the parameters with |p| <= 1."""
+    q = with_nonnegative_w(normalize(q))
+    return vector_part(q) / (1 + scalar_part(q))
+
+
+class ToMrp(Case):
+    name = kernel = "to_mrp"
+    target = "scipy"
+    baseline = staticmethod(to_mrp)
+    peers = scipy_peer(lambda q: Rotation.from_quat(q).as_mrp())
 
     def inputs(self, s):
         return (s.quaternions(),)

@@ -1,5 +1,6 @@
 """Benchmark cases of the Euler angles: one of the 24 conventions, extrinsic xyz, stands
-for all (one kernel template serves them).
+for all (one kernel template serves them); and of the Davenport angles, extrinsic, about
+one set of axes for the whole batch.
 
 Each case sits beside its pure-NumPy baseline for that convention: extrinsic ``xyz``
 (SciPy's "xyz", roll-pitch-yaw about the fixed axes), ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
@@ -16,8 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from benchmarks.bench_algebra import multiply
-from benchmarks.bench_convert import to_matrix
+from benchmarks.bench_algebra import conjugate, multiply, normalize
+from benchmarks.bench_convert import from_matrix, to_matrix
+from benchmarks.numpy_helpers import from_parts, with_nonnegative_w
 from benchmarks.suite import Case, Rotation, scipy_peer
 
 
@@ -76,3 +78,90 @@ class ToEuler(Case):
 
     def inputs(self, s):
         return (s.quaternions(),)
+
+
+def _davenport_axes(s):
+    """One set of Davenport axes (rows): x, y and x turned by 1 rad about y, all three
+    turned by a fixed rotation and scaled (so neither unit nor mutually perpendicular)."""
+    def draw(rng, n):
+        first, middle = np.array([1.0, 0, 0]), np.array([0.0, 1, 0])
+        last = np.cos(1.0) * first - np.sin(1.0) * np.array([0.0, 0, 1])
+        turn = to_matrix(_unit4(rng.standard_normal(4)))
+        return np.stack([first, middle, last]) @ turn.T * np.array([[2.0], [0.5], [1.0]])
+    return s.array("davenport axes", 0, draw, batch=False)
+
+
+def _unit4(q):
+    return q / np.linalg.norm(q)
+
+
+def _unit_rows(axes):
+    return axes / np.linalg.norm(axes, axis=-1, keepdims=True)
+
+
+def _about(axis, angle):
+    """Rotation by `angle` about the unit `axis`: [axis sin(θ/2), cos(θ/2)]."""
+    half = np.asarray(angle)[..., None] / 2
+    return from_parts(axis * np.sin(half), np.cos(half))
+
+
+def from_davenport_extrinsic(angles, axes):
+    """Unit quaternions (w >= 0) e3 e2 e1 of extrinsic Davenport angles about the rows of
+    `axes` (normalized)."""
+    angles = np.asarray(angles, dtype=np.float64)
+    n = _unit_rows(np.asarray(axes, dtype=np.float64))
+    e1, e2, e3 = (_about(n[..., i, :], angles[..., i]) for i in range(3))
+    return with_nonnegative_w(multiply(e3, multiply(e2, e1)))
+
+
+class FromDavenport(Case):
+    name, kernel = "from_davenport (extrinsic)", "from_davenport_extrinsic"
+    target, rotation_valued = "scipy", True
+    baseline = staticmethod(from_davenport_extrinsic)
+    peers = scipy_peer(lambda angles, axes: Rotation.from_davenport(axes, "extrinsic", angles).as_quat())
+
+    def inputs(self, s):
+        return s.euler_angles(), _davenport_axes(s)
+
+
+def _wrap(angle):
+    """The angle in (−π, π]."""
+    return np.pi - np.mod(np.pi - angle, 2 * np.pi)
+
+
+def to_davenport_extrinsic(q, axes):
+    """Extrinsic Davenport angles about the rows of `axes` of the rotations q / |q|.
+
+    The axes' frame: with φ the angle about n2 from n1 to n3, u = n1 where φ <= 0 and
+    u = −n1 (angles about it negated, φ less π) otherwise; m takes x, y, z to u, n2,
+    u × n2 and r turns u onto n3 about n2. Then m* r* q m is the proper x, y, x
+    sequence (a3, a2 − φ, ±a1), read with the half-angle formulas; at gimbal lock
+    (middle within 1e-7 of 0 or π) the third angle is 0.
+    """
+    q = normalize(np.asarray(q, dtype=np.float64))
+    n1, n2, n3 = _unit_rows(np.asarray(axes, dtype=np.float64))
+    phi = np.arctan2(np.cross(n1, n3) @ n2, n1 @ n3)
+    sign = -1.0 if phi > 0 else 1.0
+    phi = phi - np.pi if phi > 0 else phi
+    u = sign * n1
+    m = from_matrix(np.stack([u, n2, np.cross(u, n2)], axis=-1))
+    r = _about(n2, phi)
+    carried = multiply(conjugate(multiply(r, m)), multiply(q, m))
+    x, y, z, w = np.moveaxis(carried, -1, 0)
+    middle = 2 * np.arctan2(np.hypot(y, z), np.hypot(w, x))
+    half_sum, half_difference = np.arctan2(x, w), np.arctan2(z, y)
+    first, third = half_sum - half_difference, half_sum + half_difference
+    at_zero, at_pi = middle < 1e-7, middle > np.pi - 1e-7
+    first = np.where(at_zero, 2 * half_sum, np.where(at_pi, -2 * half_difference, first))
+    third = np.where(at_zero | at_pi, 0.0, third)
+    return np.stack([sign * _wrap(first), middle + phi, _wrap(third)], axis=-1)
+
+
+class ToDavenport(Case):
+    name, kernel = "to_davenport (extrinsic)", "to_davenport_extrinsic"
+    target = "scipy"
+    baseline = staticmethod(to_davenport_extrinsic)
+    peers = scipy_peer(lambda q, axes: Rotation.from_quat(q).as_davenport(axes, "extrinsic"))
+
+    def inputs(self, s):
+        return s.quaternions(), _davenport_axes(s)

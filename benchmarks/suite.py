@@ -225,7 +225,7 @@ class Case(abc.ABC):
     rotation_valued = False
     #: Which of the project's targets applies: "memory" (a fraction of the copy limit),
     #: "transcendental" (speed-ups over NumPy and the best peer), "skinning" (the
-    #: speed-up over NumPy) or None.
+    #: speed-up over NumPy), "scipy" (the speed-up over SciPy) or None.
     target: str | None = None
 
     def __init_subclass__(cls, **kwargs):

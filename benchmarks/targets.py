@@ -14,6 +14,9 @@ TRANSCENDENTAL_TARGET = (10**6, 15.0, 5.0)
 #: Skinning (Case.target "skinning"): at N, at least this many times faster than the
 #: NumPy baseline.
 SKINNING_TARGET = (10**6, 20.0)
+#: Ports of SciPy's Rotation (Case.target "scipy"): at N, at least this many times
+#: faster than SciPy.
+SCIPY_TARGET = (10**6, 20.0)
 #: One rotate on one quaternion and one point (float64): the raw ufunc's µs per call,
 #: and what the façade may add to it.
 SMALL_CALL_TARGET_US, FACADE_OVERHEAD_TARGET_US = 1.0, 0.2
@@ -40,6 +43,12 @@ def row_verdict(target: str | None, row: dict) -> str | None:
         goal = SKINNING_TARGET[1]
         speedup = row["speedup_vs_numpy"]
         return "ok" if speedup is None or speedup >= goal else f"MISS numpy<{goal:g}x"
+    if target == "scipy" and n == SCIPY_TARGET[0] and row["compared"]:
+        goal = SCIPY_TARGET[1]
+        seconds = row["seconds"]
+        if "scipy" not in seconds:
+            return None
+        return "ok" if seconds["scipy"] / seconds["quatkit_allocating"] >= goal else f"MISS scipy<{goal:g}x"
     return None
 
 

@@ -369,18 +369,39 @@ def _skinning(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
     ]
 
 
+def davenport_axes(rng: np.random.Generator) -> np.ndarray:
+    """A valid set of Davenport axes (rows): a random middle axis n2, a first axis n1
+    perpendicular to it, a last one n1 turned about n2 by a random angle in (0, π), each
+    row of a random length; neither unit nor mutually perpendicular."""
+    n2 = unit_vectors(rng, 1)[0]
+    n1 = np.cross(n2, unit_vectors(rng, 1)[0])
+    n1 /= np.linalg.norm(n1)
+    angle = rng.uniform(0.1, np.pi - 0.1)
+    n3 = np.cos(angle) * n1 + np.sin(angle) * np.cross(n2, n1)
+    return np.stack([n1, n2, n3]) * rng.uniform(0.5, 2.0, size=(3, 1))
+
+
 #: Samplers of valid arguments for functions that need more than the generic ones
 #: below (increasing times, points in a disk, indices into a table, ...): ``name ->
 #: f(rng, lead) -> list``. An integer sample (indices) stays integer in every dtype.
-SAMPLERS: dict = {"interpolate": _track, "interpolate_poses": _pose_track, "skin": _skinning}
+SAMPLERS: dict = {
+    "interpolate": _track,
+    "interpolate_poses": _pose_track,
+    "skin": _skinning,
+    "from_davenport": lambda rng, lead: [vectors(rng, lead), davenport_axes(rng)],
+    "to_davenport": lambda rng, lead: [quats(rng, lead), davenport_axes(rng)],
+}
 
 #: Arguments that are one value for the whole call, not a batch: a keyframe track is
 #: one track for all its queries, so only ``t`` carries the leading shape; a skinned
-#: mesh has one bone table for all its vertices.
+#: mesh has one bone table for all its vertices; Davenport angles are read about one
+#: set of axes (batched axes have tests of their own, in test_davenport.py).
 UNBATCHED = {
     "interpolate": frozenset({"times", "keys"}),
     "interpolate_poses": frozenset({"times", "q_keys", "t_keys"}),
     "skin": frozenset({"q", "t"}),
+    "from_davenport": frozenset({"axes"}),
+    "to_davenport": frozenset({"axes"}),
 }
 
 

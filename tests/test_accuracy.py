@@ -35,7 +35,7 @@ import numpy as np
 import pytest
 
 import quatkit as qk
-from conftest import near_half_turns, quats, unit_quats, unit_vectors, vectors
+from conftest import davenport_axes, near_half_turns, quats, unit_quats, unit_vectors, vectors
 from reference import conjugate as np_conjugate
 from reference import from_rotvec as np_from_rotvec
 from reference import multiply as np_multiply
@@ -272,6 +272,45 @@ def mp_to_euler(q, seq):
     if not proper:
         third, middle = wrap(eps * third), middle - mpmath.pi / 2
     return [first, middle, third]
+
+
+def mp_from_mrp(p):
+    """[2p, 1 − |p|²] / (1 + |p|²), the quaternion as it is (w < 0 where |p| > 1)."""
+    t2 = sum(c * c for c in p)
+    return [2 * c / (1 + t2) for c in p] + [(1 - t2) / (1 + t2)]
+
+
+def mp_to_mrp(q):
+    """±v / (|q| ± w) on the sign of w (−0 counts as positive): |p| <= 1."""
+    s = -1 if q[3] < 0 else 1
+    d = mpmath.sqrt(sum(c * c for c in q)) + abs(q[3])
+    return [s * c / d for c in q[:3]]
+
+
+def mp_unit_rows(axes):
+    rows = [list(axes[3 * i : 3 * i + 3]) for i in range(3)]
+    return [[c / mpmath.sqrt(sum(x * x for x in r)) for c in r] for r in rows]
+
+
+def mp_from_davenport(angles, axes, order):
+    """e3 e2 e1 (extrinsic) or e1 e2 e3 (intrinsic) about the normalized rows of axes."""
+    e = [[c * mpmath.sin(a / 2) for c in n] + [mpmath.cos(a / 2)] for n, a in zip(mp_unit_rows(axes), angles)]
+    q = mp_multiply(e[2], mp_multiply(e[1], e[0])) if order == "extrinsic" else mp_multiply(e[0], mp_multiply(e[1], e[2]))
+    return nonnegative_w(q)
+
+
+def mp_davenport_middle(q, axes, order):
+    """The middle Davenport angle of q / |q|: φ' + θ, cos θ = s n3ᵀ R(q) n1, with φ the
+    angle about n2 from n1 to n3, s = −1 and φ' = φ − π where φ > 0, s = 1 and φ' = φ
+    otherwise (θ in [0, π]); the first and last axes swapped for an intrinsic order."""
+    n1, n2, n3 = mp_unit_rows(axes)
+    if order == "intrinsic":
+        n1, n3 = n3, n1
+    c = sum(a * b for a, b in zip(n1, n3))
+    s = sum(a * b for a, b in zip(mp_cross(n1, n3), n2))
+    sign = -1 if s > 0 or (s == 0 and c < 0) else 1
+    cosine = sign * sum(a * b for a, b in zip(n3, mp_rotate(q, n1)))
+    return mpmath.atan2(sign * s, sign * c) + mpmath.acos(max(-ONE, min(ONE, cosine)))
 
 
 # Interpolation (docs/conventions.md, "Interpolation"): inputs normalized first.
@@ -1225,6 +1264,14 @@ def mp_args(a):
     return [mpf(float(x)) for x in np.ravel(a)]
 
 
+def mrp_edges(rng, dtype):
+    """Parameters of half turns and rotations within 1e-7 rad of one (|p| = 1 ± 1e-7),
+    both sides, and of tiny and huge length."""
+    near = unit_vectors(rng, 128) * (1 + rng.uniform(-1e-7, 1e-7, (128, 1)))
+    near[:32] = unit_vectors(rng, 32)
+    return np.concatenate([near] + [unit_vectors(rng, 16) * s for s in scales(dtype)])
+
+
 class Row(NamedTuple):
     """One function's accuracy measurement.
 
@@ -1449,6 +1496,25 @@ ACCURACY = {
         1.0,
         periodic=True,
     ),
+    "from_davenport": Row(
+        lambda a: (qk.from_davenport(a[0], a[1].reshape(-1, 3, 3)),),
+        lambda rng, n, d: [rng.uniform(-4, 4, (n, 3)), np.stack([davenport_axes(rng) for _ in range(n)]).reshape(n, 9)],
+        lambda rng, d: [rng.uniform(-4, 4, (64, 3)), np.tile(np.eye(3)[[2, 1, 0]].reshape(9), (64, 1))],
+        lambda angles, axes: [mp_from_davenport(angles, axes, "extrinsic")],
+        (4, 4),
+        1.0,
+        True,
+        n_random=800,
+    ),
+    "from_mrp": Row(
+        lambda a: (qk.from_mrp(*a),),
+        lambda rng, n, d: [unit_vectors(rng, n) * rng.uniform(0, 3, (n, 1))],
+        lambda rng, d: [mrp_edges(rng, d)],
+        one(mp_from_mrp),
+        (4, 4),
+        1.0,
+    ),
+    "to_mrp": Row(lambda a: (qk.to_mrp(*a),), lambda rng, n, d: [quats(rng, n)], quats_and_edges(), one(mp_to_mrp), (4, 4)),
     # ---- interpolation
     "nlerp": Row(
         lambda a: (qk.nlerp(*a),),
@@ -1970,11 +2036,55 @@ def test_from_matrix_returns_the_nearest_rotation_of_any_matrix_with_positive_de
     assert worst <= BEYOND["from_matrix (nearest rotation, angle)"][DTYPES.index(dtype)], worst
 
 
+def davenport_lock_errors(dtype):
+    """(backward error, middle angle error) of to_davenport within 1e-8 rad of gimbal
+    lock (a quarter exactly at it), both orders, about the coordinate axes zyx and zxz
+    and about random valid sets, in units of the dtype's eps: the rotation of the
+    returned angles at 50 digits against ±q/|q|, and the middle angle against its exact
+    value (mp_davenport_middle)."""
+    rng = np.random.default_rng(215)
+    sets = [np.eye(3)[[2, 1, 0]], np.eye(3)[[2, 0, 2]]] + [davenport_axes(rng) for _ in range(6)]
+    eps = float(np.finfo(dtype).eps)
+    worst_back = worst_middle = 0.0
+    for axes, order in itertools.product(sets, ("extrinsic", "intrinsic")):
+        axes = axes.astype(dtype)
+        n = axes.astype(np.float64) / np.linalg.norm(axes.astype(np.float64), axis=-1, keepdims=True)
+        lam = np.arccos(np.clip(n[0] @ n[2], -1, 1))
+        ends = np.where(rng.random(40) < 0.5, -lam, np.pi - lam)
+        middle = ends + np.sign(np.pi / 2 - lam - ends) * rng.uniform(0, 1e-8, 40)
+        middle[:10] = ends[:10]
+        angles = np.stack([rng.uniform(-3, 3, 40), middle, rng.uniform(-3, 3, 40)], axis=-1)
+        q = qk.from_davenport(angles, axes.astype(np.float64), order).astype(dtype)
+        got = qk.to_davenport(q, axes, order)
+        with mpmath.workdps(DIGITS):
+            flat = mp_args(axes.reshape(9))
+            for a, qq in zip(got, q):
+                back = mp_from_davenport(mp_args(a), flat, order)
+                unit = mp_normalize(mp_args(qq))
+                err = min(max(abs(b - u) for b, u in zip(back, unit)), max(abs(b + u) for b, u in zip(back, unit)))
+                worst_back = max(worst_back, float(err) / eps)
+                truth = mp_davenport_middle(mp_args(qq), flat, order)
+                worst_middle = max(worst_middle, float(abs(mpf(float(a[1])) - truth)) / eps)
+    return worst_back, worst_middle
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=["float64", "float32"])
+def test_to_davenport_near_gimbal_lock(dtype):
+    # Within 1e-8 rad of the lock the first and third angles are ill-conditioned, so
+    # their error is measured backwards; the middle angle forwards.
+    worst_back, worst_middle = davenport_lock_errors(dtype)
+    bounds = BEYOND["to_davenport (within 1e-8 rad of lock, backward)"], BEYOND["to_davenport (within 1e-8 rad of lock, middle angle)"]
+    assert worst_back <= bounds[0][DTYPES.index(dtype)], worst_back
+    assert worst_middle <= bounds[1][DTYPES.index(dtype)], worst_middle
+
+
 #: Bounds measured outside ACCURACY's per-element scheme, each by a function above and
 #: a test below: float64 and float32, in units of the dtype's eps.
 BEYOND = {
     "from_matrix (nearest rotation, angle)": (6, 6),
     "to_euler (at gimbal lock, backward)": (GIMBAL_LOCK_BOUND, GIMBAL_LOCK_BOUND),
+    "to_davenport (within 1e-8 rad of lock, backward)": (GIMBAL_LOCK_BOUND, GIMBAL_LOCK_BOUND),
+    "to_davenport (within 1e-8 rad of lock, middle angle)": (GIMBAL_LOCK_BOUND, GIMBAL_LOCK_BOUND),
     "from_two_vectors (opposite, backward)": (4, 4),
     "integrate_path (10⁵ steps at constant ω, per step)": (2, 2),
     "random (distance from unit length)": (4, 4),
@@ -1982,6 +2092,8 @@ BEYOND = {
 MEASURE_BEYOND = {
     "from_matrix (nearest rotation, angle)": (6, 6),
     "to_euler (at gimbal lock, backward)": lambda dtype: gimbal_lock_errors(dtype)[0],
+    "to_davenport (within 1e-8 rad of lock, backward)": lambda dtype: davenport_lock_errors(dtype)[0],
+    "to_davenport (within 1e-8 rad of lock, middle angle)": lambda dtype: davenport_lock_errors(dtype)[1],
     "from_two_vectors (opposite, backward)": two_vectors_backward_error,
     "integrate_path (10⁵ steps at constant ω, per step)": long_path_error,
     "random (distance from unit length)": random_unit_error,
@@ -2097,8 +2209,10 @@ SECTIONS = {
     "Algebra": ["multiply", "conjugate", "inverse", "norm", "magnitude", "normalize", "dot", "similarity",
                 "angular_distance", "canonical", "exp", "log", "power"],
     "Rotation": ["rotate", "transform"],
-    "Conversions": ["to_matrix", "from_matrix", "from_matrix (nearest rotation, angle)", "from_axis_angle", "to_axis_angle", "from_rotvec", "to_rotvec"],
-    "Euler angles": ["from_euler", "to_euler", "to_euler (at gimbal lock, backward)"],
+    "Conversions": ["to_matrix", "from_matrix", "from_matrix (nearest rotation, angle)", "from_axis_angle", "to_axis_angle", "from_rotvec", "to_rotvec", "from_mrp", "to_mrp"],
+    "Euler angles": ["from_euler", "to_euler", "to_euler (at gimbal lock, backward)", "from_davenport",
+                     "to_davenport (within 1e-8 rad of lock, backward)",
+                     "to_davenport (within 1e-8 rad of lock, middle angle)"],
     "Interpolation": ["slerp", "nlerp", "squad", "squad_control", "interpolate (slerp)", "interpolate (nlerp)",
                       "interpolate (squad)"],
     "Motion": ["integrate", "angular_velocity", "integrate_path (per step)",

@@ -56,6 +56,8 @@ HOMOGENEOUS = [
     ("from_axis_angle", "axis", 0),
     ("to_axis_angle", "q", 0),
     ("to_rotvec", "q", 0),
+    ("to_mrp", "q", 0),
+    *[(key, "q", 0) for key, row in REGISTRY.items() if row.name == "to_davenport"],
     *[(key, "q", 0) for key, row in REGISTRY.items() if row.name == "to_euler"],
     ("invert_pose", "q", 0),
     ("inverse_transform", "q", 0),

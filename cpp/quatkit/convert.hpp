@@ -363,4 +363,47 @@ template <class T> struct from_rotvec_kernel {
   }
 };
 
+// Modified Rodrigues parameters p = u tan(θ/4) (Shuster, "A Survey of Attitude
+// Representations", J. Astronaut. Sci. 41(4), 1993, §8): with t = |p|,
+//   q = [2p, 1 − t²] / (1 + t²),
+// the inverse of p = v / (1 + w) for unit q. p and its shadow −p / t² give q and −q:
+// the formula is returned as it is, so t > 1 gives w < 0 (SciPy's from_mrp values);
+// there is no w >= 0 rule here. Three ranges keep the squares finite and flag-free:
+// where the largest |p_i| is below 2^-256 (float 2^-32), t² is below the rounding of 1
+// and q = [2p, 1]; above 2^256 (2^32), 1 / t² is, and q = [2p / t², −1], p / t² formed
+// as 2^k p / |2^k p|² times 2^k (k from safe_direction); between, the formula itself.
+// An infinite or NaN component gives NaN throughout. One division, no square root.
+template <class T> inline quat<T> from_mrp(vec3<T> p) {
+  using U = typename float_bits<T>::uint;
+  constexpr T edge = std::is_same_v<T, float> ? T(4294967296.0) : T(1.157920892373162e77);  // 2^32, 2^256
+  const U bits = max_abs_bits(p);
+  const bool big = bits >= magnitude_bits(edge);
+  const bool tiny = bits < magnitude_bits(T(1) / edge);
+  // between: the formula on p (zeroed elsewhere, so that no square over- or underflows)
+  const vec3<T> pm = p * zero_unless(!big & !tiny, T(1));
+  const T t2 = glm::dot(pm, pm);
+  const T inverse = T(1) / (T(1) + t2);
+  // big: p / t² = 2^k u / |u|² with u = 2^k p, |u| in [1, 4√3)
+  const T k = select(big, direction_scale<T>(p), T(1));
+  const vec3<T> u = p * k;
+  const T u2 = glm::dot(u, u);
+  const vec3<T> shadow = u * (k / patched(u2));
+  const vec3<T> x = select(big, shadow, select(tiny, p, pm * inverse)) * T(2);
+  const T w = select(big, T(-1) + (u2 - u2), select(tiny, T(1), (T(1) - t2) * inverse));
+  return make_quat(x, w);
+}
+
+// The modified Rodrigues parameters of the rotation q / |q| with |p| <= 1, the
+// shorter-rotation set: p = ±v / (|q| ± w), the sign that of w (SciPy's: −0 counts as
+// positive), so the denominator |q| + |w| >= |q| never cancels. Exact at the identity
+// (v = 0 gives p = 0), |p| = 1 at a half turn. q is first scaled by a power of two
+// (safe_direction, exact). The zero quaternion gives 0, the identity's parameters; an
+// infinite or NaN component NaN throughout. One square root and one division.
+template <class T> inline vec3<T> to_mrp(quat<T> q) {
+  q = safe_direction(q);
+  const T length = std::sqrt(norm_of(q));
+  const T sign = select(negative(q.w), T(-1), T(1));
+  return vector_part(q) * (sign / patched(length + std::fabs(q.w)));
+}
+
 }  // namespace quatkit

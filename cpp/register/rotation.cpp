@@ -17,6 +17,8 @@ void add_rotation_rows(table_t& rows) {
       QK_KERNEL_ROW(to_axis_angle, "q", "Unit axis and angle in [0, π] of quaternions."),
       QK_KERNEL_ROW(from_rotvec, "r", "Unit quaternions (w >= 0) of rotation vectors."),
       QK_KERNEL_ROW(to_rotvec, "q", "Rotation vectors (|r| <= π) of quaternions."),
+      QK_ROW(from_mrp, "p", "Quaternions [2p, 1 − |p|²] / (1 + |p|²) of modified Rodrigues parameters."),
+      QK_ROW(to_mrp, "q", "Modified Rodrigues parameters (|p| <= 1) of quaternions."),
   });
 }
 

@@ -32,6 +32,8 @@ __all__ = [
     "UFuncKeywords",
     "KeepDtypeNoAxis",
     "UFuncKeywordsNoAxis",
+    "KeepDtypeNoAxesOrder",
+    "UFuncKeywordsNoAxesOrder",
 ]
 
 #: The two dtypes quatkit computes in.
@@ -84,6 +86,25 @@ class KeepDtypeNoAxis(_Placement, total=False):
 
 class UFuncKeywordsNoAxis(KeepDtypeNoAxis, total=False):
     """:class:`UFuncKeywords` without ``axis`` (see :class:`KeepDtypeNoAxis`)."""
+
+    out: Union[NDArray[Any], Tuple[NDArray[Any], ...], None]
+    dtype: DTypeLike
+    signature: Union[str, Tuple[DTypeLike, ...], None]
+
+
+class KeepDtypeNoAxesOrder(TypedDict, total=False):
+    """:class:`KeepDtype` for a function with arguments named ``axes`` and ``order``
+    (:func:`~quatkit.from_davenport`), where numpy's ``axes=``, ``axis=`` and
+    ``order=`` do not apply."""
+
+    keepdims: bool
+    casting: Literal["no", "equiv", "safe", "same_kind", "unsafe"]
+    subok: bool
+
+
+class UFuncKeywordsNoAxesOrder(KeepDtypeNoAxesOrder, total=False):
+    """:class:`UFuncKeywords` without ``axes``, ``axis`` and ``order`` (see
+    :class:`KeepDtypeNoAxesOrder`)."""
 
     out: Union[NDArray[Any], Tuple[NDArray[Any], ...], None]
     dtype: DTypeLike

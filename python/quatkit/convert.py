@@ -1,6 +1,8 @@
-"""Conversions between quaternions and matrices, axis-angle pairs and rotation vectors.
+"""Conversions between quaternions and matrices, axis-angle pairs, rotation vectors and
+modified Rodrigues parameters.
 
-Constructors (``from_*``) return unit quaternions with ``w >= 0``; conversions to
+Constructors (``from_*``) return unit quaternions with ``w >= 0`` (but
+:func:`from_mrp`, which returns SciPy's quaternion of each parameter set); conversions to
 other forms accept any non-zero quaternion and act as ``q / |q|``.
 """
 
@@ -19,7 +21,7 @@ if TYPE_CHECKING:
 
     from ._typing import FloatArray, FloatT, KeepDtype, KeepDtypeNoAxis, UFuncKeywords, UFuncKeywordsNoAxis
 
-__all__ = ["to_matrix", "from_matrix", "from_axis_angle", "to_axis_angle", "from_rotvec", "to_rotvec"]
+__all__ = ["to_matrix", "from_matrix", "from_axis_angle", "to_axis_angle", "from_rotvec", "to_rotvec", "from_mrp", "to_mrp"]
 
 
 @overload
@@ -234,3 +236,86 @@ def to_rotvec(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     array([0.        , 0.        , 3.14159265])
     """
     return call("to_rotvec", _core.to_rotvec, q, **kwargs)
+
+
+@overload
+def from_mrp(p: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
+@overload
+def from_mrp(p: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.from_mrp)
+def from_mrp(p: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
+    """Unit quaternions of modified Rodrigues parameters ``p = u tan(θ/4)``.
+
+    ``q = [2p, 1 - |p|²] / (1 + |p|²)``, the rotation by ``θ = 4 atan |p|`` about
+    ``p``'s direction. A rotation has two parameter sets, ``p`` and its shadow
+    ``-p / |p|²``; they give ``q`` and ``-q``, so ``|p| > 1`` gives ``w < 0``. That
+    quaternion is returned as it is, as SciPy's ``Rotation.from_mrp`` does (no
+    ``w >= 0`` rule here). Any finite ``p`` is accepted, with no overflow for huge
+    ones (which tend to ``[0, 0, 0, -1]``).
+
+    Parameters
+    ----------
+    p : array_like, shape (..., 3)
+        Modified Rodrigues parameters.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Quaternions ``[x, y, z, w]``.
+
+    See Also
+    --------
+    to_mrp : the inverse conversion.
+
+    Examples
+    --------
+    >>> import quatkit as qk
+    >>> qk.from_mrp([0.0, 0.0, 1.0])  # |p| = 1: a half turn about z
+    array([0., 0., 1., 0.])
+    >>> qk.from_mrp([[0.0, 0.0, 0.5], [0.0, 0.0, -2.0]])  # one rotation, both sets
+    array([[ 0. ,  0. ,  0.8,  0.6],
+           [ 0. ,  0. , -0.8, -0.6]])
+    """
+    return call("from_mrp", _core.from_mrp, p, **kwargs)
+
+
+@overload
+def to_mrp(q: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
+@overload
+def to_mrp(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@raw_first(_core.to_mrp)
+def to_mrp(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
+    """Modified Rodrigues parameters (``|p| <= 1``) of the rotations ``q / |q|``.
+
+    ``p = v / (|q| + w)`` on the sign of ``q`` with ``w >= 0`` (a ``w`` of ``-0``
+    counts as positive): the shorter rotation's set, ``|p| = tan(θ/4)`` with
+    ``θ`` in ``[0, π]``, as SciPy's ``Rotation.as_mrp``. The denominator never
+    cancels: the identity gives exactly ``0``, a half turn its unit axis. The zero
+    quaternion gives ``0``, the identity's parameters.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Quaternions ``[x, y, z, w]``, any non-zero norm.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ``axes``, ...).
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+
+    See Also
+    --------
+    from_mrp : the inverse conversion.
+
+    Examples
+    --------
+    >>> import quatkit as qk
+    >>> qk.to_mrp([0.0, 0.0, 2.0, 0.0])  # half turn about z, not normalized
+    array([0., 0., 1.])
+    >>> qk.to_mrp(qk.from_mrp([1.0, 2.0, 2.0])).round(12)  # |p| = 3: the shorter set, -p / |p|²
+    array([-0.11111111, -0.22222222, -0.22222222])
+    """
+    return call("to_mrp", _core.to_mrp, q, **kwargs)

@@ -8,10 +8,15 @@ intrinsic (about the moving axes); mixing cases is an error. This is SciPy's
 spelling: ``from_euler(a, "ZYX")`` means what ``Rotation.from_euler("ZYX", a)`` means.
 An intrinsic sequence equals the extrinsic one reversed with the angles reversed:
 ``"XYZ"`` with ``(a, b, c)`` is ``"zyx"`` with ``(c, b, a)``.
+
+Davenport angles (:func:`from_davenport`, :func:`to_davenport`) are the same three
+rotations about any three axes whose middle one is perpendicular to the other two,
+given as the rows of a (3, 3) array; ``order`` says extrinsic or intrinsic.
 """
 
 from __future__ import annotations
 
+import functools
 from itertools import product
 from typing import TYPE_CHECKING, Any, overload
 
@@ -19,15 +24,15 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call, variants
+from ._dispatch import call, holds_dask, variants
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
     from typing_extensions import Unpack
 
-    from ._typing import FloatArray, FloatT, KeepDtype, UFuncKeywords
+    from ._typing import FloatArray, FloatT, KeepDtype, KeepDtypeNoAxesOrder, UFuncKeywords, UFuncKeywordsNoAxesOrder
 
-__all__ = ["from_euler", "to_euler"]
+__all__ = ["from_euler", "to_euler", "from_davenport", "to_davenport"]
 
 
 def _raw_ufuncs(direction: str) -> dict[str, np.ufunc]:
@@ -113,18 +118,7 @@ def from_euler(angles: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: 
     """
     ufunc = _FROM_EULER.pick(seq)
     if degrees:
-        try:
-            if not hasattr(angles, "dtype"):  # a dask array stays one (and stays lazy)
-                angles = np.asarray(angles)
-            # In the loop's precision: np.deg2rad alone computes float16, bool and int8
-            # angles in float16, rounding them before the float32 loop sees them.
-            dtype = np.result_type(angles.dtype, np.float32)
-            if isinstance(angles, np.ndarray):
-                angles = np.deg2rad(angles, dtype=dtype, casting=kwargs.get("casting", "same_kind"))
-            else:
-                angles = np.deg2rad(angles.astype(dtype))  # type: ignore[union-attr]
-        except (TypeError, ValueError):
-            pass  # not real numbers: the ufunc call below names `angles` in its error
+        angles = _radians(angles, kwargs)
     return call("from_euler", ufunc, angles, **kwargs)
 
 
@@ -201,24 +195,300 @@ def to_euler(q: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: Unpack[
     """
     ufunc = _TO_EULER.pick(seq)
     if degrees:
-        _check_degrees_out(kwargs.get("out"))
+        _check_degrees_out("to_euler", kwargs.get("out"))
     angles: Any = call("to_euler", ufunc, q, **kwargs)
+    return _degrees(angles) if degrees else angles  # type: ignore[no-any-return]
+
+
+def _orders(direction: str) -> dict[str, np.ufunc]:
+    """``order -> raw ufunc`` for SciPy's four spellings, e.g. ``"i" -> to_davenport_intrinsic``."""
+    extrinsic, intrinsic = (getattr(_core, f"{direction}_{frame}") for frame in ("extrinsic", "intrinsic"))
+    return {"extrinsic": extrinsic, "intrinsic": intrinsic, "e": extrinsic, "i": intrinsic}
+
+
+_ORDERS = "'extrinsic' (or 'e') or 'intrinsic' (or 'i')"
+_FROM_DAVENPORT = variants("from_davenport", "order", _orders("from_davenport"), _ORDERS)
+_TO_DAVENPORT = variants("to_davenport", "order", _orders("to_davenport"), _ORDERS)
+
+
+@overload
+def from_davenport(
+    angles: NDArray[FloatT],
+    axes: NDArray[FloatT],
+    order: str = ...,
+    *,
+    degrees: bool = ...,
+    **kwargs: Unpack[KeepDtypeNoAxesOrder],
+) -> NDArray[FloatT]: ...
+@overload
+def from_davenport(
+    angles: ArrayLike,
+    axes: ArrayLike,
+    order: str = ...,
+    *,
+    degrees: bool = ...,
+    **kwargs: Unpack[UFuncKeywordsNoAxesOrder],
+) -> FloatArray: ...
+def from_davenport(
+    angles: ArrayLike,
+    axes: ArrayLike,
+    order: str = "extrinsic",
+    *,
+    degrees: bool = False,
+    **kwargs: Unpack[UFuncKeywordsNoAxesOrder],
+) -> FloatArray:
+    """Unit quaternions (``w >= 0``) of Davenport angles about three axes.
+
+    With ``e_i = [n_i sin(θ_i/2), cos(θ_i/2)]`` the rotation by the ``i``-th angle
+    about the unit ``i``-th axis, the result is ``e3 ⊗ e2 ⊗ e1`` for an extrinsic
+    sequence (about the fixed axes, the first applied first) and ``e1 ⊗ e2 ⊗ e3`` for
+    an intrinsic one (about the moving axes), as SciPy's
+    ``Rotation.from_davenport(axes, order, angles)``. For the coordinate axes this
+    is :func:`from_euler`. Any angles are accepted.
+
+    Parameters
+    ----------
+    angles : array_like, shape (..., 3)
+        The first, second and third angle, in radians (degrees with ``degrees=True``).
+    axes : array_like, shape (..., 3, 3)
+        The three axes, as rows, any non-zero lengths (normalized here), the middle
+        one perpendicular to the other two (``|n1·n2|`` and ``|n2·n3|`` at most 1e-7
+        once normalized, SciPy's tolerance); broadcast against ``angles``.
+    order : {"extrinsic", "intrinsic"}, optional
+        ``"e"`` and ``"i"`` are accepted too.
+    degrees : bool, optional
+        Whether ``angles`` are in degrees.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ...; not ``axes``
+        nor ``order``, which are this function's own).
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Quaternions ``[x, y, z, w]``.
+
+    Raises
+    ------
+    ValueError
+        If ``order`` is not one of the four spellings, or ``axes`` holds a zero axis
+        or a middle axis not perpendicular to the first or last.
+
+    See Also
+    --------
+    to_davenport : the inverse conversion.
+    from_euler : the coordinate axes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> axes = [[0.0, 0, 1], [0, 1, 0], [1, 0, 0]]  # z, y, x
+    >>> np.allclose(qk.from_davenport([0.1, 0.2, 0.3], axes), qk.from_euler([0.1, 0.2, 0.3], "zyx"))
+    True
+
+    Axes need be neither unit nor mutually perpendicular, only the middle one to the
+    others (SciPy's example):
+
+    >>> axes = [[2.0, 0, 0], [0, 1, 0], [1, 0, 1]]
+    >>> qk.from_davenport([90.0, 45, 30], axes, degrees=True).round(6)
+    array([ 0.701057,  0.430459, -0.092296,  0.560986])
+    """
+    ufunc = _FROM_DAVENPORT.pick(order)
+    axes = _checked_axes("from_davenport", axes)
     if degrees:
-        if isinstance(angles, np.ndarray) and angles.dtype.kind == "f":
-            np.rad2deg(angles, out=angles)  # in place: `angles` is `out` when given, else ours
-        elif isinstance(angles, np.ndarray):  # a complex or object out: rad2deg has float loops only
-            np.multiply(angles, 180.0 / np.pi, out=angles)
-        else:
-            angles = np.rad2deg(angles)
-    return angles  # type: ignore[no-any-return]
+        angles = _radians(angles, kwargs)
+    return call("from_davenport", ufunc, angles, axes, **kwargs)
 
 
-def _check_degrees_out(out: Any) -> None:
+@overload
+def to_davenport(
+    q: NDArray[FloatT],
+    axes: NDArray[FloatT],
+    order: str = ...,
+    *,
+    degrees: bool = ...,
+    **kwargs: Unpack[KeepDtypeNoAxesOrder],
+) -> NDArray[FloatT]: ...
+@overload
+def to_davenport(
+    q: ArrayLike, axes: ArrayLike, order: str = ..., *, degrees: bool = ..., **kwargs: Unpack[UFuncKeywordsNoAxesOrder]
+) -> FloatArray: ...
+def to_davenport(
+    q: ArrayLike,
+    axes: ArrayLike,
+    order: str = "extrinsic",
+    *,
+    degrees: bool = False,
+    **kwargs: Unpack[UFuncKeywordsNoAxesOrder],
+) -> FloatArray:
+    """Davenport angles about three axes of the rotations ``q / |q|``.
+
+    The inverse of :func:`from_davenport`, by Bernardes & Viollet's direct method [1]_
+    in the frame of the axes: the problem is rotated so that the first and middle
+    axes become x and y, and the angles are then those of a proper Euler sequence
+    x, y, x, with the middle angle offset by the angle between the first and last
+    axes. For the coordinate axes this is :func:`to_euler` (to a few ulp). ``q`` and
+    ``-q`` give the same angles.
+
+    Ranges, as SciPy's ``Rotation.as_davenport``: the first and third angles lie in
+    [-π, π]; with φ in (-π, π] the angle about the middle axis from the first axis to
+    the last (for an intrinsic order, from the last to the first), the second lies in
+    ``[φ, φ + π]`` for ``φ <= 0`` and in ``[φ - π, φ]`` for ``φ > 0``: ``[-π/2, π/2]``
+    for perpendicular first and last axes, ``[0, π]`` for parallel ones (equal or
+    opposite, to within rounding), as for Euler angles. At
+    gimbal lock (the second angle at an end of its range, to within rounding) only
+    the sum or difference of the first and third is defined: as in :func:`to_euler`,
+    the third is then 0 and the first carries the rest, with no warning.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Quaternions ``[x, y, z, w]``, any non-zero norm.
+    axes : array_like, shape (..., 3, 3)
+        The three axes, as rows, as for :func:`from_davenport`; broadcast against ``q``.
+    order : {"extrinsic", "intrinsic"}, optional
+        ``"e"`` and ``"i"`` are accepted too.
+    degrees : bool, optional
+        Whether to return degrees instead of radians.
+    **kwargs
+        numpy ufunc keywords (``out``, ``dtype``, ``casting``, ...; not ``axes``
+        nor ``order``). With ``degrees=True`` and ``out=``, the conversion to
+        degrees happens in ``out``.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        The first, second and third angle of each rotation.
+
+    Raises
+    ------
+    ValueError
+        As :func:`from_davenport`.
+
+    See Also
+    --------
+    from_davenport : the inverse conversion.
+    to_euler : the coordinate axes.
+
+    References
+    ----------
+    .. [1] E. Bernardes and S. Viollet, "Quaternion to Euler angles conversion: A
+       direct, general and computationally efficient method", PLoS ONE 17(11):
+       e0276302, 2022. https://doi.org/10.1371/journal.pone.0276302
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import quatkit as qk
+    >>> axes = np.array([[1.0, 0, 0], [0, 1, 0], [1, 0, 1]])  # the last 45° from the first
+    >>> q = qk.from_davenport([10.0, 20.0, 30.0], axes, degrees=True)
+    >>> qk.to_davenport(q, axes, degrees=True).round(9)
+    array([10., 20., 30.])
+    """
+    ufunc = _TO_DAVENPORT.pick(order)
+    axes = _checked_axes("to_davenport", axes)
+    if degrees:
+        _check_degrees_out("to_davenport", kwargs.get("out"))
+    angles: Any = call("to_davenport", ufunc, q, axes, **kwargs)
+    return _degrees(angles) if degrees else angles  # type: ignore[no-any-return]
+
+
+#: SciPy's bound on |n1·n2| and |n2·n3| of the normalized axes.
+_PERPENDICULAR = 1e-7
+
+
+def _checked_axes(function: str, axes: Any) -> Any:
+    """``axes`` with each set checked: no zero axis, the middle axis perpendicular to
+    the first and to the last (to within _PERPENDICULAR); at once for numpy input, as
+    each chunk is computed for a dask array (which stays lazy). An argument the ufunc
+    call refuses anyway (a wrong shape or dtype) is passed on unchecked, for that
+    call's error; NaN and infinite components pass (they give NaN)."""
+    if holds_dask(axes):
+        if axes.ndim < 2 or axes.shape[-2:] != (3, 3) or axes.dtype.kind not in "biuf":
+            return axes
+        whole = axes.rechunk({axes.ndim - 2: -1, axes.ndim - 1: -1})  # each chunk holds whole sets
+        return whole.map_blocks(functools.partial(_checked_axes_chunk, function), dtype=axes.dtype)
+    try:
+        array = axes if isinstance(axes, np.ndarray) else np.asarray(axes)
+    except Exception:  # ragged or otherwise not an array: the ufunc call says so
+        return axes
+    if array.ndim < 2 or array.shape[-2:] != (3, 3) or array.dtype.kind not in "biuf":
+        return axes
+    _check_axes(function, array)
+    return array
+
+
+def _check_axes(function: str, axes: np.ndarray[Any, Any], offset: tuple[int, ...] = ()) -> None:
+    """Raises the ValueError naming the first failed condition and the first set of
+    ``axes`` (its index plus ``offset``, a chunk's place in its array) that fails it."""
+    with np.errstate(all="ignore"):
+        a = axes.astype(np.float64)
+        scale = np.max(np.abs(a), axis=-1, keepdims=True)  # no overflow or underflow in the norms
+        zero = scale[..., 0] == 0
+        if zero.any():
+            index = np.unravel_index(int(np.argmax(zero)), zero.shape)
+            which = ("first", "middle", "last")[index[-1]]
+            where = _where(index[:-1], offset)
+            raise ValueError(f"{function}: `axes` must be non-zero, got a zero {which} axis in the set at index {where}")
+        b = a / scale
+        n = b / np.sqrt(np.sum(b * b, axis=-1, keepdims=True))
+        for i, j, names in ((0, 1, "first and middle"), (1, 2, "middle and last")):
+            cosine = np.abs(np.sum(n[..., i, :] * n[..., j, :], axis=-1))
+            bad = cosine > _PERPENDICULAR
+            if bad.any():
+                index = np.unravel_index(int(np.argmax(bad)), bad.shape)
+                raise ValueError(
+                    f"{function}: `axes` must have its {names} axes perpendicular (|cos| <= {_PERPENDICULAR:g} "
+                    f"once normalized), got |cos| = {float(cosine[index]):.3g} in the set at index {_where(index, offset)}"
+                )
+
+
+def _where(index: tuple[Any, ...], offset: tuple[int, ...]) -> tuple[int, ...]:
+    return tuple(int(i) + o for i, o in zip(index, offset)) if offset else tuple(int(i) for i in index)
+
+
+def _checked_axes_chunk(function: str, chunk: Any, block_info: Any = None) -> Any:
+    """A dask chunk of ``axes``, checked as :func:`_check_axes` checks numpy input."""
+    location = block_info[0]["array-location"] if block_info else None
+    offset = tuple(start for start, _ in location[:-2]) if location else ()
+    _check_axes(function, np.asarray(chunk), offset)
+    return chunk
+
+
+def _radians(angles: Any, kwargs: Any) -> Any:
+    """``angles`` in degrees converted to radians in the loop's precision: np.deg2rad
+    alone computes float16, bool and int8 angles in float16, rounding them before the
+    float32 loop sees them. A dask array stays one (and stays lazy); what is not real
+    numbers is passed on for the ufunc call to name in its error."""
+    try:
+        if not hasattr(angles, "dtype"):
+            angles = np.asarray(angles)
+        dtype = np.result_type(angles.dtype, np.float32)
+        if isinstance(angles, np.ndarray):
+            return np.deg2rad(angles, dtype=dtype, casting=kwargs.get("casting", "same_kind"))
+        return np.deg2rad(angles.astype(dtype))
+    except (TypeError, ValueError):
+        return angles
+
+
+def _degrees(angles: Any) -> Any:
+    """Angles in radians, a result of ours or the user's ``out``, converted to degrees:
+    in place for an ndarray, lazily for a dask array."""
+    if isinstance(angles, np.ndarray) and angles.dtype.kind == "f":
+        np.rad2deg(angles, out=angles)
+    elif isinstance(angles, np.ndarray):  # a complex or object out: rad2deg has float loops only
+        np.multiply(angles, 180.0 / np.pi, out=angles)
+    else:
+        angles = np.rad2deg(angles)
+    return angles
+
+
+def _check_degrees_out(function: str, out: Any) -> None:
     """Refuse, before anything is written, an ``out`` that could hold radians but not
     be converted to degrees in place (integers, under ``casting="unsafe"``)."""
     target = out[0] if isinstance(out, tuple) and len(out) == 1 else out
     if isinstance(target, np.ndarray) and target.dtype.kind not in "fcO":
         raise TypeError(
-            f"to_euler: with degrees=True, `out` must be a float, complex or object array (degrees are "
+            f"{function}: with degrees=True, `out` must be a float, complex or object array (degrees are "
             f"computed in place), got {target.dtype}"
         )
