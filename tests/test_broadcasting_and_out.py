@@ -185,7 +185,8 @@ def test_out_untouched_when_the_call_fails(key, rng):
         if core:
             refused(with_arg(args, index, filled(row, index, (5,) + core[:-1] + (core[-1] + 1,))), ValueError)
         refused(with_arg(args, index, args[index].astype(complex)), TypeError)
-        refused(with_arg(args, index, args[index][:3]), ValueError)  # loop shape (3,) against out's (5,)
+        if len(args[index]) != 3:  # (one set of Davenport axes is left as it is)
+            refused(with_arg(args, index, args[index][:3]), ValueError)  # loop shape (3,) against out's (5,)
     refused([a.astype(np.int64) for a in args], TypeError, casting="no")
     refused(args, TypeError, dtype=np.complex128)
 

@@ -45,6 +45,7 @@ def integer_args(row, dtype):
         "t": 1,
         "angle": 1,
         "times": [0, 1],
+        "axes": np.eye(3)[[2, 1, 0]],
     }
     by_core = {
         (4,): [1, 0, 1, 1],
@@ -258,7 +259,7 @@ def test_out_of_another_dtype(key, dtype, rng):
     row = REGISTRY[key]
     args = valid_args(rng, row, (4,), dtype)
     expected = as_tuple(row(*args))
-    degrees = row.options.get("degrees", False) and row.name == "to_euler"
+    degrees = row.options.get("degrees", False) and row.name in ("to_euler", "to_davenport")
     for out_dtype in (np.float16, np.float32, np.float64, np.complex128, object):
         outs = tuple(np.zeros(e.shape, out_dtype) for e in expected)
         result = as_tuple(row(*args, out=one_or_tuple(outs)))

@@ -39,11 +39,18 @@ def unbatched(row, arg):
     return arg in UNBATCHED.get(row.name, ())
 
 
+def one_track(row, arg):
+    """Whether ``arg`` is a track's (or a bone table's) sequence: one for the whole call,
+    no leading axes. (An unbatched argument of fixed core, a set of Davenport axes,
+    broadcasts like any other.)"""
+    return unbatched(row, arg) and any(isinstance(d, str) for d in row.arguments[arg])
+
+
 def shape_error(row, arg, shape):
     """The ValueError's message for ``arg`` of ``shape``, as a pattern: in full for a
     batched argument; its start for a track's, whose messages go on with the track's
     length K (test_interpolate.py)."""
-    if unbatched(row, arg):
+    if one_track(row, arg):
         return "^" + re.escape(f"{row.name}: `{arg}` must have shape ")
     expected = expected_core(row.arguments[arg])
     return "^" + re.escape(f"{row.name}: `{arg}` must have shape {expected}, got {shape}") + "$"
@@ -71,13 +78,13 @@ def wrong_shapes(row, arg):
         shapes += [c + (1,), c + (c[-1] - 1,), c + (c[-1] + 1,)]
     if len(c) > 1:
         shapes.append((int(np.prod(c)),))
-    if unbatched(row, arg):
+    if one_track(row, arg):
         shapes.append((2,) + c)
 
     def valid(s):
         if arg in SCALAR_ALONG_N and s == ():
             return True  # one value for every item
-        if unbatched(row, arg):
+        if one_track(row, arg):
             return s == c
         return s[len(s) - len(c) :] == c and len(s) >= len(c)
 

@@ -294,7 +294,7 @@ def from_davenport(
     array([ 0.701057,  0.430459, -0.092296,  0.560986])
     """
     ufunc = _FROM_DAVENPORT.pick(order)
-    axes = _checked_axes("from_davenport", axes)
+    axes = _checked_axes("from_davenport", axes, kwargs, angles)
     if degrees:
         angles = _radians(angles, kwargs)
     return call("from_davenport", ufunc, angles, axes, **kwargs)
@@ -386,7 +386,7 @@ def to_davenport(
     array([10., 20., 30.])
     """
     ufunc = _TO_DAVENPORT.pick(order)
-    axes = _checked_axes("to_davenport", axes)
+    axes = _checked_axes("to_davenport", axes, kwargs, q)
     if degrees:
         _check_degrees_out("to_davenport", kwargs.get("out"))
     angles: Any = call("to_davenport", ufunc, q, axes, **kwargs)
@@ -397,14 +397,29 @@ def to_davenport(
 _PERPENDICULAR = 1e-7
 
 
-def _checked_axes(function: str, axes: Any) -> Any:
+def _refused_anyway(axes: Any, kwargs: Any) -> bool:
+    """Whether the ufunc call refuses ``axes`` whatever its values: not (..., 3, 3), or
+    of a dtype that casts to neither loop under ``casting``."""
+    casting = kwargs.get("casting", "same_kind")
+    if axes.ndim < 2 or axes.shape[-2:] != (3, 3) or axes.dtype.kind not in "biuf":
+        return True
+    try:
+        return not any(np.can_cast(axes.dtype, loop, casting) for loop in (np.float32, np.float64))
+    except (TypeError, ValueError):  # not a casting rule: the ufunc call says so
+        return True
+
+
+def _checked_axes(function: str, axes: Any, kwargs: Any, other: Any) -> Any:
     """``axes`` with each set checked: no zero axis, the middle axis perpendicular to
     the first and to the last (to within _PERPENDICULAR); at once for numpy input, as
     each chunk is computed for a dask array (which stays lazy). An argument the ufunc
-    call refuses anyway (a wrong shape or dtype) is passed on unchecked, for that
-    call's error; NaN and infinite components pass (they give NaN)."""
+    call refuses anyway (_refused_anyway), or axes beside an ``other`` operand of a
+    dtype no loop takes, is passed on unchecked, for that call's error; NaN and
+    infinite components pass (they give NaN)."""
+    if getattr(getattr(other, "dtype", None), "kind", "f") not in "biuf":
+        return axes
     if holds_dask(axes):
-        if axes.ndim < 2 or axes.shape[-2:] != (3, 3) or axes.dtype.kind not in "biuf":
+        if _refused_anyway(axes, kwargs):
             return axes
         whole = axes.rechunk({axes.ndim - 2: -1, axes.ndim - 1: -1})  # each chunk holds whole sets
         return whole.map_blocks(functools.partial(_checked_axes_chunk, function), dtype=axes.dtype)
@@ -412,7 +427,7 @@ def _checked_axes(function: str, axes: Any) -> Any:
         array = axes if isinstance(axes, np.ndarray) else np.asarray(axes)
     except Exception:  # ragged or otherwise not an array: the ufunc call says so
         return axes
-    if array.ndim < 2 or array.shape[-2:] != (3, 3) or array.dtype.kind not in "biuf":
+    if _refused_anyway(array, kwargs):
         return axes
     _check_axes(function, array)
     return array

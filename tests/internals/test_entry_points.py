@@ -36,10 +36,10 @@ def arguments(name, rng, n=5, dtype=np.float64):
 
 
 def test_every_thin_function_is_an_entry_point():
-    # The 38 functions that, given their inputs alone, are one ufunc call (pose_power and
+    # The 40 functions that, given their inputs alone, are one ufunc call (pose_power and
     # sclerp are not: dask's own route for a lazy scalar-core argument and two outputs
     # fails with an AttributeError, which only the façade's call() reroutes).
-    assert len(ENTRY_POINTS) == 38
+    assert len(ENTRY_POINTS) == 40
     for name in ("rotate", "transform", "multiply", "to_rotvec", "slerp", "squad", "from_two_vectors"):
         assert name in ENTRY_POINTS
     for name in ("to_euler", "from_euler", "interpolate", "integrate", "mean", "identity", "pose_from_matrix"):
