@@ -391,6 +391,18 @@ def _groups(rng: np.random.Generator, lead: tuple[int, ...]) -> list:
     return [quats(rng, lead), unit_quats(rng, SEQUENCE_LENGTH), unit_quats(rng, SEQUENCE_LENGTH - 1)]
 
 
+def davenport_axes(rng: np.random.Generator) -> np.ndarray:
+    """A valid set of Davenport axes (rows): a random middle axis n2, a first axis n1
+    perpendicular to it, a last one n1 turned about n2 by a random angle in (0, π), each
+    row of a random length; neither unit nor mutually perpendicular."""
+    n2 = unit_vectors(rng, 1)[0]
+    n1 = np.cross(n2, unit_vectors(rng, 1)[0])
+    n1 /= np.linalg.norm(n1)
+    angle = rng.uniform(0.1, np.pi - 0.1)
+    n3 = np.cos(angle) * n1 + np.sin(angle) * np.cross(n2, n1)
+    return np.stack([n1, n2, n3]) * rng.uniform(0.5, 2.0, size=(3, 1))
+
+
 #: Samplers of valid arguments for functions that need more than the generic ones
 #: below (increasing times, points in a disk, indices into a table, ...): ``name ->
 #: f(rng, lead) -> list``. An integer sample (indices) stays integer in every dtype.
@@ -400,17 +412,23 @@ SAMPLERS: dict = {
     "skin": _skinning,
     "reduce": _groups,
     "angular_velocity_of_track": _sampled_track,
+    "from_davenport": lambda rng, lead: [vectors(rng, lead), davenport_axes(rng)],
+    "to_davenport": lambda rng, lead: [quats(rng, lead), davenport_axes(rng)],
 }
 
 #: Arguments that are one value for the whole call, not a batch: a keyframe track is
 #: one track for all its queries, so only ``t`` carries the leading shape; a skinned
-#: mesh has one bone table for all its vertices; a reduction, one pair of groups.
+#: mesh has one bone table for all its vertices; a reduction, one pair of groups; Davenport
+#: angles are read about one set of axes (batched axes have tests of their own, in
+#: test_davenport.py).
 UNBATCHED = {
     "interpolate": frozenset({"times", "keys"}),
     "interpolate_poses": frozenset({"times", "q_keys", "t_keys"}),
     "skin": frozenset({"q", "t"}),
     "reduce": frozenset({"left", "right"}),
     "angular_velocity_of_track": frozenset({"times"}),
+    "from_davenport": frozenset({"axes"}),
+    "to_davenport": frozenset({"axes"}),
 }
 
 
