@@ -7,6 +7,7 @@
 #pragma once
 
 #include "quatkit/algebra.hpp"
+#include "quatkit/elementary.hpp"
 
 namespace quatkit {
 
@@ -97,6 +98,65 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp(quat<T> p, quat<T> q, T t
   p = normalize(p);
   return nan_if(nan, slerp_unit_unflipped(p, beside(p, normalize(q)), t));
 }
+
+// Slerp on the shorter arc for t in [0, 1] and quaternions of moderate size (no
+// rescaling, no NaN), with no vector math call: the reference text's
+//   Slerp(p, q; t) = p sin((1 − t)Ω) / sin Ω + q sin(tΩ) / sin Ω
+// written as a p + b q with a = (1 − t) S((1 − t)² Ω²) / S(Ω²), b = t S(t² Ω²) / S(Ω²),
+// S(x) = sin(√x) / √x (sinc_of_square: Ω ≤ π/2 on the shorter arc, so every argument
+// is within its quarter-turn reach). Ω² itself comes without a square root: with
+// d = |q − p| = 2 sin(Ω/2) and s = |q + p| = 2 cos(Ω/2), z² = d² / s² = tan²(Ω/2) is in
+// [0, 1] and Ω/2 = atan z = z atan_of_root_over_root(z²), so Ω² = 4 z² A(z²)².
+// Symmetric in (p, t) and (q, 1 − t); t = 0 gives p and t = 1 gives q before the final
+// renormalize. 3 square roots, 4 divisions, one fitted polynomial and three series.
+// t² and (1 − t)² are not formed below their rounding in the series (tiny_root): the
+// same bits, no underflow flag.
+template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp_short_arc(quat<T> p, quat<T> q, T t) {
+  p = p * (T(1) / std::sqrt(norm_of(p)));
+  q = beside(p, q * (T(1) / std::sqrt(norm_of(q))));
+  const T z2 = norm_of(q - p) / norm_of(q + p);  // s² >= 2 on the shorter arc
+  const T half = atan_of_root_over_root(z2);
+  const T omega2 = T(4) * z2 * (half * half);
+  const T u = T(1) - t;
+  const T tt = t * zero_unless(!magnitude_below(t, tiny_root<T>), t);
+  const T uu = u * zero_unless(!magnitude_below(u, tiny_root<T>), u);
+  const T inverse = T(1) / sinc_of_square(omega2);
+  const T a = u * sinc_of_square(zero_below_rounding(uu * omega2)) * inverse;
+  const T b = t * sinc_of_square(zero_below_rounding(tt * omega2)) * inverse;
+  return renormalize(p * a + q * b);
+}
+
+// The ufunc's kernel: slerp, with a fast path (loops/adapters.hpp) for what nearly
+// every call holds: t in [+0, 1] and p, q of moderate size (moderate_size, which NaN
+// and zero fail), there slerp_short_arc. slerp_short_arc is exactly invariant under
+// power-of-two scalings of p or q (every product and quotient scales exactly), so
+// apply, which takes it on p and q rescaled (safe_direction) wherever t is in [+0, 1]
+// and both are finite and nonzero, gives the same bits as the fast path there and for
+// p, q of any scale; slerp's full kernel elsewhere. (The short-arc formula is
+// evaluated on placeholder inputs where it is not taken, so that it raises no flag.)
+template <class T> struct slerp_kernel {
+  static bool unit_interval(T t) {
+    using U = typename float_bits<T>::uint;
+    U t_bits;
+    std::memcpy(&t_bits, &t, sizeof(T));
+    constexpr U one_bits = U(float_bits<T>::exponent_mask >> 1) << float_bits<T>::mantissa;
+    return (t_bits >= 0) & (t_bits <= one_bits);
+  }
+  static bool on_fast_path(quat<T> p, quat<T> q, T t) {
+    return moderate_size<T>(max_abs_bits(p)) & moderate_size<T>(max_abs_bits(q)) & unit_interval(t);
+  }
+  static quat<T> fast(quat<T> p, quat<T> q, T t) { return slerp_short_arc(p, q, t); }
+  static quat<T> apply(quat<T> p, quat<T> q, T t) {
+    using B = float_bits<T>;
+    constexpr typename B::uint infinite = B::exponent_mask << B::mantissa;
+    const auto p_bits = max_abs_bits(p), q_bits = max_abs_bits(q);
+    const bool on = (p_bits != 0) & (p_bits < infinite) & (q_bits != 0) & (q_bits < infinite) & unit_interval(t);
+    const quat<T> one = identity_quat<T>();
+    const quat<T> short_arc = slerp_short_arc(select(on, safe_direction(p), one), select(on, safe_direction(q), one),
+                                              zero_unless(on, t));
+    return select(on, short_arc, slerp(p, q, t));
+  }
+};
 
 // Slerp plus `spins` extra full turns (GLM's slerp with a spin count, Graphics Gems
 // III p. 96): along the same great circle as slerp(p, q, t), through the angle

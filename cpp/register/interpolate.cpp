@@ -8,7 +8,7 @@ namespace quatkit::registry {
 void add_interpolate_rows(table_t& rows) {
   rows.insert(rows.end(), {
       // interpolate.hpp
-      QK_ROW(slerp, "p, q, t", "Slerp on the shorter arc between rotations p and q; unit result."),
+      QK_KERNEL_ROW(slerp, "p, q, t", "Slerp on the shorter arc between rotations p and q; unit result."),
       QK_ROW(slerp_spins, "p, q, t, spins", "Slerp plus `spins` extra full turns about the arc's axis."),
       QK_ROW(nlerp, "p, q, t", "Normalized lerp on the shorter arc between rotations p and q."),
       QK_ROW(squad, "q1, a1, b2, q2, t", "Shoemake's Squad with non-flipping inner slerps."),

@@ -1,7 +1,8 @@
 """Kernels with a fast path for the common part of their domain (loops/adapters.hpp).
 
 from_rotvec and from_axis_angle (angles short of a half turn: sin and cos as series)
-and to_rotvec and to_axis_angle (quaternions of moderate size: no rescaling) decide
+and to_rotvec and to_axis_angle (quaternions of moderate size: no rescaling), and slerp
+(t in [0, 1] and quaternions of moderate size: no vector math call) decide
 for 16 elements at once: all of them on the fast path, or the full kernel for the 16
 and the fast formula again for those that qualify. An element's result must
 therefore not depend on its neighbours, nor on which side of a path's bound it falls
@@ -16,7 +17,7 @@ import pytest
 
 import quatkit as qk
 import reference as ref
-from conftest import quats, unit_vectors
+from conftest import quats, unit_quats, unit_vectors
 
 # The rare elements include infinities, NaN and zeros on purpose: numpy's warnings for them are expected.
 pytestmark = pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning")
@@ -257,3 +258,38 @@ def test_from_axis_angle_keeps_each_component_accurate_near_the_bound(rng):
     q = qk.from_axis_angle(axis, angle)
     np.testing.assert_allclose(q[:, 3], np.cos(angle / 2), rtol=4 * np.finfo(np.float64).eps, atol=0)
     np.testing.assert_allclose(q[:, :3], axis * np.sin(angle / 2)[:, None], rtol=4 * np.finfo(np.float64).eps, atol=1e-300)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_slerp_element_does_not_depend_on_its_group(dtype, rng):
+    tiny, huge = tiny_and_huge(dtype)
+    p, q = quats(rng, 512), quats(rng, 512)
+    t = rng.uniform(0, 1, 512)
+    # out of the fast path by t (extrapolation, NaN) or by the scale of p or q
+    rare_t = np.array([-0.5, 1.5, 1 + 1e-7, -0.0, np.nan, 0.3, 0.6, 0.9] * 2)
+    rare_scale = np.array([1, 1, 1, 1, 1, tiny, huge, 0, 1, 1, 1, 1, 1, np.inf, 1, tiny])
+    rare = interleave(np.arange(512), np.arange(16), rng)  # where the rare elements go
+    places = np.flatnonzero(rare != np.arange(512))
+    t[places] = rare_t[rare[places]]
+    p[places] *= rare_scale[rare[places], None]
+    p, q, t = p.astype(dtype), q.astype(dtype), t.astype(dtype)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore", under="ignore"):
+        assert_same_bits(qk.slerp(p, q, t), each_alone(qk.slerp, p, q, t))
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_slerp_on_the_fast_path_matches_the_reference_text(dtype, rng):
+    # p sin((1 − t)Ω) / sin Ω + q sin(tΩ) / sin Ω in float64 NumPy, q on p's side, against
+    # slerp on unit and non-unit pairs down to 1e-6 rad apart (where NumPy's arccos still holds).
+    p = unit_quats(rng, 2000)
+    q = np.concatenate([unit_quats(rng, 1000), ref.normalize(p[1000:] + rng.normal(0, 1e-6, (1000, 4)))])
+    t = rng.uniform(0, 1, 2000)
+    q = np.where(np.sum(p * q, axis=-1, keepdims=True) < 0, -q, q)
+    omega = np.arccos(np.clip(np.sum(p * q, axis=-1), -1, 1))[:, None]
+    expected = (np.sin((1 - t[:, None]) * omega) * p + np.sin(t[:, None] * omega) * q) / np.sin(omega)
+    scale = rng.uniform(0.5, 2, (2000, 1))
+    got = qk.slerp((p * scale).astype(dtype), (q / scale).astype(dtype), t.astype(dtype))
+    eps = np.finfo(dtype).eps
+    # float64's reference carries arccos's error near Ω = 0: |δΩ| ~ eps / Ω
+    tolerance = 8 * eps + (1e-9 if dtype == np.float64 else 0)
+    np.testing.assert_allclose(got, expected, rtol=0, atol=tolerance)
