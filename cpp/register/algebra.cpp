@@ -1,6 +1,7 @@
 // The algebra family's rows of the registration table (register/rows.hpp).
 #include "register/rows.hpp"
 #include "quatkit/algebra.hpp"
+#include "quatkit/power.hpp"
 
 namespace quatkit::registry {
 
@@ -19,7 +20,7 @@ void add_algebra_rows(table_t& rows) {
       QK_ROW(canonical, "q", "±q with the first non-zero of (w, x, y, z) positive."),
       QK_ROW(exp, "q", "Quaternion exponential."),
       QK_ROW(log, "q", "Quaternion logarithm (principal branch)."),
-      QK_ROW(power, "q, t", "Quaternion power exp(t log q)."),
+      QK_KERNEL_ROW(power, "q, t", "Quaternion power exp(t log q)."),
   });
 }
 

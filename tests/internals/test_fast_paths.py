@@ -2,7 +2,8 @@
 
 from_rotvec and from_axis_angle (angles short of a half turn: sin and cos as series)
 and to_rotvec and to_axis_angle (quaternions of moderate size: no rescaling), and slerp
-(t in [0, 1] and quaternions of moderate size: no vector math call) decide
+(t in [0, 1] and quaternions of moderate size: no vector math call) and power (rotations
+and |t| <= 1: the same) decide
 for 16 elements at once: all of them on the fast path, or the full kernel for the 16
 and the fast formula again for those that qualify. An element's result must
 therefore not depend on its neighbours, nor on which side of a path's bound it falls
@@ -293,3 +294,19 @@ def test_slerp_on_the_fast_path_matches_the_reference_text(dtype, rng):
     # float64's reference carries arccos's error near Ω = 0: |δΩ| ~ eps / Ω
     tolerance = 8 * eps + (1e-9 if dtype == np.float64 else 0)
     np.testing.assert_allclose(got, expected, rtol=0, atol=tolerance)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_power_element_does_not_depend_on_its_group(dtype, rng):
+    # the fast path: q within 2^-20 of unit norm and |t| <= 1; off it by the norm, by t,
+    # or as a negative real (no axis)
+    q = unit_quats(rng, 512)
+    t = rng.uniform(-1, 1, 512)
+    rare_q = np.tile([[0, 0, 0, -1.0], [0, 0, 0, 1.0], [0.5, 0.5, 0.5, 0.5]], (6, 1))[:16]
+    rare_q[2] *= 1.01
+    rare_t = np.array([0.5, 0.5, 0.5, 2.0, -3.0, np.nan, 0.7, 1.0] * 2)
+    places = rng.choice(512, 16, replace=False)
+    q[places], t[places] = rare_q, rare_t
+    q, t = q.astype(dtype), t.astype(dtype)
+    with np.errstate(invalid="ignore"):
+        assert_same_bits(qk.power(q, t), each_alone(qk.power, q, t))
