@@ -161,10 +161,19 @@ def exp(q):
     return np.exp(w) * from_parts(v * sin_over(angle), np.cos(angle))
 
 
+def exp_lean(q):
+    """e^w [v sin|v| / |v|, cos|v|], with no guard for v = 0."""
+    v, w = q[..., :3], q[..., 3:]
+    angle = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))
+    ew = np.exp(w)
+    return np.concatenate([v * (ew * np.sin(angle) / angle), ew * np.cos(angle)], axis=-1)
+
+
 class Exp(Case):
     name = kernel = "exp"
     target = "transcendental"
     baseline = staticmethod(exp)
+    unit_baseline = staticmethod(exp_lean)
     peers = npq_peer(np.exp)
 
     def inputs(self, s):
@@ -184,10 +193,19 @@ def log(q):
     return from_parts(v * scale, np.log(magnitude(q))[..., None])
 
 
+def log_lean(q):
+    """[v atan2(|v|, w) / |v|, ln N(q) / 2], with no guard for v = 0 or for scale."""
+    v, w = q[..., :3], q[..., 3:]
+    n2 = np.sum(v * v, axis=-1, keepdims=True)
+    length = np.sqrt(n2)
+    return np.concatenate([v * (np.arctan2(length, w) / length), 0.5 * np.log(n2 + w * w)], axis=-1)
+
+
 class Log(Case):
     name = kernel = "log"
     target = "transcendental"
     baseline = staticmethod(log)
+    unit_baseline = staticmethod(log_lean)
     peers = npq_peer(np.log)
 
     def inputs(self, s):
@@ -199,11 +217,21 @@ def power(q, t):
     return exp(log(q) * np.asarray(t)[..., None])
 
 
+def power_lean(q, t):
+    """For unit q = [sin θ u, cos θ]: q^t = [sin(tθ) u, cos(tθ)] = [v sin(tθ) / sin θ, cos(tθ)],
+    θ = arccos w, sin θ = |v|."""
+    v, w = q[..., :3], q[..., 3]
+    theta = np.arccos(w)
+    turn = np.asarray(t) * theta
+    return np.concatenate([v * (np.sin(turn) / np.sin(theta))[..., None], np.cos(turn)[..., None]], axis=-1)
+
+
 class Power(Case):
     # SciPy has no per-element power (`r ** n` takes one exponent for all rotations).
     name = kernel = "power"
     target = "transcendental"
     baseline = staticmethod(power)
+    unit_baseline = staticmethod(power_lean)
     peers = npq_peer(lambda q, t: np.power(q, t))
 
     def inputs(self, s):

@@ -54,10 +54,24 @@ def slerp(p, q, t):
     return slerp_no_flip(p, q, t)
 
 
+def slerp_unit_arc(p, q, t):
+    """For unit p, q as given: Ω = arccos(p·q), (sin((1 − t)Ω) p + sin(tΩ) q) / sin Ω."""
+    t = np.asarray(t)[..., None]
+    omega = np.arccos(np.sum(p * q, axis=-1, keepdims=True))
+    return (np.sin((1 - t) * omega) * p + np.sin(t * omega) * q) / np.sin(omega)
+
+
+def slerp_lean(p, q, t):
+    """Slerp for unit p and q: q negated where p·q < 0, then arccos and three sines."""
+    q = q * np.sign(np.sum(p * q, axis=-1, keepdims=True))
+    return slerp_unit_arc(p, q, t)
+
+
 class ElementwiseSlerp(Case):
     name = kernel = "slerp"
     target = "transcendental"
     baseline = staticmethod(slerp)
+    unit_baseline = staticmethod(slerp_lean)
     peers = (scipy_peer(_scipy_slerp)
              + npq_peer(lambda p, q, t: np.slerp_vectorized(p, q, t), quaternion_args=(0, 1)))
 
@@ -87,6 +101,12 @@ def _keyframes64(s, k, rng, n):
     return multiply(previous, from_rotvec(rng.normal(0, 0.2, (n, 3))))
 
 
+def squad_lean(q1, a1, b2, q2, t):
+    """Squad for unit keys: three of slerp_unit_arc's slerps, none flipping."""
+    t = np.asarray(t)
+    return slerp_unit_arc(slerp_unit_arc(q1, q2, t), slerp_unit_arc(a1, b2, t), 2 * t * (1 - t))
+
+
 class ElementwiseSquad(Case):
     # squad(q1, a1, b2, q2, t), (4),(4),(4),(4),()->(4) as docs/conventions.md writes it,
     # on the keys of a built track (one hemisphere): there numpy-quaternion's hemisphere
@@ -94,6 +114,7 @@ class ElementwiseSquad(Case):
     name = kernel = "squad"
     target = "transcendental"
     baseline = staticmethod(squad)
+    unit_baseline = staticmethod(squad_lean)
     peers = npq_peer(lambda q1, a1, b2, q2, t: np.squad_vectorized(t, q1, a1, b2, q2), quaternion_args=(0, 1, 2, 3))
 
     def inputs(self, s):

@@ -34,21 +34,24 @@ def format_ns(value: float) -> str:
 
 
 def table_cells(row: dict) -> list[str]:
-    """One table row: op, N, dtype, ns/elt, vs NumPy, vs best peer, copy frac, target."""
+    """One table row: op, N, dtype, ns/elt, vs NumPy, vs NumPy on unit inputs, vs best
+    peer, copy frac, target."""
     if not row["compared"]:
-        numpy_cell = peer_cell = "skip"
+        numpy_cell = unit_cell = peer_cell = "skip"
     else:
         numpy_cell = format_ratio(row["speedup_vs_numpy"])
+        unit = row.get("speedup_vs_numpy_unit")
+        unit_cell = format_ratio(unit) if unit is not None else "-"
         peer_cell = f"{format_ratio(row['speedup_vs_best_peer'])} {row['best_peer']}" if row["best_peer"] else "-"
     return [row["op"], format_n(row["n"]), row["dtype"], format_ns(row["ns_per_element"]),
-            numpy_cell, peer_cell, f"{row['copy_fraction']:.2f}", row["target"] or ""]
+            numpy_cell, unit_cell, peer_cell, f"{row['copy_fraction']:.2f}", row["target"] or ""]
 
 
 def table(rows: list[dict], order: list[str], with_targets: bool) -> list[str]:
     """The table's lines, rows in `order` of their op, then dtype and N; a blank line
     between ops. The target column only `with_targets`."""
-    header = ["op", "N", "dtype", "ns/elt", "vs NumPy", "vs best peer", "copy frac", "target"]
-    right_aligned = {1, 3, 4, 6}
+    header = ["op", "N", "dtype", "ns/elt", "vs NumPy", "vs NumPy unit", "vs best peer", "copy frac", "target"]
+    right_aligned = {1, 3, 4, 5, 7}
     rank = {name: i for i, name in enumerate(order)}
     body = [table_cells(r) for r in sorted(rows, key=lambda r: (rank[r["op"]], r["dtype"], r["n"]))]
     if not with_targets:

@@ -132,6 +132,8 @@ def measure_case(case: Case, ufunc, layout: Layout, n: int, dtype, cache: SizeCa
     if compare:
         timed("quatkit_allocating", lambda: ufunc(*inputs))
         contenders = [("numpy", case.baseline, lambda *a: a, False)]
+        if case.unit_baseline is not None:
+            contenders.append(("numpy_unit", case.unit_baseline, lambda *a: a, False))
         if peers:
             contenders += [(p.name, p.run, p.prepare, p.float64_only) for p in case.peers]
         for name, run, prepare, float64_only in contenders:
@@ -155,6 +157,8 @@ def measure_case(case: Case, ufunc, layout: Layout, n: int, dtype, cache: SizeCa
     row["best_peer"] = min(peer_seconds, key=peer_seconds.get) if peer_seconds else None
     row["ns_per_element"] = seconds["quatkit"] / n * 1e9
     row["speedup_vs_numpy"] = seconds["numpy"] / seconds["quatkit_allocating"] if "numpy" in seconds else None
+    row["speedup_vs_numpy_unit"] = (seconds["numpy_unit"] / seconds["quatkit_allocating"]
+                                     if "numpy_unit" in seconds else None)
     row["speedup_vs_best_peer"] = (peer_seconds[row["best_peer"]] / seconds["quatkit_allocating"]
                                    if peer_seconds else None)
     row["target"] = targets.row_verdict(case.target, row)
@@ -258,7 +262,7 @@ def main(argv=None) -> int:
                 rows.append(row)
                 cells = report.table_cells(row)
                 log(f"[{len(rows):3d}/{total}] {case.name} N={cells[1]} {cells[2]}: {cells[3]} ns/elt, "
-                    f"vs NumPy {cells[4]}, vs best peer {cells[5]}, copy frac {cells[6]} "
+                    f"vs NumPy {cells[4]}, vs NumPy unit {cells[5]}, vs best peer {cells[6]}, copy frac {cells[7]} "
                     f"({time.perf_counter() - case_started:.2f} s)")
         del cache  # this N's inputs, before the next N's are drawn
 

@@ -219,6 +219,10 @@ class Case(abc.ABC):
     kernel: str
     #: The pure-NumPy version, same arguments as the ufunc (a staticmethod).
     baseline: Callable
+    #: "NumPy, unit inputs": the lean version someone who knows the inputs are valid
+    #: (unit quaternions where the kernel takes rotations) would write, none of the
+    #: baseline's care for zero, tiny angles or scale (a staticmethod), or None.
+    unit_baseline: Callable | None = None
     peers: list[Peer] = []
     #: Quaternion outputs that stand for a rotation (constructors) are compared up to
     #: sign; the algebra's outputs have a defined sign and are compared as they are.

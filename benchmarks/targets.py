@@ -11,6 +11,9 @@ MEMORY_TARGETS = {10**7: 0.9, 10**4: 0.5}
 #: Transcendental kernels (Case.target "transcendental"): at N, at least these times
 #: faster than the NumPy baseline and than the best peer.
 TRANSCENDENTAL_TARGET = (10**6, 15.0, 5.0)
+#: ... and, in float64, at least this many times faster than the lean NumPy version for
+#: unit inputs ("NumPy, unit inputs", Case.unit_baseline) where the case has one.
+UNIT_NUMPY_TARGET = 15.0
 #: Skinning (Case.target "skinning"): at N, at least this many times faster than the
 #: NumPy baseline.
 SKINNING_TARGET = (10**6, 20.0)
@@ -33,6 +36,9 @@ def row_verdict(target: str | None, row: dict) -> str | None:
         misses = []
         if row["speedup_vs_numpy"] is not None and row["speedup_vs_numpy"] < vs_numpy:
             misses.append(f"numpy<{vs_numpy:g}x")
+        unit = row.get("speedup_vs_numpy_unit")
+        if row["dtype"] == "float64" and unit is not None and unit < UNIT_NUMPY_TARGET:
+            misses.append(f"numpy-unit<{UNIT_NUMPY_TARGET:g}x")
         if row["speedup_vs_best_peer"] is not None and row["speedup_vs_best_peer"] < vs_peer:
             misses.append(f"peer<{vs_peer:g}x")
         return "MISS " + ",".join(misses) if misses else "ok"

@@ -79,6 +79,19 @@ def test_baseline_agrees_with_quatkit(case, dtype):
     assert problem is None, f"{case.name} {dtype}: {problem}"
 
 
+UNIT_CASES = [case for case in CASES if case.unit_baseline is not None]
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("case", UNIT_CASES, ids=[case.name for case in UNIT_CASES])
+def test_unit_input_baseline_agrees_with_quatkit(case, dtype):
+    # The lean NumPy version (benchmarks' "NumPy, unit inputs") on the case's own inputs.
+    inputs = case.inputs(Samples(SIZE, dtype))
+    problem = disagreement(getattr(ufuncs, case.kernel)(*inputs), case.unit_baseline(*inputs), dtype,
+                           up_to_sign=case.rotation_valued)
+    assert problem is None, f"{case.name} {dtype}: {problem}"
+
+
 PEERS = [(case, peer) for case in CASES for peer in case.peers]
 
 
