@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from benchmarks import bench_algebra, bench_rotation
-from benchmarks.suite import Rotation, as_tuple, npq
+from benchmarks.suite import Rotation, Samples, as_tuple, npq
 from benchmarks.targets import THREAD_SCALING_N
 
 MIN_SAMPLE_SECONDS = 2e-4  # short calls are batched so that each sample lasts at least this
@@ -189,6 +189,50 @@ def small_call(ufuncs, facade, timing: Timing) -> dict:
         q_npq = npq.as_quat_array(q[[3, 0, 1, 2]])
         calls["numpy-quaternion"] = lambda: npq.rotate_vectors(q_npq, v)
     return result | {name: seconds_per_call(call, timing)[0] * 1e6 for name, call in calls.items()}
+
+
+SMALL_CALL_SIZES = (1, 100)
+LIST_CALLS = "lists"
+
+
+def small_calls(ufuncs, facade, cases, sizes, timing: Timing) -> dict:
+    """The façade's small calls against the raw ufunc, numpy-quaternion and np.matmul's
+    floor, float64, µs per call: ``{"rows": [...], "matmul": µs, "lists": [...]}``.
+
+    A row is a case with a numpy-quaternion peer whose kernel is a façade function, at
+    each N of SMALL_CALL_SIZES in `sizes`, on the case's own inputs: the façade paired
+    with the raw ufunc, then with numpy-quaternion (on its own dtype, prepared
+    untimed), so that each ratio is of calls sampled under the same load."""
+    m, v = np.eye(3), np.ones(3)
+    result: dict = {"rows": [], "lists": []}
+    wait_for_idle_threads()
+    result["matmul"] = seconds_per_call(lambda: np.matmul(m, v), timing)[0] * 1e6
+    for n in (n for n in SMALL_CALL_SIZES if n in sizes):
+        for case in cases:
+            peer = next((p for p in case.peers if p.name == "numpy-quaternion"), None)
+            function = getattr(facade, case.kernel, None)
+            if peer is None or function is None:
+                continue
+            args = case.inputs(Samples(n, np.float64))
+            raw, prepared = getattr(ufuncs, case.kernel), peer.prepare(*args)
+            facade_s, raw_s = paired_seconds(lambda: function(*args), lambda: raw(*args), timing)[:2]
+            facade_again, peer_s, speedup, _ = paired_seconds(lambda: function(*args),
+                                                              lambda: peer.run(*prepared), timing)
+            result["rows"].append({"case": case.name, "n": n, "facade": facade_s * 1e6, "raw": raw_s * 1e6,
+                                   "numpy-quaternion": peer_s * 1e6, "speedup_vs_numpy_quaternion": speedup})
+    # Python lists and tuples of one element, converted by the call.
+    rng = np.random.default_rng(0)
+    q = bench_algebra.normalize(rng.standard_normal(4))
+    p = bench_algebra.normalize(rng.standard_normal(4))
+    point = rng.standard_normal(3)
+    for label, function, args in [
+        ("rotate(list, list)", facade.rotate, (q.tolist(), point.tolist())),
+        ("rotate(tuple, tuple)", facade.rotate, (tuple(q.tolist()), tuple(point.tolist()))),
+        ("multiply(list, list)", facade.multiply, (q.tolist(), p.tolist())),
+        ("multiply(list, ndarray)", facade.multiply, (q.tolist(), p)),
+    ]:
+        result["lists"].append({"call": label, "facade": seconds_per_call(lambda: function(*args), timing)[0] * 1e6})
+    return result
 
 
 # --------------------------------------------------------------------------- thread scaling

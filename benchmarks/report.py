@@ -68,7 +68,7 @@ def table(rows: list[dict], order: list[str], with_targets: bool) -> list[str]:
 
 
 def report(rows: list[dict], order: list[str], small: dict, scaling: dict, scaling_fractions: dict,
-           notes: list[str], args) -> str:
+           notes: list[str], args, calls: dict | None = None) -> str:
     """The final text: the table, the small-call times, the thread scaling, notes; the
     verdicts against benchmarks/targets.py with `args.targets`."""
     lines = table(rows, order, args.targets)
@@ -100,6 +100,8 @@ def report(rows: list[dict], order: list[str], small: dict, scaling: dict, scali
             if args.targets:
                 line += f", target <= {targets.FACADE_OVERHEAD_TARGET_US:g} µs: {targets.facade_verdict(overhead)}"
             lines.append(line)
+    if calls and (calls["rows"] or calls["lists"]):
+        lines += small_calls_report(calls, args.targets)
     if scaling:
         lines += ["", f"Two threads vs one (float64, N = {format_n(targets.THREAD_SCALING_N)}), speed-up:"]
         width = max(map(len, scaling))
@@ -115,6 +117,29 @@ def report(rows: list[dict], order: list[str], small: dict, scaling: dict, scali
         lines.append("")
         lines += [f"Note: {n}" for n in notes]
     return "\n".join(lines)
+
+
+def small_calls_report(calls: dict, verdicts: bool) -> list[str]:
+    """The lines of harness.small_calls' results: a row per case and N, then the lists."""
+    matmul = calls["matmul"]
+    lines = ["", f"Small calls through the facade (float64), µs per call; np.matmul(3x3, 3) {matmul:.3f} µs:"]
+    header = ["case", "N", "facade", "raw ufunc", "numpy-quaternion", "npq/facade", "facade/matmul"]
+    cells = [[r["case"], format_n(r["n"]), f"{r['facade']:.3f}", f"{r['raw']:.3f}", f"{r['numpy-quaternion']:.3f}",
+              f"{r['speedup_vs_numpy_quaternion']:.2f}x", f"{r['facade'] / matmul:.2f}"] for r in calls["rows"]]
+    if verdicts:
+        header.append("target")
+        for row, line in zip(calls["rows"], cells):
+            line.append(targets.small_facade_verdict(row, matmul) or "")
+    widths = [max(len(c[i]) for c in [header] + cells) for i in range(len(header))]
+    for line in [header, ["-" * w for w in widths]] + cells:
+        lines.append("  " + "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(line, widths))))
+    if calls["lists"]:
+        lines.append("  Python lists and tuples of one element, through the facade:")
+        width = max(len(r["call"]) for r in calls["lists"])
+        for r in calls["lists"]:
+            verdict = f"  target <= {targets.LIST_CALL_TARGET_US:g} µs: {targets.list_call_verdict(r['facade'])}"
+            lines.append(f"    {r['call'].ljust(width)}  {r['facade']:8.3f}" + (verdict if verdicts else ""))
+    return lines
 
 
 def quatkit_version() -> str:

@@ -33,8 +33,8 @@ import numpy as np
 
 from benchmarks import plot, report, targets
 from benchmarks.cases import CASES
-from benchmarks.harness import (Timing, paired_seconds, seconds_per_call, small_call, thread_scaling,
-                                wait_for_idle_threads)
+from benchmarks.harness import (SMALL_CALL_SIZES, Timing, paired_seconds, seconds_per_call, small_call,
+                                small_calls, thread_scaling, wait_for_idle_threads)
 from benchmarks.roofline import CopyLimit
 from benchmarks.suite import SIZES, Case, Rotation, Samples, as_tuple, npq
 
@@ -263,6 +263,10 @@ def main(argv=None) -> int:
         del cache  # this N's inputs, before the next N's are drawn
 
     small = small_call(ufuncs, facade, timing) if any(c.kernel == "rotate" for c in cases) else {}
+    calls = None
+    if facade is not None and not args.no_peers and set(SMALL_CALL_SIZES) & set(args.sizes):
+        log("small calls through the facade")
+        calls = small_calls(ufuncs, facade, cases, args.sizes, timing)
     log(f"thread scaling (1 vs 2 threads, N = {report.format_n(targets.THREAD_SCALING_N)})")
     scaling, scaling_fractions = thread_scaling(ufuncs, timing, copy_limit) if facade is not None else ({}, {})
     machine = report.machine_info(ufuncs, facade)
@@ -284,11 +288,12 @@ def main(argv=None) -> int:
                      "compare_max_n": args.compare_max_n, "peers": not args.no_peers},
         "results": rows,
         "small_call_microseconds": small,
+        "small_calls_microseconds": calls,
         "two_thread_speedup": scaling,
         "two_thread_copy_fraction": scaling_fractions,
         "notes": notes,
     })
-    print(report.report(rows, order, small, scaling, scaling_fractions, notes, args))
+    print(report.report(rows, order, small, scaling, scaling_fractions, notes, args, calls))
     print(f"\nWall time {wall:.1f} s; results in {args.json}" + ("" if png_note else f" and {args.png}"))
     return 1 if failed else 0
 

@@ -17,6 +17,13 @@ SKINNING_TARGET = (10**6, 20.0)
 #: One rotate on one quaternion and one point (float64): the raw ufunc's µs per call,
 #: and what the façade may add to it.
 SMALL_CALL_TARGET_US, FACADE_OVERHEAD_TARGET_US = 1.0, 0.2
+#: Small calls through the façade, float64, exact ndarrays, no keywords: at N = 1 at
+#: most this many µs and this fraction of np.matmul's 3 x 3 by 3 call in the same run;
+#: Python lists and tuples of one element at most this many µs; at N = 100 at least this
+#: many times faster than numpy-quaternion.
+SMALL_FACADE_TARGET_US, SMALL_FACADE_MATMUL_FRACTION = 0.3, 0.25
+LIST_CALL_TARGET_US = 1.0
+SMALL_VS_NUMPY_QUATERNION = (100, 1.5)
 #: Two threads against one on the compute-bound kernels, float64, out= given.
 THREAD_SCALING_N = 10**6
 THREAD_SCALING_TARGET = 1.7
@@ -53,3 +60,19 @@ def facade_verdict(overhead_micros: float) -> str:
 
 def scaling_verdict(speedup: float) -> str:
     return "ok" if speedup >= THREAD_SCALING_TARGET else f"MISS <{THREAD_SCALING_TARGET:g}x"
+
+
+def small_facade_verdict(row: dict, matmul_micros: float) -> str | None:
+    """The verdict of a small-call row (harness.small_calls) at N = 1 or at the N of
+    SMALL_VS_NUMPY_QUATERNION; None at other N."""
+    if row["n"] == 1:
+        limit = min(SMALL_FACADE_TARGET_US, SMALL_FACADE_MATMUL_FRACTION * matmul_micros)
+        return "ok" if row["facade"] <= limit else f"MISS >{limit:.3f} µs"
+    n, speedup = SMALL_VS_NUMPY_QUATERNION
+    if row["n"] == n:
+        return "ok" if row["speedup_vs_numpy_quaternion"] >= speedup else f"MISS <{speedup:g}x"
+    return None
+
+
+def list_call_verdict(micros: float) -> str:
+    return "ok" if micros <= LIST_CALL_TARGET_US else "MISS"

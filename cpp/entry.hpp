@@ -13,6 +13,12 @@
 // module and qualified name), as for a function; it binds as a method, and takes weak
 // references, as a function does. Only what a bare call runs differs: no Python frame,
 // so profilers and coverage see none, and numpy's warnings point at the caller's line.
+//
+// A small bare call skips numpy's dispatch too (direct::run below): when the inputs are
+// exact ndarrays (or Python lists and tuples, converted as numpy converts them) that
+// select one of the ufunc's all-float32 or all-float64 loops without a cast, the result
+// is allocated here and the loop numpy would run is called on it, with the arguments
+// numpy would give it. Any call it cannot take goes to the ufunc as above.
 #pragma once
 
 #include <Python.h>
@@ -20,8 +26,14 @@
 #include <structmember.h>  // T_PYSSIZET, READONLY (in Python.h from 3.12 as Py_T_PYSSIZET, Py_READONLY)
 #endif
 
+// The numpy C API of the including translation unit (module.cpp, which imports it).
+#include <numpy/arrayobject.h>
+#include <numpy/ufuncobject.h>
+
 #include <cstddef>
 #include <cstring>
+
+#include "loops/fp_flags.hpp"
 
 namespace quatkit::entry {
 
@@ -34,11 +46,258 @@ struct object {
   Py_ssize_t nin;
   vectorcallfunc vectorcall;
   PyObject* weak_references;
+  int loops[2];  // the ufunc's loop over float32 and over float64 operands alone; -1: none
 };
+
+namespace direct {
+
+// A bare call runs directly while its operands total at most this many bytes. Larger
+// calls go through numpy, which releases the GIL around the loop; this path holds it.
+inline constexpr npy_intp most_bytes = npy_intp(64) << 10;
+inline constexpr int most_operands = 8;
+inline constexpr int most_core_dims = 16;  // over all operands
+
+// The index of the ufunc's loop whose operands are all of type `type`, or -1.
+inline int loop_of(const PyUFuncObject* u, char type) {
+  for (int k = 0; k < u->ntypes; ++k) {
+    bool all = true;
+    for (int a = 0; a < u->nargs; ++a) all = all && u->types[k * u->nargs + a] == type;
+    if (all) return k;
+  }
+  return -1;
+}
+
+// numpy's choice between the two float loops for an input array of type `type`, as its
+// type resolution makes it (the first loop every input casts to safely): 0 for float32,
+// 1 for float64, -1 for a type this path leaves to numpy.
+inline int precision_of(int type) {
+  if (type == NPY_FLOAT) return 0;
+  if (type == NPY_DOUBLE) return 1;
+  if (!PyTypeNum_ISBOOL(type) && !PyTypeNum_ISINTEGER(type)) return -1;
+  return PyArray_CanCastSafely(type, NPY_FLOAT) ? 0 : PyArray_CanCastSafely(type, NPY_DOUBLE) ? 1 : -1;
+}
+
+// numpy's descriptor of a builtin type (one per process; a reference held for good).
+inline const PyArray_Descr* builtin(int type) {
+  static const PyArray_Descr* const f = PyArray_DescrFromType(NPY_FLOAT);
+  static const PyArray_Descr* const d = PyArray_DescrFromType(NPY_DOUBLE);
+  return type == NPY_FLOAT ? f : d;
+}
+
+// The operands of one call: references owned here (converted lists and tuples, and the
+// outputs), released when the call is done.
+struct operands {
+  PyObject* owned[most_operands] = {};
+  ~operands() {
+    for (PyObject* o : owned) Py_XDECREF(o);
+  }
+};
+
+// The ufunc's result for `args` (e->nin positional inputs), computed directly; nullptr
+// with no error set when numpy is to take the call (an operand this path leaves to it,
+// or floating-point flags raised: numpy's error state then decides what they mean), and
+// nullptr with an error set when an allocation failed.
+//
+// Taken: inputs that are exact ndarrays (no subclass, no __array_ufunc__ of their own),
+// aligned, C-contiguous, in native byte order, all float32 or all float64 (the ufunc's
+// loop of that type); Python lists and tuples, converted by numpy's own conversion, of a
+// float type or an integer or bool type that numpy casts safely to the loop's (the float32
+// loop for bool and 8- and 16-bit integers, as numpy picks it); Python floats beside
+// float64 operands (numpy's weak scalars, exact in float64); core dimensions that fit the
+// signature; loop dimensions where each input has all of them or a single element; no
+// empty operand.
+inline PyObject* run(const object* e, PyObject* const* args) {
+  const auto* u = reinterpret_cast<const PyUFuncObject*>(e->ufunc);
+  const int nin = u->nin, nout = u->nout, nargs = u->nargs;
+  if (nargs > most_operands || !u->core_enabled || u->core_offsets[nargs - 1] + u->core_num_dims[nargs - 1] > most_core_dims)
+    return nullptr;
+
+  operands held;
+  PyArrayObject* in[most_operands] = {};
+  double weak[most_operands];  // Python floats, read in float64
+  int precision = -1;          // the loop: 0 float32, 1 float64
+  bool any_weak = false;
+  for (int i = 0; i < nin; ++i) {
+    PyObject* a = args[i];
+    int p;
+    if (PyArray_CheckExact(a)) {
+      auto* arr = reinterpret_cast<PyArrayObject*>(a);
+      const PyArray_Descr* d = PyArray_DESCR(arr);
+      // The builtin descriptor itself: a swapped byte order or metadata make another one.
+      if (d == builtin(NPY_FLOAT))
+        p = 0;
+      else if (d == builtin(NPY_DOUBLE))
+        p = 1;
+      else
+        return nullptr;
+      if (!PyArray_ISCARRAY_RO(arr)) return nullptr;
+      in[i] = arr;
+    } else if (PyList_CheckExact(a) || PyTuple_CheckExact(a)) {
+      PyObject* converted = PyArray_FromAny(a, nullptr, 0, 0, 0, nullptr);
+      if (converted == nullptr) {
+        PyErr_Clear();  // a ragged or otherwise refused list: numpy says so
+        return nullptr;
+      }
+      held.owned[i] = converted;
+      in[i] = reinterpret_cast<PyArrayObject*>(converted);
+      p = precision_of(PyArray_TYPE(in[i]));
+      if (p < 0 || !PyArray_ISNBO(PyArray_DESCR(in[i])->byteorder) || !PyArray_ISCARRAY_RO(in[i])) return nullptr;
+    } else if (PyFloat_CheckExact(a)) {
+      weak[i] = PyFloat_AS_DOUBLE(a);
+      any_weak = true;
+      if (u->core_num_dims[i] != 0) return nullptr;
+      continue;
+    } else {
+      return nullptr;
+    }
+    precision = precision < p ? p : precision;
+  }
+  if (precision < 0) precision = 1;     // Python floats alone: numpy computes in float64
+  if (any_weak && precision == 0) return nullptr;  // numpy would cast them to float32
+  const int loop = e->loops[precision];
+  if (loop < 0) return nullptr;
+  const int type = precision ? NPY_DOUBLE : NPY_FLOAT;
+  const npy_intp itemsize = precision ? npy_intp(sizeof(double)) : npy_intp(sizeof(float));
+  for (int i = 0; i < nin; ++i) {
+    if (in[i] == nullptr || PyArray_TYPE(in[i]) == type) continue;
+    if (held.owned[i] == nullptr) return nullptr;  // an exact array of the other float type: numpy casts it
+    // A converted list of an integer or bool type, or of the other float type, cast as
+    // numpy casts it into the loop (safely: the loop is the first that takes it).
+    if (!PyArray_CanCastSafely(PyArray_TYPE(in[i]), type)) return nullptr;
+    PyObject* cast = PyArray_FromArray(in[i], PyArray_DescrFromType(type), NPY_ARRAY_CARRAY_RO);
+    if (cast == nullptr) {
+      PyErr_Clear();
+      return nullptr;
+    }
+    Py_SETREF(held.owned[i], cast);
+    in[i] = reinterpret_cast<PyArrayObject*>(cast);
+  }
+
+  // Core dimensions: the signature's fixed sizes, and the sizes of its named ones as the
+  // inputs give them (the same wherever a name recurs).
+  npy_intp dims[1 + most_core_dims];  // the loop's count, then each distinct core dimension's size
+  for (int ix = 0; ix < u->core_num_dim_ix; ++ix) dims[1 + ix] = u->core_dim_sizes[ix];
+  for (int ix = 0; ix < u->core_num_dim_ix; ++ix)
+    if (u->core_dim_flags[ix] & ~npy_uint32(UFUNC_CORE_DIM_SIZE_INFERRED)) return nullptr;  // "?" dimensions
+  npy_intp loop_shape[NPY_MAXDIMS];
+  int loop_ndim = 0;
+  for (int i = 0; i < nin; ++i) {
+    if (in[i] == nullptr) continue;
+    const int ndim = PyArray_NDIM(in[i]), core = u->core_num_dims[i];
+    const npy_intp* shape = PyArray_DIMS(in[i]);
+    if (ndim < core) return nullptr;
+    for (int c = 0; c < core; ++c) {
+      const int ix = u->core_dim_ixs[u->core_offsets[i] + c];
+      const npy_intp size = shape[ndim - core + c];
+      if (dims[1 + ix] < 0) dims[1 + ix] = size;
+      if (dims[1 + ix] != size) return nullptr;
+    }
+    // Loop dimensions broadcast as numpy does them (aligned at the right).
+    const int lead = ndim - core;
+    if (lead > loop_ndim) {
+      for (int k = loop_ndim - 1; k >= 0; --k) loop_shape[k + lead - loop_ndim] = loop_shape[k];
+      for (int k = 0; k < lead - loop_ndim; ++k) loop_shape[k] = 1;
+      loop_ndim = lead;
+    }
+    for (int k = 0; k < lead; ++k) {
+      npy_intp& have = loop_shape[loop_ndim - lead + k];
+      const npy_intp size = shape[k];
+      if (size != have && size != 1 && have != 1) return nullptr;
+      if (have == 1) have = size;
+    }
+  }
+  npy_intp n = 1;
+  for (int k = 0; k < loop_ndim; ++k) n *= loop_shape[k];
+  if (n == 0) return nullptr;
+
+  // The operands: pointers, outer strides (the core's bytes, or 0 for an input of one
+  // element against several), core strides (C order).
+  char* data[most_operands];
+  npy_intp steps[most_operands + most_core_dims];
+  npy_intp bytes = 0;
+  auto core_strides = [&](int a) {
+    npy_intp stride = itemsize;
+    const int core = u->core_num_dims[a];
+    for (int c = core - 1; c >= 0; --c) {
+      steps[nargs + u->core_offsets[a] + c] = stride;
+      stride *= dims[1 + u->core_dim_ixs[u->core_offsets[a] + c]];
+    }
+    return stride;  // the bytes of one element's core
+  };
+  for (int i = 0; i < nin; ++i) {
+    const npy_intp core = core_strides(i);
+    if (in[i] == nullptr) {
+      data[i] = reinterpret_cast<char*>(&weak[i]);
+      steps[i] = 0;
+      continue;
+    }
+    const npy_intp size = PyArray_SIZE(in[i]);
+    if (size == 0) return nullptr;
+    const npy_intp elements = size / (core / itemsize);
+    if (elements != n && elements != 1) return nullptr;
+    steps[i] = elements == n ? core : 0;
+    data[i] = PyArray_BYTES(in[i]);
+    bytes += size * itemsize;
+  }
+  npy_intp shapes[most_operands][NPY_MAXDIMS];  // the outputs'
+  for (int o = 0; o < nout; ++o) {
+    const int a = nin + o, core = u->core_num_dims[a];
+    if (loop_ndim + core > NPY_MAXDIMS) return nullptr;
+    for (int k = 0; k < loop_ndim; ++k) shapes[o][k] = loop_shape[k];
+    for (int c = 0; c < core; ++c) {
+      const npy_intp size = dims[1 + u->core_dim_ixs[u->core_offsets[a] + c]];
+      if (size <= 0) return nullptr;  // a name no input gives, or an empty output
+      shapes[o][loop_ndim + c] = size;
+    }
+    steps[a] = core_strides(a);
+    bytes += n * steps[a];
+  }
+  if (bytes > most_bytes) return nullptr;
+  for (int o = 0; o < nout; ++o) {
+    const int a = nin + o;
+    PyObject* r = PyArray_SimpleNew(loop_ndim + u->core_num_dims[a], shapes[o], type);
+    if (r == nullptr) return nullptr;  // with numpy's MemoryError
+    held.owned[a] = r;
+    data[a] = PyArray_BYTES(reinterpret_cast<PyArrayObject*>(r));
+  }
+
+  // The loop, as numpy runs it: flags cleared first, read after. Any raised one is for
+  // numpy's error state to handle (ignore, warn, raise, call, log), so numpy runs it.
+  dims[0] = n;
+  quatkit::loops::fp_flags_clear();
+  u->functions[loop](data, dims, steps, u->data[loop]);
+  if (quatkit::loops::fp_flags_raised()) {
+    quatkit::loops::fp_flags_clear();
+    return nullptr;
+  }
+
+  // numpy's result: a numpy scalar for a 0-d output, a tuple for several.
+  auto result_of = [&held, nin](int o) {
+    PyObject* r = held.owned[nin + o];
+    held.owned[nin + o] = nullptr;
+    return PyArray_Return(reinterpret_cast<PyArrayObject*>(r));
+  };
+  if (nout == 1) return result_of(0);
+  PyObject* results = PyTuple_New(nout);
+  if (results == nullptr) return nullptr;
+  for (int o = 0; o < nout; ++o) {
+    PyObject* r = result_of(o);
+    if (r == nullptr) {
+      Py_DECREF(results);
+      return nullptr;
+    }
+    PyTuple_SET_ITEM(results, o, r);
+  }
+  return results;
+}
+
+}  // namespace direct
 
 inline PyObject* call(PyObject* self, PyObject* const* args, size_t nargsf, PyObject* kwnames) {
   auto* e = reinterpret_cast<object*>(self);
   if (PyVectorcall_NARGS(nargsf) == e->nin && (kwnames == nullptr || PyTuple_GET_SIZE(kwnames) == 0)) {
+    if (PyObject* result = direct::run(e, args)) return result;
+    if (PyErr_Occurred()) return nullptr;
     if (PyObject* result = PyObject_Vectorcall(e->ufunc, args, e->nin, nullptr)) return result;
     // The function is asked again only where it has something to add: the argument
     // to name (ValueError, TypeError: numpy's refusals), or a dask array, which
@@ -192,6 +451,9 @@ inline PyObject* make(PyObject* function, PyObject* ufunc) {
   e->nin = n;
   e->vectorcall = call;
   e->weak_references = nullptr;
+  const auto* u = reinterpret_cast<const PyUFuncObject*>(ufunc);
+  e->loops[0] = direct::loop_of(u, NPY_FLOAT);
+  e->loops[1] = direct::loop_of(u, NPY_DOUBLE);
   PyObject_GC_Track(e);
   return reinterpret_cast<PyObject*>(e);
 }

@@ -110,4 +110,19 @@ PYBIND11_MODULE(_core, m) {
       "`function` as a callable that hands a call of exactly ufunc.nin positional arguments and no keyword "
       "straight to `ufunc`, and every other call, or one the ufunc refuses (ValueError, TypeError), to `function` "
       "(entry.hpp).");
+  m.def(
+      "direct_call",
+      [](py::handle function, py::args args) -> py::object {
+        if (Py_TYPE(function.ptr()) != reinterpret_cast<PyTypeObject*>(quatkit::entry::type()))
+          throw py::type_error("direct_call: `function` must be an entry point");
+        auto* e = reinterpret_cast<quatkit::entry::object*>(function.ptr());
+        if (static_cast<Py_ssize_t>(args.size()) != e->nin)
+          throw py::type_error("direct_call: the ufunc's inputs must be given, by position");
+        PyObject* result = quatkit::entry::direct::run(e, &PyTuple_GET_ITEM(args.ptr(), 0));
+        if (result == nullptr && PyErr_Occurred()) throw py::error_already_set();
+        return result ? py::reinterpret_steal<py::object>(result) : py::none();
+      },
+      py::arg("function"),
+      "What the direct path (entry.hpp) makes of a bare call of the entry point `function` on `args`: its result, "
+      "or None where the call goes to the ufunc instead.");
 }

@@ -349,8 +349,8 @@ template <class K> struct gufunc {
       ((replicated >> I & 1 ? replicate<input<I>>(in_slot[I], in[I], first) : void()), ...);
       [[maybe_unused]] const auto prepared = make_prepared();
 
-      for (index_t k0 = begin; k0 < end; k0 += block) {
-        const index_t m = std::min(block, end - k0);
+      // One block (or the part of one) of m elements from k0.
+      const auto one = [&](index_t k0, index_t m) {
         // A short block is computed padded to whole vectors (from the buffers, the
         // padding a copy of its first element), so no element ever takes the scalar
         // remainder of a vectorised loop, whose math functions round differently:
@@ -380,6 +380,18 @@ template <class K> struct gufunc {
         const int raised = fp_flags_raised() ? recheck(prepared, src, dst, m) : 0;
         if (before | raised) fp_flags_raise(before | raised);
         ((raised || !streamed.to[O] ? commit<output<O>>(out[O], dst[O], k0, m) : void()), ...);
+      };
+      for (index_t k0 = begin; k0 < end; k0 += block) {
+        const index_t m = std::min(block, end - k0);
+        // A short block's whole vectors are computed where they are, and only the rest
+        // padded: an element's result never depends on the vector it shares.
+        const index_t whole = m / lanes * lanes;
+        if (whole == 0 || whole == m) {
+          one(k0, m);
+        } else {
+          one(k0, whole);
+          one(k0 + whole, m - whole);
+        }
       }
       if (stream) stream_fence();
     }

@@ -1,0 +1,350 @@
+"""The direct path of a bare call (cpp/entry.hpp, ``direct::run``).
+
+A bare call of an entry point on small exact ndarrays, lists or tuples runs the ufunc's
+loop without numpy's dispatch. Its result must be the ufunc's in every respect: the
+same bits, dtype, shape, strides and result type (a numpy scalar for a 0-d result), the
+same warnings and errors under np.errstate; every call it does not take goes to numpy
+unchanged (subclasses, __array_ufunc__ overrides, casts, odd layouts, large batches).
+``_core.direct_call`` shows what the direct path alone makes of a call (None: not
+taken), so both halves are checked against the raw ufunc, numpy's own dispatch.
+"""
+
+from __future__ import annotations
+
+import gc
+import sys
+import tracemalloc
+import warnings
+
+import numpy as np
+import pytest
+
+import quatkit as qk
+from conftest import sample_args
+from quatkit import _core
+
+ENTRY_POINTS = sorted(name for name in qk.__all__ if type(getattr(qk, name)) is _core.entry_point)
+#: Entry points whose ufunc has a loop over float operands alone (not an index operand).
+FLOAT_LOOPS = [n for n in ENTRY_POINTS if {"f" * getattr(_core, n).nargs, "d" * getattr(_core, n).nargs}
+               <= {t.replace("->", "") for t in getattr(_core, n).types}]
+
+
+def same(direct, expected):
+    """Same result type, dtype, shape, strides and bits (NaN payloads included)."""
+    assert type(direct) is type(expected)
+    if isinstance(expected, tuple):
+        assert len(direct) == len(expected)
+        for d, e in zip(direct, expected):
+            same(d, e)
+        return
+    assert direct.dtype == expected.dtype and np.shape(direct) == np.shape(expected)
+    if isinstance(expected, np.ndarray):
+        assert direct.strides == expected.strides
+        for flag in ("c_contiguous", "f_contiguous", "writeable", "owndata", "aligned"):
+            assert getattr(direct.flags, flag) == getattr(expected.flags, flag), flag
+    bits = np.dtype(f"u{expected.dtype.itemsize}")
+    assert np.array_equal(np.asarray(direct).view(bits), np.asarray(expected).view(bits))
+    assert np.array_equal(direct, expected, equal_nan=True)
+
+
+def raises_flags(ufunc, args) -> bool:
+    with np.errstate(all="raise"):
+        try:
+            ufunc(*args)
+        except FloatingPointError:
+            return True
+    return False
+
+
+def core_ndims(ufunc):
+    return [len([d for d in core.split(",") if d]) for core in ufunc.signature.split("->")[0][1:-1].split("),(")]
+
+
+def broadcast_args(rng, name, dtype):
+    """Valid inputs of one random leading shape, some of them a single element instead
+    (of any number of axes of length one)."""
+    full = tuple(int(s) for s in rng.integers(1, 4, rng.integers(0, 4)))
+    args = [a.astype(dtype) for a in sample_args(rng, name, full)]
+    for i, core in enumerate(core_ndims(getattr(_core, name))):
+        if rng.random() < 0.4:
+            one = args[i][(0,) * len(full)]
+            args[i] = np.ascontiguousarray(one.reshape((1,) * int(rng.integers(0, len(full) + 2)) + one.shape))
+    return args
+
+
+@pytest.mark.parametrize("name", FLOAT_LOOPS)
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_exact_arrays_give_the_ufuncs_result(name, dtype):
+    rng = np.random.default_rng(sum(map(ord, name)))
+    f, ufunc = getattr(qk, name), getattr(_core, name)
+    for _ in range(12):
+        args = broadcast_args(rng, name, dtype)
+        with np.errstate(all="ignore"):
+            expected = ufunc(*args)
+            direct = _core.direct_call(f, *args)
+            bare = f(*args)
+        same(bare, expected)
+        if direct is None:
+            assert raises_flags(ufunc, args), (name, [a.shape for a in args])
+        else:
+            same(direct, expected)
+
+
+def test_a_zero_dimensional_result_is_a_numpy_scalar():
+    q = np.array([0.0, 0.0, 0.6, 0.8])
+    for value in (_core.direct_call(qk.norm, q), qk.norm(q), _core.direct_call(qk.dot, q, [0.0, 0, 0, 1])):
+        assert type(value) is np.float64
+    assert type(_core.direct_call(qk.norm, q.astype(np.float32))) is np.float32
+    assert type(_core.direct_call(qk.to_axis_angle, q)[1]) is np.float64
+
+
+def lists_of(rng, name, n):
+    args = sample_args(rng, name, n)
+    return args, [a.tolist() for a in args]
+
+
+@pytest.mark.parametrize("name", FLOAT_LOOPS)
+def test_lists_and_tuples_give_the_ufuncs_result(name, rng):
+    f, ufunc = getattr(qk, name), getattr(_core, name)
+    for lead in [(), (1,), (3,), (2, 2)]:
+        arrays, lists = lists_of(rng, name, lead)
+        for args in (lists, [tuple(map(tuple, a)) if isinstance(a, list) and a and isinstance(a[0], list) else
+                             (tuple(a) if isinstance(a, list) else a) for a in lists],
+                     [lists[0]] + arrays[1:], arrays[:-1] + [lists[-1]]):
+            with np.errstate(all="ignore"):
+                expected = ufunc(*args)
+                direct = _core.direct_call(f, *args)
+                bare = f(*args)
+            same(bare, expected)
+            if direct is not None:
+                same(direct, expected)
+            elif not raises_flags(ufunc, args):
+                pytest.fail(f"{name}: not taken for {[type(a).__name__ for a in args]}")
+
+
+@pytest.mark.parametrize(
+    "q, p",
+    [
+        ([0, 0, 0, 1], [0, 0, 1, 0]),  # int64: the float64 loop
+        ([True, False, False, True], [False, True, False, False]),  # bool: the float32 loop
+        ([0, 0, 0, 1], [0.0, 0.5, 0.5, 0.5]),  # ints and floats
+        ([[0, 0, 0, 1], [1, 0, 0, 0]], ([0, 0.6, 0, 0.8],)),  # nested, broadcast, a tuple
+        (np.array([0, 0, 0, 1], np.int16), [0, 0, 1, 0]),  # an int16 array: numpy casts it
+        ([0, 0, 0, 2**62], [1, 0, 0, 0]),  # int64 beyond float64's integers
+        ([0, 0, 0, 2**64], [1, 0, 0, 0]),  # uint64
+        ([0, 0, 0, 2**70], [1, 0, 0, 0]),  # object: refused by numpy
+        ([0, 0, 0, 1j], [1, 0, 0, 0]),  # complex: refused
+        ([[0, 0, 0, 1], [0, 0, 1]], [1, 0, 0, 0]),  # ragged: refused
+        (np.array([0, 0, 0, 1], np.float32), [0.0, 0, 0, 1]),  # float32 array, float64 list
+        (np.array([0, 0, 0, 1], np.float32), [False, True, False, False]),  # float32 and bool
+        (np.array([0, 0, 0, 1], np.float16), [0.0, 0, 0, 1]),
+        ([np.float32(0), np.float32(0), np.float32(0), np.float32(1)], [0, 0, 1, 0]),
+        ([np.float32(0), np.float32(0), np.float32(0), np.float32(1)], np.array([0, 0, 1.0, 0])),
+    ],
+)
+def test_converted_inputs_give_the_ufuncs_result_and_error(q, p):
+    for args in ((q, p), (p, q)):
+        try:
+            expected = _core.multiply(*args)
+        except (TypeError, ValueError) as error:
+            with pytest.raises(type(error)):
+                qk.multiply(*args)
+            assert _core.direct_call(qk.multiply, *args) is None
+            continue
+        same(qk.multiply(*args), expected)
+        direct = _core.direct_call(qk.multiply, *args)
+        if direct is not None:
+            same(direct, expected)
+
+
+def test_python_floats_are_weak_as_in_numpy():
+    q = np.array([0.0, 0.6, 0.0, 0.8])
+    p = np.array([0.6, 0.0, 0.0, 0.8])
+    for args in ((q, p, 0.25), (q.tolist(), p, 0.25), (q.astype(np.float32), p.astype(np.float32), 0.25),
+                 (q.astype(np.float32), p.astype(np.float32), 1e300), ([0, 0, 0, 1], [0, 0, 1, 0], 0.5)):
+        with np.errstate(all="ignore"):
+            expected = _core.slerp(*args)
+            same(qk.slerp(*args), expected)
+            direct = _core.direct_call(qk.slerp, *args)
+        assert direct is None or same(direct, expected) is None
+    assert _core.direct_call(qk.slerp, q, p, 0.25) is not None
+    assert _core.direct_call(qk.slerp, q.astype(np.float32), p.astype(np.float32), 0.25) is None  # cast by numpy
+    assert _core.direct_call(qk.power, q, 2) is None  # a Python int: numpy's
+    same(qk.power(q, 2), _core.power(q, 2))
+    assert _core.direct_call(qk.power, q, np.float64(2.0)) is None  # a numpy scalar is no weak scalar
+    same(qk.power(q, np.float64(2.0)), _core.power(q, np.float64(2.0)))
+
+
+class Tagged(np.ndarray):
+    pass
+
+
+class Override:
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        return ("overridden", ufunc.__name__)
+
+
+def layouts(rng):
+    """(label, q, p): multiply's operands in layouts the direct path leaves to numpy."""
+    q = sample_args(rng, "multiply", (6,))[0]
+    buffer = np.zeros(6 * 4 * 8 + 1, np.uint8)[1:]
+    misaligned = buffer.view(np.float64).reshape(6, 4)
+    misaligned[...] = q
+    assert not misaligned.flags.aligned
+    yield "strided", q[::2], q[1::2]
+    yield "fortran", np.asfortranarray(q[:4, :4].T.copy().T), q[:4]
+    yield "transposed core", np.ascontiguousarray(q.T).T, q
+    yield "misaligned", misaligned, q
+    yield "byte-swapped", q.astype(">f8"), q
+    yield "mixed float dtypes", q.astype(np.float32), q
+    yield "float16", q.astype(np.float16), q.astype(np.float16)
+    yield "int64 array", np.ones((6, 4), np.int64), q
+    yield "subclass", q.view(Tagged), q
+    yield "matrix", np.asmatrix(q), np.asmatrix(q)
+    yield "masked", np.ma.masked_array(q, mask=q > 1), q
+    yield "partial broadcast", q[:2].reshape(2, 1, 4), q[:3].reshape(1, 3, 4)
+    yield "incompatible", q[:2], q[:3]
+    yield "empty", q[:0], q[:0]
+    yield "empty against one", q[:0], q[:1]
+    yield "numpy scalar row", np.float64(1.0), q
+    yield "large", np.tile(q, (1000, 1)), np.tile(q, (1000, 1))
+
+
+@pytest.mark.filterwarnings("ignore:the matrix subclass:PendingDeprecationWarning")
+def test_what_it_does_not_take_goes_to_numpy_unchanged(rng):
+    for label, q, p in layouts(rng):
+        assert _core.direct_call(qk.multiply, q, p) is None, label
+        try:
+            expected = _core.multiply(q, p)
+        except (ValueError, TypeError) as error:
+            with pytest.raises(type(error)):
+                qk.multiply(q, p)
+            continue
+        result = qk.multiply(q, p)
+        assert type(result) is type(expected), label
+        if isinstance(expected, np.ma.MaskedArray):
+            assert np.array_equal(result.mask, expected.mask)
+        same(np.asarray(result), np.asarray(expected))
+    q = sample_args(rng, "multiply", (3,))[0]
+    assert qk.multiply(Override(), q) == ("overridden", "multiply")
+    assert qk.multiply(q, Override()) == ("overridden", "multiply")
+    assert _core.direct_call(qk.multiply, q, Override()) is None
+
+
+def test_only_small_calls_run_directly_and_the_rest_as_numpy_runs_them(rng):
+    q = sample_args(rng, "multiply", (4000,))[0]
+    assert _core.direct_call(qk.multiply, q[:100], q[:100]) is not None
+    assert _core.direct_call(qk.multiply, q, q) is None  # numpy's call, GIL released and threads
+    same(qk.multiply(q, q), _core.multiply(q, q))
+
+
+def test_sequences_with_a_shared_length_are_checked_as_numpy_checks_them(rng):
+    names = [n for n in FLOAT_LOOPS if "n" in getattr(_core, n).signature]
+    for name in names:
+        ufunc = getattr(_core, name)
+        args = sample_args(rng, name, (2,))
+        shortened = [a[..., :-1, :] if a.ndim >= 3 else a for a in args]
+        for call in (args, shortened):
+            try:
+                expected = ufunc(*call)
+            except ValueError:
+                assert _core.direct_call(getattr(qk, name), *call) is None
+                continue
+            direct = _core.direct_call(getattr(qk, name), *call)
+            assert direct is None or same(direct, expected) is None
+
+
+# ------------------------------------------------------------ floating-point flags
+
+OVERFLOWS = np.array([0.0, 0.0, 0.0, 1000.0])  # exp overflows and then gives inf - inf
+
+
+def warned(call):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = call()
+    return result, [(str(w.message), w.category, w.filename, w.lineno) for w in caught]
+
+
+@pytest.mark.parametrize("mode", ["ignore", "warn", "raise"])
+@pytest.mark.parametrize("convert", [np.asarray, list, lambda a: a.astype(np.float32)])
+def test_floating_point_flags_are_numpys_to_report(mode, convert):
+    q = convert(OVERFLOWS)
+    assert _core.direct_call(qk.exp, q) is None
+    with np.errstate(all=mode):
+        if mode == "raise":
+            with pytest.raises(FloatingPointError) as raw:
+                _core.exp(q)
+            with pytest.raises(FloatingPointError) as bare:
+                qk.exp(q)
+            assert str(bare.value) == str(raw.value)
+            return
+        expected, raw_warnings = warned(lambda: _core.exp(q))  # the same line as the one below
+        result, bare_warnings = warned(lambda: qk.exp(q))
+    same(result, expected)
+    assert [w[:3] for w in bare_warnings] == [w[:3] for w in raw_warnings]
+    assert len(raw_warnings) == (2 if mode == "warn" else 0)
+    assert all(w[2] == __file__ for w in bare_warnings)
+
+
+def test_flags_raised_before_the_call_do_not_send_it_to_numpy(rng):
+    with np.errstate(all="ignore"):
+        np.float64(1e308) * 10  # leaves the overflow flag up
+    q = sample_args(rng, "multiply", (2,))[0]
+    assert _core.direct_call(qk.multiply, q, q) is not None
+
+
+def test_a_user_errcall_runs_once():
+    calls = []
+    with np.errstate(over="call", invalid="ignore", call=lambda kind, flag: calls.append(kind)):
+        same(qk.exp(OVERFLOWS), _core.exp(OVERFLOWS))
+    assert calls == ["overflow", "overflow"]  # one each: the raw call and the bare call's numpy run
+
+
+# ----------------------------------------------------------- references and memory
+
+
+def test_no_reference_leaks(rng):
+    q, v = sample_args(rng, "rotate", (3,))
+    listed = q.tolist()
+    t = 0.5
+
+    def calls(n):
+        for _ in range(n):
+            qk.rotate(q, v)
+            qk.rotate(listed, v)
+            qk.slerp(q, q, t)
+            qk.norm(q[0])
+            qk.to_axis_angle(q)
+            _core.direct_call(qk.rotate, q, v)
+            with np.errstate(all="ignore"):
+                qk.exp(OVERFLOWS)
+        gc.collect()
+        return [sys.getrefcount(a) for a in (q, v, listed, t, OVERFLOWS, qk.rotate, _core.rotate)]
+
+    assert calls(2000) == calls(10)
+
+
+def test_memory_stays_flat_over_many_calls(rng):
+    q, v = sample_args(rng, "rotate", (1,))
+    listed = q.tolist()
+
+    def run(n):
+        for _ in range(n):
+            qk.rotate(q, v)
+            qk.multiply(listed, q)
+            qk.to_axis_angle(q)
+
+    run(1000)
+    gc.collect()
+    tracemalloc.start()
+    try:
+        run(1000)
+        gc.collect()
+        before = tracemalloc.get_traced_memory()[0]
+        run(100_000)
+        gc.collect()
+        after = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    assert after - before < 16 << 10
