@@ -91,7 +91,8 @@ def raw_first(ufunc: np.ufunc) -> Callable[[_Function], _Function]:
 
     For a function that, given exactly the ufunc's inputs by position and no keyword,
     only calls the ufunc: such a call then goes to the ufunc from C, with no Python
-    frame (cpp/entry.hpp, the small-call fast path). Every other call, and one
+    frame, and a small one on exact float arrays, lists or tuples straight to the
+    ufunc's loop (cpp/entry.hpp, the small-call fast path). Every other call, and one
     the ufunc refuses (``ValueError``, ``TypeError``), runs the function, which names
     the bad argument (:func:`call`) or routes dask arrays. The entry point passes for
     the function (inspect, doctest, help, pickling); what differs is in cpp/entry.hpp.

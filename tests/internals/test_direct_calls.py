@@ -98,19 +98,18 @@ def test_a_zero_dimensional_result_is_a_numpy_scalar():
     assert type(_core.direct_call(qk.to_axis_angle, q)[1]) is np.float64
 
 
-def lists_of(rng, name, n):
-    args = sample_args(rng, name, n)
-    return args, [a.tolist() for a in args]
+def as_tuples(value):
+    """A nested list as nested tuples."""
+    return tuple(map(as_tuples, value)) if isinstance(value, list) else value
 
 
 @pytest.mark.parametrize("name", FLOAT_LOOPS)
 def test_lists_and_tuples_give_the_ufuncs_result(name, rng):
     f, ufunc = getattr(qk, name), getattr(_core, name)
     for lead in [(), (1,), (3,), (2, 2)]:
-        arrays, lists = lists_of(rng, name, lead)
-        for args in (lists, [tuple(map(tuple, a)) if isinstance(a, list) and a and isinstance(a[0], list) else
-                             (tuple(a) if isinstance(a, list) else a) for a in lists],
-                     [lists[0]] + arrays[1:], arrays[:-1] + [lists[-1]]):
+        arrays = sample_args(rng, name, lead)
+        lists = [a.tolist() for a in arrays]
+        for args in (lists, [as_tuples(a) for a in lists], [lists[0]] + arrays[1:], arrays[:-1] + [lists[-1]]):
             with np.errstate(all="ignore"):
                 expected = ufunc(*args)
                 direct = _core.direct_call(f, *args)
@@ -122,39 +121,42 @@ def test_lists_and_tuples_give_the_ufuncs_result(name, rng):
                 pytest.fail(f"{name}: not taken for {[type(a).__name__ for a in args]}")
 
 
+FLOAT32_ONES = [np.float32(0), np.float32(0), np.float32(0), np.float32(1)]
+
+
 @pytest.mark.parametrize(
-    "q, p",
+    "q, p, taken",
     [
-        ([0, 0, 0, 1], [0, 0, 1, 0]),  # int64: the float64 loop
-        ([True, False, False, True], [False, True, False, False]),  # bool: the float32 loop
-        ([0, 0, 0, 1], [0.0, 0.5, 0.5, 0.5]),  # ints and floats
-        ([[0, 0, 0, 1], [1, 0, 0, 0]], ([0, 0.6, 0, 0.8],)),  # nested, broadcast, a tuple
-        (np.array([0, 0, 0, 1], np.int16), [0, 0, 1, 0]),  # an int16 array: numpy casts it
-        ([0, 0, 0, 2**62], [1, 0, 0, 0]),  # int64 beyond float64's integers
-        ([0, 0, 0, 2**64], [1, 0, 0, 0]),  # uint64
-        ([0, 0, 0, 2**70], [1, 0, 0, 0]),  # object: refused by numpy
-        ([0, 0, 0, 1j], [1, 0, 0, 0]),  # complex: refused
-        ([[0, 0, 0, 1], [0, 0, 1]], [1, 0, 0, 0]),  # ragged: refused
-        (np.array([0, 0, 0, 1], np.float32), [0.0, 0, 0, 1]),  # float32 array, float64 list
-        (np.array([0, 0, 0, 1], np.float32), [False, True, False, False]),  # float32 and bool
-        (np.array([0, 0, 0, 1], np.float16), [0.0, 0, 0, 1]),
-        ([np.float32(0), np.float32(0), np.float32(0), np.float32(1)], [0, 0, 1, 0]),
-        ([np.float32(0), np.float32(0), np.float32(0), np.float32(1)], np.array([0, 0, 1.0, 0])),
+        ([0, 0, 0, 1], [0, 0, 1, 0], True),  # int64: the float64 loop
+        ([True, False, False, True], [False, True, False, False], True),  # bool: the float32 loop
+        ([0, 0, 0, 1], [0.0, 0.5, 0.5, 0.5], True),  # ints and floats
+        ([[0, 0, 0, 1], [1, 0, 0, 0]], ([0, 0.6, 0, 0.8],), True),  # nested, broadcast, a tuple
+        (np.array([0, 0, 0, 1], np.int16), [0, 0, 1, 0], False),  # an int16 array: numpy casts it
+        ([0, 0, 0, 2**62 + 1], [1, 0, 0, 0], True),  # int64 beyond float64's integers
+        ([0, 0, 0, 2**64 - 1], [1, 0, 0, 0], True),  # uint64
+        ([0, 0, 0, 2**70], [1, 0, 0, 0], False),  # object: refused by numpy
+        ([0, 0, 0, 1j], [1, 0, 0, 0], False),  # complex: refused
+        ([[0, 0, 0, 1], [0, 0, 1]], [1, 0, 0, 0], False),  # ragged: refused
+        (np.array([0, 0, 0, 1], np.float32), [0.0, 0, 0, 1], False),  # numpy casts the float32 array
+        (np.array([0, 0, 0, 1], np.float32), [False, True, False, False], True),  # float32 and bool
+        (np.array([0, 0, 0, 1], np.float16), [0.0, 0, 0, 1], False),
+        (FLOAT32_ONES, [0, 0, 1, 0], True),  # float32 and int64 lists: float64
+        (FLOAT32_ONES, np.array([0, 0, 1.0, 0]), True),
+        (FLOAT32_ONES, np.array([0, 0, 1.0, 0], np.float32), True),
     ],
 )
-def test_converted_inputs_give_the_ufuncs_result_and_error(q, p):
+def test_converted_inputs_give_the_ufuncs_result_and_error(q, p, taken):
     for args in ((q, p), (p, q)):
+        assert (_core.direct_call(qk.multiply, *args) is not None) == taken
         try:
             expected = _core.multiply(*args)
         except (TypeError, ValueError) as error:
             with pytest.raises(type(error)):
                 qk.multiply(*args)
-            assert _core.direct_call(qk.multiply, *args) is None
             continue
         same(qk.multiply(*args), expected)
-        direct = _core.direct_call(qk.multiply, *args)
-        if direct is not None:
-            same(direct, expected)
+        if taken:
+            same(_core.direct_call(qk.multiply, *args), expected)
 
 
 def test_python_floats_are_weak_as_in_numpy():
@@ -166,7 +168,8 @@ def test_python_floats_are_weak_as_in_numpy():
             expected = _core.slerp(*args)
             same(qk.slerp(*args), expected)
             direct = _core.direct_call(qk.slerp, *args)
-        assert direct is None or same(direct, expected) is None
+            if direct is not None:
+                same(direct, expected)
     assert _core.direct_call(qk.slerp, q, p, 0.25) is not None
     assert _core.direct_call(qk.slerp, q.astype(np.float32), p.astype(np.float32), 0.25) is None  # cast by numpy
     assert _core.direct_call(qk.power, q, 2) is None  # a Python int: numpy's
@@ -238,20 +241,41 @@ def test_only_small_calls_run_directly_and_the_rest_as_numpy_runs_them(rng):
     same(qk.multiply(q, q), _core.multiply(q, q))
 
 
-def test_sequences_with_a_shared_length_are_checked_as_numpy_checks_them(rng):
-    names = [n for n in FLOAT_LOOPS if "n" in getattr(_core, n).signature]
-    for name in names:
-        ufunc = getattr(_core, name)
-        args = sample_args(rng, name, (2,))
-        shortened = [a[..., :-1, :] if a.ndim >= 3 else a for a in args]
-        for call in (args, shortened):
-            try:
-                expected = ufunc(*call)
-            except ValueError:
-                assert _core.direct_call(getattr(qk, name), *call) is None
-                continue
-            direct = _core.direct_call(getattr(qk, name), *call)
-            assert direct is None or same(direct, expected) is None
+def sequence_args(rng, ufunc, n, lead):
+    """Inputs of a ufunc with a named core length: that length `n`, sorted times for a
+    track, positive weights, unit quaternions."""
+    args = []
+    for core in ufunc.signature.split("->")[0][1:-1].split("),("):
+        shape = lead + tuple(n if d == "n" else int(d) for d in core.split(",") if d)
+        value = rng.uniform(0.1, 1.0, shape)
+        if shape[-1:] == (4,):
+            value /= np.linalg.norm(value, axis=-1, keepdims=True)
+        args.append(np.cumsum(value, axis=-1) if core == "n" and ufunc.__name__.startswith("track") else value)
+    return args
+
+
+@pytest.mark.parametrize("name", ["align_vectors", "integrate_path", "mean", "mean_pose", "track_slerp", "track_squad"])
+def test_named_core_lengths_are_read_and_checked_as_numpy_does(name, rng):
+    ufunc = getattr(_core, name)
+    f = _core.entry_point_for(lambda *args: ufunc(*args), ufunc)  # an entry point over a sequence ufunc
+    for n, lead in [(5, ()), (1, (3,)), (4, (2, 1))]:
+        args = sequence_args(rng, ufunc, n, lead)
+        with np.errstate(all="ignore"):
+            expected = ufunc(*args)
+            direct = _core.direct_call(f, *args)
+        if direct is None:
+            assert raises_flags(ufunc, args)
+        else:
+            same(direct, expected)
+    if name.startswith("track"):
+        return  # a track's keys are one per call: only their length is shared
+    args = sequence_args(rng, ufunc, 5, (2,))
+    args[-1] = args[-1][..., :-1]  # a length that disagrees
+    with pytest.raises(ValueError):
+        ufunc(*args)
+    assert _core.direct_call(f, *args) is None
+    with pytest.raises(ValueError):
+        f(*args)
 
 
 # ------------------------------------------------------------ floating-point flags
