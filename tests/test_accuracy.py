@@ -2181,7 +2181,7 @@ BEYOND = {
     "angular_velocity_of_track (constant ω, in eps / h)": (4, 4),
 }
 MEASURE_BEYOND = {
-    "from_matrix (nearest rotation, angle)": (6, 6),
+    "from_matrix (nearest rotation, angle)": nearest_rotation_error,
     "to_euler (at gimbal lock, backward)": lambda dtype: gimbal_lock_errors(dtype)[0],
     "to_davenport (within 1e-8 rad of lock, backward)": lambda dtype: davenport_lock_errors(dtype)[0],
     "to_davenport (within 1e-8 rad of lock, middle angle)": lambda dtype: davenport_lock_errors(dtype)[1],

@@ -27,6 +27,8 @@ CASES = {
     "keyword": ("inverse", lambda: qk.inverse(ZERO, out=np.empty(4))),
     "keyword-casting": ("normalize", lambda: qk.normalize(ZERO, casting="same_kind")),
     "slerp-spins": ("slerp", lambda: qk.slerp(ZERO, ZERO, 0.5, spins=1)),
+    # exp(-log 0): log 0 divides by zero, then 0 · inf is invalid
+    "power": ("power", lambda: qk.power(ZERO, -1.0, out=np.empty(4))),
     "interpolate": ("interpolate", lambda: qk.interpolate([0.0, 1.0], np.zeros((2, 4)), 0.5)),
     "interpolate-squad": ("interpolate", lambda: qk.interpolate(np.arange(3.0), np.zeros((3, 4)), 0.5, method="squad")),
     "align_vectors": ("align_vectors", lambda: qk.align_vectors(INF3, np.eye(3))),
@@ -100,22 +102,22 @@ def test_ignore_mode_stays_silent(case):
 def test_users_errcall_receives_what_numpy_gives_it():
     seen = []
     with np.errstate(all="call", call=lambda kind, flag: seen.append(kind)):
-        caught = recorded(CASES["slerp-spins"][1])
+        caught = recorded(CASES["power"][1])
         seen_raw = seen[:]
         seen.clear()
-        qk.ufuncs.slerp_spins(ZERO, ZERO, 0.5, 1.0)  # the ufunc alone, no façade
+        qk.ufuncs.power(ZERO, -1.0)  # the ufunc alone, no façade
     assert caught == []
     assert seen_raw == seen == ["divide by zero", "invalid value"]
 
 
 def test_users_errcall_for_one_kind_and_warnings_for_the_others():
     seen = []
-    _, call = CASES["slerp-spins"]
+    _, call = CASES["power"]
     with np.errstate(divide="call", invalid="warn", call=lambda kind, flag: seen.append(kind)):
         caught = recorded(call)
     assert seen == ["divide by zero"]
-    assert [str(w.message) for w in caught] == ["invalid value encountered in slerp"]
-    assert_at_callers_line(caught, call, "slerp")
+    assert [str(w.message) for w in caught] == ["invalid value encountered in power"]
+    assert_at_callers_line(caught, call, "power")
 
 
 def test_log_mode_writes_to_the_users_log():

@@ -51,12 +51,14 @@ template <class T> inline T magnitude(quat<T> q) {
 }
 
 // q / |q|; finite and exact in direction for huge q. Zero gives 0/0 (NaN, warning).
-// One division and four multiplies rather than four divisions: each component within
-// 3 ulp of the exact quotient (the sum of squares, its root, the reciprocal and the
-// product each round once).
+// Four divisions by the root of the sum of squares, as q / sqrt(x² + y² + z² + w²) is
+// written in NumPy: each component within 2 ulp of the exact quotient (the sum of
+// squares and its root round, the quotient rounds once), and a q whose norm rounds to 1
+// comes back unchanged.
 template <class T> inline quat<T> normalize(quat<T> q) {
   const quat<T> s = safe_direction(q);
-  return s * (T(1) / std::sqrt(norm_of(s)));
+  const T length = std::sqrt(norm_of(s));
+  return make_quat<T>(s.x / length, s.y / length, s.z / length, s.w / length);
 }
 
 // The 4-D dot product p·q.

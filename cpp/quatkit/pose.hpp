@@ -140,12 +140,13 @@ template <class T> inline pose<T> from_dual_quaternion(dual_quat<T> dq) {
 
 // The unit dual quaternion nearest [a | b] as SciPy normalizes it, its dual norm made
 // 1 + 0ε: r = a / |a| (normalize's bits) and d = b / |a| − (r · b / |a|) r, orthogonal
-// to r. The sign is kept; a zero a becomes [0, 0, 0, 1] (and d loses its w). 12
-// multiplies past normalize's, 7 adds.
+// to r. The sign is kept; a zero a becomes [0, 0, 0, 1] (and d loses its w). 4
+// divisions and 8 multiplies past normalize's, 7 adds.
 template <class T> inline dual_quat<T> normalize_dual_quaternion(dual_quat<T> dq) {
   const dual_quat<T> s = scaled(dq);
-  const T k = T(1) / std::sqrt(norm_of(s.real));
-  const quat<T> r = s.real * k, d = s.dual * k;
+  const T length = std::sqrt(norm_of(s.real));
+  const quat<T> r = normalize(s.real), d = make_quat<T>(s.dual.x / length, s.dual.y / length, s.dual.z / length,
+                                                       s.dual.w / length);
   return whole_dual_quaternion(dual_quat<T>{r, d - r * dot(r, d)});
 }
 
