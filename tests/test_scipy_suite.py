@@ -42,25 +42,6 @@ DESELECTED = {
         "and the estimate is the same rotation with the other sign (-q to rounding), "
         "the sign of SciPy's matrix-to-quaternion rule (largest component positive)"
     ),
-    "test_rotation.py::test_slerp_call_scalar_time[numpy]": (
-        "asserts that Slerp at t = 0.25 from 0 to 80 degrees about x is "
-        "from_euler(20 degrees) to 1e-16 rad. The product in Slerp is renormalized "
-        "(Rotation(q, normalize=True)); its norm is 1 - 4e-17, and quatkit.normalize "
-        "(a reciprocal square root and four products, within its bound of 4 eps) "
-        "moves w = cos(10 degrees) by 2 ulp where the exact quotient rounds back to "
-        "the input: an angle of 1.1e-16 rad, where SciPy's division happens to give 0"
-    ),
-    **{
-        f"test_rotation_spline.py::{name}": (
-            "tests a private helper of SciPy's own spline "
-            "(scipy.spatial.transform._rotation_spline), which quatkit's replaces"
-        )
-        for name in (
-            "test_angular_rate_to_rotvec_conversions",
-            "test_angular_rate_nonlinear_term",
-            "test_create_block_3_diagonal_matrix",
-        )
-    },
 }
 
 # The spline and group files test quatkit through these entry points.
