@@ -267,7 +267,7 @@ def from_mrp(p: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 
     See Also
     --------
-    to_mrp : the inverse conversion.
+    to_mrp : The inverse conversion.
 
     Examples
     --------
@@ -308,7 +308,7 @@ def to_mrp(q: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
 
     See Also
     --------
-    from_mrp : the inverse conversion.
+    from_mrp : The inverse conversion.
 
     Examples
     --------

@@ -275,8 +275,8 @@ def from_davenport(
 
     See Also
     --------
-    to_davenport : the inverse conversion.
-    from_euler : the coordinate axes.
+    to_davenport : The inverse conversion.
+    from_euler : The coordinate axes.
 
     Examples
     --------
@@ -367,8 +367,8 @@ def to_davenport(
 
     See Also
     --------
-    from_davenport : the inverse conversion.
-    to_euler : the coordinate axes.
+    from_davenport : The inverse conversion.
+    to_euler : The coordinate axes.
 
     References
     ----------

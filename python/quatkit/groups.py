@@ -214,9 +214,10 @@ def reduce(
     return_indices: bool = False,
     **kwargs: Unpack[UFuncKeywords],
 ) -> Union[FloatArray, tuple[FloatArray, Union[NDArray[np.intp], None], Union[NDArray[np.intp], None]]]:
-    """Reduce rotations by symmetry groups: of the products ``l ⊗ q ⊗ r``, ``l`` in
-    ``left`` and ``r`` in ``right``, the one of the smallest rotation angle (SciPy's
-    ``Rotation.reduce``).
+    """Reduce rotations by symmetry groups: the product ``l ⊗ q ⊗ r`` of smallest angle.
+
+    Of the products with ``l`` in ``left`` and ``r`` in ``right``, the one of the
+    smallest rotation angle, as SciPy's ``Rotation.reduce`` chooses it.
 
     The angle of a unit product is ``2 acos(|w|)``, so the product chosen is the one of
     the largest ``|w|`` (normalized). If ``left`` and ``right`` are the symmetries of two

@@ -318,8 +318,10 @@ def interpolate(
     derivative: Literal[0, 1, 2] = 0,
     **kwargs: Unpack[UFuncKeywords],
 ) -> FloatArray:
-    """A keyframe track: the rotation at times ``t`` through ``keys`` at ``times``,
-    or its angular rate or acceleration.
+    """A keyframe track: the rotation (or its rate) at ``t`` through ``keys`` at ``times``.
+
+    With ``derivative=1`` or ``2`` the result is the track's angular rate or angular
+    acceleration instead of its rotation.
 
     The keys' hemispheres are made consistent once (each key negated where needed
     so that neighbours have non-negative dot products), and for ``"squad"`` the
