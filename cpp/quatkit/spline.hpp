@@ -156,6 +156,19 @@ template <class T> inline std::ptrdiff_t held_segment(const sequence<T>& times, 
   return find_segment(times, t);
 }
 
+// Where t falls on a held track (n >= 2, t not NaN): its segment i (held_segment, −1
+// where an end key holds), the segment's length h and u = (t − times[i]) / h, in double.
+struct held_point {
+  std::ptrdiff_t i;
+  double h, u;
+};
+template <class T> inline held_point held_point_of(const sequence<T>& times, T t) {
+  const std::ptrdiff_t i = held_segment(times, t);
+  if (i < 0) return {i, 0.0, 0.0};
+  const double t0 = double(times[i]), h = double(times[i + 1]) - t0;
+  return {i, h, (double(t) - t0) / h};
+}
+
 template <class T> inline vec3<T> nan_or_zero(bool nan) { return nan ? nan_vec3<T>() : vec3<T>(T(0)); }
 
 // The unflipped logarithm of a unit quaternion: v̂ atan2(|v|, w), |·| in [0, π] (the arc
@@ -347,9 +360,8 @@ template <class T, int Derivative> inline vec3<T> nlerp_derivative(sequence<T> t
   using namespace spline_detail;
   const std::ptrdiff_t n = times.size();
   if (n < 2 || std::isnan(t)) return nan_or_zero<T>(n == 0 || std::isnan(t));
-  const std::ptrdiff_t i = held_segment(times, t);
+  const auto [i, h, u] = held_point_of(times, t);
   if (i < 0) return vec3<T>(T(0));
-  const double t0 = double(times[i]), h = double(times[i + 1]) - t0, u = (double(t) - t0) / h;
   const dquat p = unit_key(keys, i), q0 = unit_key(keys, i + 1);
   const dquat q = q0 * std::copysign(1.0, glm::dot(p, q0));
   const dquat nu = p * (1 - u) + q * u, mu = q - p;
@@ -378,9 +390,8 @@ inline vec3<T> track_squad_rate(sequence<T> times, sequence<quat<T>> keys, seque
   using namespace spline_detail;
   const std::ptrdiff_t n = times.size();
   if (n < 2 || std::isnan(t)) return nan_or_zero<T>(n == 0 || std::isnan(t));
-  const std::ptrdiff_t i = held_segment(times, t);
+  const auto [i, h, u] = held_point_of(times, t);
   if (i < 0) return vec3<T>(T(0));
-  const double t0 = double(times[i]), h = double(times[i + 1]) - t0, u = (double(t) - t0) / h;
   const dquat q1 = unit_key(keys, i), q2 = unit_key(keys, i + 1);
   const dquat a1 = unit_key(controls, i), b2 = unit_key(controls, i + 1);
   const dvec l1 = log_unflipped(glm::conjugate(q1) * q2), l2 = log_unflipped(glm::conjugate(a1) * b2);
