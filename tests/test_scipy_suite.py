@@ -44,6 +44,16 @@ DESELECTED = {
     ),
 }
 
+# Under the sanitizers' instrumented build (scripts/sanitize.sh preloads libasan) the
+# kernels' sines and cosines come from scalar libm where the release build calls
+# libmvec's vector variants; both are within their documented bounds, and they differ in
+# the last bits (from_euler's cos 40° by 2 ulp). These tests ask for agreement to 1e-16.
+if "libasan" in os.environ.get("LD_PRELOAD", ""):
+    DESELECTED["test_rotation.py::test_slerp_call_scalar_time[numpy]"] = (
+        "asks for 1e-16 rad from a chain of from_euler, Slerp and magnitude: the "
+        "instrumented build's scalar sines round differently in the last bit"
+    )
+
 # The spline and group files test quatkit through these entry points.
 ENTRY_POINTS = {
     "test_rotation.py": BACKEND_FUNCTIONS,
