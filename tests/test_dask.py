@@ -407,7 +407,7 @@ def test_partial_with_keywords_pickles(rng):
 def client():
     distributed = pytest.importorskip("distributed", reason="pip install 'quatkit[dask]' for dask.distributed")
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
     ) as cluster, distributed.Client(cluster) as c:
         yield c
 
