@@ -3,6 +3,7 @@
 # (QUATKIT_NO_AVX512), so that the AVX2 code, which an AVX-512 machine never runs,
 # passes the whole test suite too.
 #   bash scripts/avx2.sh [pytest flags]
+#   bash scripts/avx2.sh --bench [benchmarks.run flags]   the benchmark on that build
 # Needs what the developer build needs. Built in build/avx2 and installed with the
 # façade into a temporary directory, which the tests import: the developer build in
 # python/quatkit is left alone.
@@ -27,4 +28,9 @@ export PYTHONPATH="$prefix"
 # clone (x86-64-v3: AVX2 with FMA) at all.
 { grep -qw avx2 /proc/cpuinfo && grep -qw fma /proc/cpuinfo; } 2>/dev/null ||
   echo "avx2.sh: this CPU has no AVX2 with FMA; the baseline clone is tested" >&2
-"$PY" -m pytest -p no:cacheprovider "$@"
+if [ "${1:-}" = --bench ]; then
+  shift
+  PYTHONPATH="$prefix:$PWD" "$PY" -m benchmarks.run "$@"
+else
+  "$PY" -m pytest -p no:cacheprovider "$@"
+fi
