@@ -14,6 +14,18 @@ TRANSCENDENTAL_TARGET = (10**6, 15.0, 5.0)
 #: ... and, in float64, at least this many times faster than the lean NumPy version for
 #: unit inputs ("NumPy, unit inputs", Case.unit_baseline) where the case has one.
 UNIT_NUMPY_TARGET = 15.0
+#: The kernels that compute trigonometry or series, by kernel name: at each N of
+#: COMPUTE_COPY_SIZES (two threads, both dtypes) at least this fraction of the copy limit,
+#: as the memory-bound kernels reach it. The tracks (10⁶ random queries into 10⁵ keys,
+#: N = 10⁶ only) gather from memory: theirs is three times the fraction measured when the
+#: target was set (0.09 and 0.05).
+COMPUTE_COPY_TARGETS = {
+    "slerp": 0.8, "nlerp": 0.8, "exp": 0.8, "log": 0.8, "power": 0.8,
+    "from_euler_xyz_extrinsic": 0.8, "to_euler_xyz_extrinsic": 0.8,
+    "from_axis_angle": 0.8, "to_axis_angle": 0.8, "integrate_path": 0.8, "squad": 0.5,
+}
+TRACK_COPY_TARGETS = {"track_slerp": 0.27, "track_squad": 0.15}
+COMPUTE_COPY_SIZES, TRACK_COPY_SIZE = (10**6, 10**7), 10**6
 #: Skinning (Case.target "skinning"): at N, at least this many times faster than the
 #: NumPy baseline.
 SKINNING_TARGET = (10**6, 20.0)
@@ -36,7 +48,29 @@ THREAD_SCALING_TARGET = 1.7
 
 
 def row_verdict(target: str | None, row: dict) -> str | None:
-    """'ok' or 'MISS ...' where a target of kind `target` applies to this row, else None."""
+    """'ok' or 'MISS ...' where a target of kind `target`, or a copy-fraction target of
+    the row's kernel, applies to this row, else None."""
+    verdicts = [v for v in (kind_verdict(target, row), compute_copy_verdict(row)) if v is not None]
+    if not verdicts:
+        return None
+    misses = [v.removeprefix("MISS ") for v in verdicts if v != "ok"]
+    return "MISS " + ",".join(misses) if misses else "ok"
+
+
+def compute_copy_verdict(row: dict) -> str | None:
+    """The verdict of COMPUTE_COPY_TARGETS or TRACK_COPY_TARGETS on this row, if one applies."""
+    kernel, n = row["kernel"], row["n"]
+    if kernel in COMPUTE_COPY_TARGETS and n in COMPUTE_COPY_SIZES:
+        goal = COMPUTE_COPY_TARGETS[kernel]
+    elif kernel in TRACK_COPY_TARGETS and n == TRACK_COPY_SIZE:
+        goal = TRACK_COPY_TARGETS[kernel]
+    else:
+        return None
+    return "ok" if row["copy_fraction"] >= goal else f"MISS copy<{goal}"
+
+
+def kind_verdict(target: str | None, row: dict) -> str | None:
+    """'ok' or 'MISS ...' where a target of kind `target` (Case.target) applies to this row, else None."""
     n = row["n"]
     if target == "memory" and n in MEMORY_TARGETS:
         goal = MEMORY_TARGETS[n]

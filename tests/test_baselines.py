@@ -159,3 +159,32 @@ def test_asv_setup_and_timed_methods_run(case):
     reference = case.baseline(*case.args)
     case.time_quatkit(n, dtype)  # writes into case.out
     assert disagreement(case.out, reference, dtype, up_to_sign=case.rotation_valued) is None
+
+
+def test_every_copy_fraction_target_names_a_case_kernel():
+    from benchmarks import targets
+
+    kernels = {case.kernel for case in CASES}
+    named = set(targets.COMPUTE_COPY_TARGETS) | set(targets.TRACK_COPY_TARGETS)
+    assert named <= kernels, sorted(named - kernels)
+
+
+@pytest.mark.parametrize(
+    ("target", "row", "verdict"),
+    [
+        ("transcendental", {"kernel": "slerp", "n": 10**7, "copy_fraction": 0.79}, "MISS copy<0.8"),
+        ("transcendental", {"kernel": "slerp", "n": 10**7, "copy_fraction": 0.81}, "ok"),
+        ("transcendental", {"kernel": "squad", "n": 10**6, "copy_fraction": 0.55, "compared": False}, "ok"),
+        ("transcendental", {"kernel": "track_slerp", "n": 10**7, "copy_fraction": 0.01}, None),
+        ("transcendental", {"kernel": "track_squad", "n": 10**6, "copy_fraction": 0.1, "compared": False},
+         "MISS copy<0.15"),
+        ("memory", {"kernel": "to_axis_angle", "n": 10**7, "copy_fraction": 0.85}, "MISS copy<0.9"),
+        (None, {"kernel": "integrate_path", "n": 10**4, "copy_fraction": 0.1}, None),
+        ("transcendental", {"kernel": "exp", "n": 10**6, "copy_fraction": 0.5, "compared": True, "dtype": "float64",
+                            "speedup_vs_numpy": 20.0, "speedup_vs_best_peer": 4.0}, "MISS peer<5x,copy<0.8"),
+    ],
+)
+def test_row_verdict_combines_the_case_target_and_the_copy_target(target, row, verdict):
+    from benchmarks import targets
+
+    assert targets.row_verdict(target, row) == verdict
