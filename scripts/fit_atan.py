@@ -53,9 +53,10 @@ def polynomial(coefficients, x, head=3):
     return horner(coefficients[:head] + [estrin(coefficients[head:], x)], x)
 
 
-for dtype, terms in [(np.float64, 21), (np.float32, 10)]:
-    rounded = [dtype(float(c)) for c in fit(terms)]
-    grid = np.linspace(0, 1, 20001, dtype=dtype)
-    worst = max(abs(mp.mpf(float(polynomial(rounded, x))) / atan_over_root(float(x)) - 1) for x in grid)
-    print(f"// {dtype.__name__}: {terms} terms, worst relative error {float(worst / np.finfo(dtype).eps):.2f} eps")
-    print(", ".join(f"{float(c)!r}" for c in rounded))
+if __name__ == "__main__":
+    for dtype, terms in [(np.float64, 21), (np.float32, 10)]:
+        rounded = [dtype(float(c)) for c in fit(terms)]
+        grid = np.linspace(0, 1, 20001, dtype=dtype)
+        worst = max(abs(mp.mpf(float(polynomial(rounded, x))) / atan_over_root(float(x)) - 1) for x in grid)
+        print(f"// {dtype.__name__}: {terms} terms, worst relative error {float(worst / np.finfo(dtype).eps):.2f} eps")
+        print(", ".join(f"{float(c)!r}" for c in rounded))

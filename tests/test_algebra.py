@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mpmath
 import numpy as np
 import pytest
 from hypothesis import given
@@ -416,6 +417,109 @@ def test_exp_and_from_rotvec_of_huge_angles_are_finite(dtype):
         np.testing.assert_allclose(got[:, 0] * 0.8, got[:, 2] * 0.6, atol=tol)
         r = qk.from_rotvec(np.repeat(v[:, :3] * 2, batch, axis=0))[::batch]
         np.testing.assert_array_equal(r, got * np.where(got[:, 3:] < 0, -1, 1).astype(dtype))
+
+
+def exp_error(q, got):
+    """Largest component error of exp(q) against mpmath, over e^w (the result's size), in float64."""
+    mpmath.mp.dps = 40
+    worst = np.zeros(len(q))
+    for i, (row, out) in enumerate(zip(q.astype(np.float64), got.astype(np.float64))):
+        v = [mpmath.mpf(float(c)) for c in row[:3]]
+        theta = mpmath.sqrt(sum(c * c for c in v))
+        ew = mpmath.exp(mpmath.mpf(float(row[3])))
+        k = ew * (mpmath.sin(theta) / theta if theta else mpmath.mpf(1))
+        exact = [c * k for c in v] + [ew * mpmath.cos(theta)]
+        worst[i] = float(max(abs(mpmath.mpf(float(o)) - e) for o, e in zip(out, exact)) / ew)
+    return worst
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_exp_is_accurate_across_the_bounds_of_its_series(rng, dtype):
+    # |v| swept over (0, 2π + 0.1): the half-angle series below |v|² = 9.86, the quarter
+    # angle's up to 39 (|v| < 2π), libmvec beyond; w at 0, ±1 and next to the end of
+    # the polynomial e^w's reach (512, float32 32) on both sides.
+    eps = np.finfo(dtype).eps
+    reach = 32.0 if dtype == np.float32 else 512.0
+    bounds = np.sqrt([9.86, 39.0])
+    theta = np.concatenate([np.linspace(0, 2 * np.pi + 0.1, 300), bounds, np.nextafter(bounds, 0), np.nextafter(bounds, 9)])
+    theta = np.concatenate([theta, [np.pi, 2 * np.pi, np.pi / 2, 1e-9, 1e-20]])
+    w = rng.choice([0.0, 1.0, -1.0, reach, -reach, np.nextafter(reach, 0), reach + 0.5, -reach - 0.5], len(theta))
+    q = np.concatenate([unit_vectors(rng, len(theta)) * theta[:, None], w[:, None]], axis=-1).astype(dtype)
+    for batch in (1, 16):  # alone (padded with copies of itself) and beside others
+        got = np.concatenate([qk.exp(np.repeat(row[None], batch, axis=0))[:1] for row in q]) if batch == 1 else qk.exp(q)
+        err = exp_error(q, got) / eps
+        assert err.max() <= 6, (err.max(), q[np.argmax(err)])
+
+
+def log_error(q, got):
+    """Largest component error of log(q) against mpmath, over max(1, |log q|), in float64."""
+    mpmath.mp.dps = 40
+    worst = np.zeros(len(q))
+    for i, (row, out) in enumerate(zip(q.astype(np.float64), got.astype(np.float64))):
+        v = [mpmath.mpf(float(c)) for c in row[:3]]
+        w = mpmath.mpf(float(row[3]))
+        length = mpmath.sqrt(sum(c * c for c in v))
+        k = mpmath.atan2(length, w) / length
+        exact = [c * k for c in v] + [mpmath.log(length * length + w * w) / 2]
+        size = max(mpmath.mpf(1), mpmath.sqrt(sum(e * e for e in exact)))
+        worst[i] = float(max(abs(mpmath.mpf(float(o)) - e) for o, e in zip(out, exact)) / size)
+    return worst
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_log_is_accurate_across_the_cases_of_its_angle(rng, dtype):
+    # atan2(|v|, w) for |v| below |w| (w of either sign) and above it, next to |v| = |w|,
+    # for |v|² next to the bound of the series' domain (2^-200, float32 2^-100) and
+    # components next to 2^100 (float32 2^20); |q| from 2^-8 to 2^8 and near 1.
+    eps = np.finfo(dtype).eps
+    small, large = (2.0**-50, 2.0**20) if dtype == np.float32 else (2.0**-100, 2.0**100)
+    angle = np.concatenate([rng.uniform(0, np.pi, 200), [np.pi / 4, 3 * np.pi / 4, np.pi / 2, 1e-3, np.pi - 1e-3]])
+    angle = np.concatenate([angle, np.nextafter(np.pi / 4, [0, 4]), np.nextafter(3 * np.pi / 4, [0, 4])])
+    size = np.exp2(rng.uniform(-8, 8, len(angle)))
+    size[::3] = 1 + rng.uniform(-1e-6, 1e-6, len(size[::3]))
+    u = unit_vectors(rng, len(angle))
+    q = np.concatenate([u * np.sin(angle)[:, None], np.cos(angle)[:, None]], axis=-1) * size[:, None]
+    edges = np.array([[small, 0, 0, 1], [small * 1.5, 0, 0, -1], [small / 2, small / 2, 0, 1], [0, small * 0.7, 0, 2],
+                      [large / 2, large / 4, 1, -large / 2], [large / 2, 0, 0, 0], [1, 2, 3, 0], [0, 0, 1, -0.0]])
+    q = np.concatenate([q, edges]).astype(dtype)
+    for batch in (1, 16):  # alone (padded with copies of itself) and beside others
+        got = np.concatenate([qk.log(np.repeat(row[None], batch, axis=0))[:1] for row in q]) if batch == 1 else qk.log(q)
+        err = log_error(q, got) / eps
+        assert err.max() <= 4, (err.max(), q[np.argmax(err)])
+
+
+@pytest.mark.parametrize("batch", [1, 64])
+def test_exp_and_log_give_zero_components_the_sign_of_the_formula(dtype, batch):
+    # exp keeps a zero component of v as it is (where sin|v| / |v| < 0 too); log's vector
+    # part is v atan2(|v|, w) / |v| + 0, so a zero component comes out +0.
+    q = np.repeat(np.array([[-0.0, 0.0, 4.0, 0.5], [0.0, -0.0, 1.0, -1.0]], dtype), batch, axis=0)
+    e, lg = qk.exp(q), qk.log(q)
+    np.testing.assert_array_equal(np.signbit(e[:, :2]), np.signbit(q[:, :2]))
+    assert not np.signbit(lg[:, :2]).any() and np.all(lg[:, :2] == 0)
+
+
+@pytest.mark.parametrize("name", ["exp", "log"])
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_exp_and_log_of_an_element_do_not_depend_on_its_neighbours(rng, dtype, name):
+    # One vector of a batch holding an element off the fast path (|v| > 2π or e^w beyond
+    # the polynomial's reach for exp, a tiny or huge vector part for log, zero, NaN, an
+    # overflow that takes the block through the exact loop, a component whose product
+    # underflows) computes the rest as alone.
+    single = dtype == np.float32
+    q = quats(rng, 4096, 0.3, 3.0).astype(dtype) * dtype(2)
+    odd = {5: [7.0, 0.0, 0.0, 1.0], 40: [1.0, 0.0, 0.0, 40.0 if single else 600.0], 77: [np.nan] * 4,
+           100: [1.0, 0.0, 0.0, 1000.0], 200: [1e-35 if single else 1e-300, 1.0, 0.0, -30.0 if single else -500.0],
+           300: [1e-30 if single else 1e-160, 0.0, 0.0, 1.0], 301: [1e30 if single else 1e200, 1.0, 0.0, 1.0],
+           302: [0.0, 0.0, 0.0, 0.0], 303: [0.0, 0.0, 0.0, -2.0], 304: [-0.0, 0.0, 1.0, -1.0]}
+    for i, row in odd.items():
+        q[i] = row
+    f = getattr(qk, name)
+    with np.errstate(all="ignore"):
+        got = f(q)
+        picked = list(range(0, 4096, 7)) + list(odd)
+        alone = np.concatenate([f(q[i : i + 1]) for i in picked])
+    np.testing.assert_array_equal(alone, got[picked])
+    np.testing.assert_array_equal(np.signbit(alone), np.signbit(got[picked]))
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])

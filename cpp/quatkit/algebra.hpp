@@ -114,6 +114,50 @@ template <class T> inline quat<T> exp(quat<T> q) {
   return make_quat(kept_zero(v, v * (ew * sinc(theta))), ew * math::cos(theta));
 }
 
+// c, or 0 where |c| < 2^-400 (float 2^-60): in a sum of squares of the fast paths (exp
+// and log), a square that could only underflow (and raise the flag) left out.
+template <class T> inline T kept_in_square(T c) {
+  return zero_unless(!magnitude_below(c, T(std::is_same_v<T, float> ? 0x1p-60 : 0x1p-400)), c);
+}
+template <class T> inline T kept_square(vec3<T> v) {
+  const vec3<T> k(kept_in_square(v.x), kept_in_square(v.y), kept_in_square(v.z));
+  return glm::dot(k, k);
+}
+
+// The ufunc's kernel of exp, with a fast path (loops/adapters.hpp) for |w| <= exp_reach
+// (512, float 32) and components of v below 8 with |v|² <= sinc_cos_reach (θ < 2π),
+// which NaN fails: e^w as exp_of_moderate and sin|v| / |v|, cos|v| as
+// sinc_cos_of_square of |v|², no square root, division or call. |v|² leaves out the
+// squares kept_in_square drops: beside those kept they are below the rounding, and
+// alone sinc_cos_of_square gives 1 and 1 anyway. apply takes fast's result there
+// (computed on the identity elsewhere, so that it raises no flag): the same bits on
+// either loop, wherever the fast loop's own test (on_fast_path) puts an element.
+template <class T> struct exp_kernel {
+  // The domain, tested without a flag (integer comparisons; |v|² formed only below 8).
+  static bool in_domain(quat<T> q) {
+    const vec3<T> v = vector_part(q);
+    const bool moderate = (max_abs_bits(v) < magnitude_bits(T(8))) & (magnitude_bits(q.w) <= magnitude_bits(exp_reach<T>));
+    const T x = kept_square(select(moderate, v, vec3<T>(T(0))));
+    return moderate & (magnitude_bits(x) <= magnitude_bits(sinc_cos_reach<T>));
+  }
+  // The fast loop's test, with plain comparisons (a NaN's or an extreme |v|²'s flag costs
+  // a recheck of its block): true only where in_domain is, whose |v|² is no larger.
+  static bool on_fast_path(quat<T> q) {
+    const vec3<T> v = vector_part(q);
+    return (glm::dot(v, v) <= sinc_cos_reach<T>) & (std::fabs(q.w) <= exp_reach<T>);
+  }
+  static quat<T> fast(quat<T> q) {
+    const vec3<T> v = vector_part(q);
+    const auto [sinc_theta, cos_theta] = sinc_cos_of_square(kept_square(v));
+    const T ew = exp_of_moderate(q.w);
+    return make_quat(kept_zero(v, v * (ew * sinc_theta)), ew * cos_theta);
+  }
+  static quat<T> apply(quat<T> q) {
+    const bool on = in_domain(q);
+    return select(on, fast(select(on, q, identity_quat<T>())), exp(q));
+  }
+};
+
 // The largest component's magnitude bits of a vector or quaternion far enough inside
 // the normal range (2^-250 .. 2^250 in double, 2^-30 .. 2^30 in float) that its length
 // needs no rescaling (safe_direction) to neither overflow nor underflow: the test of
@@ -131,9 +175,6 @@ template <class T> inline bool moderate_size(typename float_bits<T>::uint larges
 // back, in two parts so that e times the first is exact.
 template <class T> inline T log_magnitude(quat<T> q) {
   using B = float_bits<T>;
-  constexpr bool single = std::is_same_v<T, float>;
-  constexpr T ln2_high = single ? T(0.693145751953125) : T(6.93147180369123816490e-01);
-  constexpr T ln2_low = single ? T(1.428606765330187e-06) : T(1.90821492927058770002e-10);
   const auto bits = max_abs_bits(q);
   // N unscaled where the largest component is from 1/2 (every unit q) to 2^250 (float
   // 2^30): no square overflows, and one that underflows would in the scaled N too,
@@ -146,7 +187,7 @@ template <class T> inline T log_magnitude(quat<T> q) {
   const U e = bias - (magnitude_bits(scale) >> B::mantissa);
   const T half_ln_n = T(0.5) * math::log(norm_of(q * scale));
   const T e_value = T(std::int32_t(e));  // through int32: AVX-512F has no int64 conversion to double
-  return (half_ln_n + e_value * ln2_low) + e_value * ln2_high;
+  return (half_ln_n + e_value * ln2_low<T>) + e_value * ln2_high<T>;
 }
 
 // log(q) = [v/|v| · atan2(|v|, w), ln|q|] for any quaternion, the principal branch

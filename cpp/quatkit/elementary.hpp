@@ -1,6 +1,6 @@
 // The polynomial and elementary-function toolkit of the kernels: sin(x)/x with its
 // series, the Taylor series of sin(h)/h and cos(h) in h², polynomials by Horner's and
-// Estrin's schemes, and atan(√x)/√x as a fitted polynomial. The quaternion exp and
+// Estrin's schemes, atan(√x)/√x, e^r and ln x as fitted polynomials. The quaternion exp and
 // log (algebra.hpp) and the conversions' fast paths (convert.hpp) are built on them.
 //
 // Every function is branch-free (selects and blends), so that a batch vectorises, and
@@ -10,7 +10,9 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <type_traits>
+#include <utility>
 
 #include "quatkit/common.hpp"
 
@@ -117,7 +119,8 @@ inline T estrin(const std::array<T, n>& c, const T* powers) {
   }
 }
 
-// Σ c[k] x^k for |x| <= 1: Horner's rule for the first three terms, whose rounding
+// Σ c[k] x^k for |x| <= 1 (or a little beyond where the terms fall fast: sinc_cos_of_square,
+// checked by its script): Horner's rule for the first three terms, whose rounding
 // dominates the result's, and Estrin's scheme for the rest. A long polynomial in a
 // vector loop is bound by its chain of dependent operations (each vector waits on
 // its own); this one's is about a third of Horner's, for four more multiplies, and
@@ -155,6 +158,125 @@ template <class T> inline T atan_of_root_over_root(T x) {
     return polynomial(in_float, x);
   else
     return polynomial(in_double, x);
+}
+
+// The largest θ² of sinc_cos_of_square, just below (2π)².
+template <class T> inline constexpr T sinc_cos_reach = T(39);
+
+// sin(h)/h and cos(h) for y = h² in [0, (π/2)²], with no square root, division or call:
+// polynomials in y interpolating them at Chebyshev nodes (9 terms each in double, 5 and 6
+// in float), evaluated by polynomial() (Estrin's scheme: a short chain of dependent
+// operations, which a vector loop is bound by), within 0.69 (float 0.70) eps of sin(h)/h
+// (relative) and 0.60 (0.62) of cos(h) (absolute) over a grid of 20001 points (scripts/fit_sincos.py
+// derives and checks them). y below zero_below_rounding's bound gives exactly 1 and 1,
+// as the polynomials would, without forming their powers.
+template <class T> inline std::pair<T, T> half_turn_sinc_cos(T y) {
+  static constexpr std::array<double, 9> sinc_in_double = {
+      1.0, -0.16666666666666666, 0.008333333333333186, -0.00019841269841208676, 2.7557319211229606e-06,
+      -2.505210689056952e-08, 1.605894087848656e-10, -7.643026557971632e-13, 2.7215749422983443e-15};
+  static constexpr std::array<double, 9> cos_in_double = {
+      1.0, -0.4999999999999997, 0.04166666666666388, -0.001388888888877299, 2.4801587277414926e-05,
+      -2.755731639102575e-07, 2.0876561839933163e-09, -1.1462901901757276e-11, 4.608977003001797e-14};
+  static constexpr std::array<float, 5> sinc_in_float = {
+      1.0f, -0.16666658222675323f, 0.008333049714565277f, -0.0001980901724891737f, 2.6051077384181553e-06f};
+  static constexpr std::array<float, 6> cos_in_float = {
+      1.0f, -0.5f, 0.04166663438081741f, -0.0013888360699638724f, 2.4760109226917848e-05f, -2.6050656742881984e-07f};
+  y = zero_below_rounding(y);
+  if constexpr (std::is_same_v<T, float>)
+    return {polynomial(sinc_in_float, y), polynomial(cos_in_float, y)};
+  else
+    return {polynomial(sinc_in_double, y), polynomial(cos_in_double, y)};
+}
+
+// sin θ / θ and cos θ for θ² = x in [0, sinc_cos_reach] (θ < 2π), with no square root,
+// division or call: half_turn_sinc_cos's S and C at h = θ/2 where x < 9.86 (θ < π), else
+// at h = θ/4, then one or two double-angle steps, with y = h²: sin 2h / 2h = S C and
+// cos 2h = C² − y S²; then sin 4h / 4h = (S C) cos 2h and cos 4h = cos² 2h − 4y (S C)².
+// θ sin θ / θ and cos θ are within 2.61 and 3.52 eps (float 2.61 and 3.43) of sin θ and
+// cos θ over a grid of 20001 θ (scripts/fit_sincos.py).
+template <class T> inline std::pair<T, T> sinc_cos_of_square(T x) {
+  x = zero_below_rounding(x);
+  const bool quarter = !magnitude_below(x, T(9.86));
+  const T y = x * select(quarter, T(0.0625), T(0.25));
+  const auto [s, c] = half_turn_sinc_cos(y);
+  const T sinc_2h = s * c, cos_2h = multiply_add(-(y * s), s, c * c);
+  const T sinc_4h = sinc_2h * cos_2h, cos_4h = multiply_add(-(T(4) * y * sinc_2h), sinc_2h, cos_2h * cos_2h);
+  return {select(quarter, sinc_4h, sinc_2h), select(quarter, cos_4h, cos_2h)};
+}
+
+// ln 2 in two parts (fdlibm's): the high part has its low bits zero, so k ln2_high is
+// exact for |k| < 2^20 (float: the 16 bits of 0x3f317200, |k| < 2^8).
+template <class T> inline constexpr T ln2_high = std::is_same_v<T, float> ? T(0.693145751953125) : T(6.93147180369123816490e-01);
+template <class T> inline constexpr T ln2_low = std::is_same_v<T, float> ? T(1.428606765330187e-06) : T(1.90821492927058770002e-10);
+
+// The largest |w| of exp_of_moderate: e^w and 2^k stay normal, far from overflow.
+template <class T> inline constexpr T exp_reach = std::is_same_v<T, float> ? T(32) : T(512);
+
+// e^w for |w| <= exp_reach, with no call: k = w / ln 2 rounded to the nearest integer
+// (by adding and subtracting 1.5 · 2^52, float 2^23, whose bits then hold k), r =
+// (w − k ln2_high) − k ln2_low in [−0.347, 0.347], and e^w = P(r) 2^k, 2^k built from
+// its bits (exact). P interpolates e^r at Chebyshev nodes, 12 terms in double and 7 in
+// float; the whole evaluated within 0.60 (double) and 0.67 (float) eps of e^w over a
+// grid of 20001 points of |w| <= exp_reach (scripts/fit_exp.py derives and checks it).
+template <class T> inline T exp_of_moderate(T w) {
+  using B = float_bits<T>;
+  using U = typename B::uint;
+  static constexpr std::array<double, 12> in_double = {
+      1.0, 1.0, 0.5000000000000019, 0.1666666666666668, 0.0416666666664881, 0.008333333333319601,
+      0.0013888888952314775, 0.00019841269890047113, 2.4801485482328494e-05, 2.755724091857897e-06,
+      2.763263963904103e-07, 2.5110037605963777e-08};
+  static constexpr std::array<float, 7> in_float = {
+      1.0f, 1.0f, 0.5f, 0.16666415333747864f, 0.04166635125875473f, 0.00837512593716383f, 0.0013941108481958508f};
+  constexpr T shifter = std::is_same_v<T, float> ? T(0x1.8p23) : T(0x1.8p52);
+  const T shifted = w * T(1.4426950408889634) + shifter;
+  const T k = shifted - shifter;
+  const T r = (w - k * ln2_high<T>) - k * ln2_low<T>;
+  const U scale_bits = (magnitude_bits(shifted) - magnitude_bits(shifter) + (B::exponent_mask >> 1)) << B::mantissa;
+  T scale;
+  std::memcpy(&scale, &scale_bits, sizeof(T));
+  if constexpr (std::is_same_v<T, float>)
+    return polynomial(in_float, r) * scale;
+  else
+    return polynomial(in_double, r) * scale;
+}
+
+// ln x for a positive normal x, with no call: x = 2^k m with m in [√2/2, √2) from the
+// bits (m's from x's low bits and those of √2/2, k from the rest, through an integer
+// addition that keeps it positive for the logical shift AVX2 has), f = m − 1 (exact),
+// s = f / (2 + f), and ln x = k ln2_high + (k ln2_low + s A(s²)), A(z) = 2 atanh(√z)/√z
+// interpolated at Chebyshev nodes on [0, ((√2 − 1)/(√2 + 1))²], 8 terms in double and 5
+// in float. k to floating point through the bits of 1.5 · 2^52 + k (float 2^23), as in
+// exp_of_moderate. Within 1.76 (double) and 1.73 (float) eps of ln m, relative, over a
+// grid of 20001 points of m, and 4.5 eps, absolute, of ln x for x in [2^-20, 2^20]
+// (scripts/fit_log.py derives and checks it).
+template <class T> inline T log_of_normal(T x) {
+  using B = float_bits<T>;
+  using U = typename B::uint;
+  using Unsigned = std::make_unsigned_t<U>;
+  static constexpr std::array<double, 8> in_double = {
+      2.0, 0.6666666666666765, 0.3999999999930234, 0.2857142876064168, 0.22222197056726048,
+      0.18183631680229329, 0.1531252814836419, 0.14809710360655276};
+  static constexpr std::array<float, 5> in_float = {
+      2.0f, 0.6666666269302368f, 0.4000038504600525f, 0.285350501537323f, 0.23616358637809753f};
+  constexpr T shifter = std::is_same_v<T, float> ? T(0x1.8p23) : T(0x1.8p52);
+  constexpr U bias = B::exponent_mask >> 1, low_bits = (U(1) << B::mantissa) - 1;
+  const U root_half = magnitude_bits(T(0.70710678118654752440));
+  const U offset = magnitude_bits(x) - root_half;  // (k << mantissa) + m's bits − root_half's
+  const U m_bits = (offset & low_bits) + root_half;
+  const U k_biased = U(Unsigned(offset + (bias << B::mantissa)) >> B::mantissa);  // k + bias > 0
+  const U k_shifted = k_biased - bias + magnitude_bits(shifter);
+  T m, k_plus_shifter;
+  std::memcpy(&m, &m_bits, sizeof(T));
+  std::memcpy(&k_plus_shifter, &k_shifted, sizeof(T));
+  const T k = k_plus_shifter - shifter;
+  const T f = m - T(1);
+  const T s = f / (T(2) + f);
+  T a;
+  if constexpr (std::is_same_v<T, float>)
+    a = polynomial(in_float, s * s);
+  else
+    a = polynomial(in_double, s * s);
+  return k * ln2_high<T> + (k * ln2_low<T> + s * a);
 }
 
 }  // namespace quatkit

@@ -18,8 +18,8 @@ void add_algebra_rows(table_t& rows) {
       QK_ROW(similarity, "p, q", "|p·q| / (|p| |q|) of quaternions."),
       QK_ROW(angular_distance, "p, q", "Angle in [0, π] of the rotation taking p to q."),
       QK_ROW(canonical, "q", "±q with the first non-zero of (w, x, y, z) positive."),
-      QK_ROW(exp, "q", "Quaternion exponential."),
-      QK_ROW(log, "q", "Quaternion logarithm (principal branch)."),
+      QK_KERNEL_ROW(exp, "q", "Quaternion exponential."),
+      QK_KERNEL_ROW(log, "q", "Quaternion logarithm (principal branch)."),
       QK_KERNEL_ROW(power, "q, t", "Quaternion power exp(t log q)."),
   });
 }
