@@ -1398,7 +1398,7 @@ ACCURACY = {
         lambda rng, n, d: [exp_domain(rng, n)],
         lambda rng, d: [np.concatenate([near_identity(rng, 64) * 3, np.concatenate([unit_vectors(rng, 32) * 3.1, rng.uniform(-20, 20, (32, 1))], axis=-1)])],
         one(mp_exp),
-        (6, 6),  # e^w and sin, cos of |v| from libmvec (4 ulp each, documented) meet in every component
+        (6, 6),  # e^w and sin, cos of |v| (libmvec's, 4 ulp each, or the fast path's polynomials) meet in every component
     ),
     "log": Row(
         lambda a: (qk.log(*a),), lambda rng, n, d: [quats(rng, n)], quats_and_edges(), one(mp_log), (4, 4), 1.0
