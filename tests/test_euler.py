@@ -176,6 +176,52 @@ def test_round_trip_random(seq, dtype):
     assert_same_rotation(qk.from_euler(qk.to_euler(q, seq), seq), q, QUAT_TOL[dtype])
 
 
+def alone_and_in_batch(f, x):
+    """f on the whole batch, and on each element alone (a one-element call fills its
+    block with copies of it): the fast paths decide per 16 elements, and an element's
+    bits must not depend on its neighbours."""
+    return f(x), np.concatenate([f(x[i : i + 1]) for i in range(len(x))])
+
+
+def half_turn_edges(dtype) -> np.ndarray:
+    """Angles at and next to the fast path's bound |angle| <= π (π as rounded in
+    dtype), at the quadrant boundaries of the half angle, and tiny."""
+    pi = dtype(np.pi)
+    inside, outside = np.nextafter(pi, dtype(0)), np.nextafter(pi, dtype(4))
+    quarter = dtype(np.pi / 2)
+    edges = [pi, inside, outside, quarter, np.nextafter(quarter, dtype(0)), np.nextafter(quarter, dtype(2)),
+             dtype(np.pi / 4), dtype(3 * np.pi / 4), dtype(1e-30), dtype(0), pi + dtype(1e-3), dtype(7.0)]
+    return np.array(edges + [-e for e in edges], dtype=dtype)
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("seq", ["xyz", "ZYX", "zxz", "YXY"])
+def test_from_euler_at_and_beyond_a_half_turn_matches_scipy(seq, dtype):
+    # The fast path (every |angle| <= π, sin and cos of the half angles as series)
+    # and the full kernel beyond it, mixed in batches: SciPy's rotation, to the last
+    # few ulps, and the same bits for an element alone.
+    rng = np.random.default_rng(21)
+    edges = half_turn_edges(dtype)
+    angles = np.stack([rng.choice(edges, 640) for _ in range(3)], axis=-1).astype(dtype)
+    angles[::7] = rng.uniform(-np.pi, np.pi, (len(angles[::7]), 3))
+    batch, alone = alone_and_in_batch(lambda a: qk.from_euler(a, seq), angles)
+    np.testing.assert_array_equal(batch.view(np.uint8), alone.view(np.uint8))
+    expected = Rotation.from_euler(seq, angles.astype(np.float64)).as_quat()
+    tol = {np.float32: 4 * 2.0**-23, np.float64: 4 * 2.0**-52}[dtype]
+    assert_same_rotation(batch, expected, tol)
+    assert np.all(batch[:, 3] >= 0)
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_from_euler_at_a_lock_is_the_closed_form(dtype):
+    # A middle angle of π (as rounded) puts cos(π/2) ≈ 6e-17 (float32: -4.4e-8, and
+    # then q is negated for w >= 0) into q, beside sin(π/2) ≈ 1: both within an ulp of 1.
+    half = np.float64(dtype(np.pi)) / 2
+    q = qk.from_euler(np.array([[0.0, dtype(np.pi), 0.0]], dtype=dtype), "xyx")[0]
+    expected = np.array([0.0, np.sin(half), 0.0, np.cos(half)]) * np.sign(np.cos(half))
+    np.testing.assert_allclose(q, expected, rtol=0, atol=np.finfo(dtype).eps)
+
+
 # ---------------------------------------------------------------------------- gimbal lock
 
 
@@ -192,8 +238,12 @@ def test_gimbal_lock_sets_third_angle_to_zero(seq, dtype):
             got = qk.to_euler(q, seq)
             assert np.all(got[:, 2] == 0)
             np.testing.assert_allclose(got[:, 1], lock, rtol=0, atol=QUAT_TOL[dtype])
+            # SciPy's angles where it sees the lock too: its threshold is 1e-7 rad, and a
+            # float32 q built at the lock sits a few ulps (about that much) from it.
             reference = scipy_angles(q, seq)
-            np.testing.assert_allclose(wrapped(got[:, 0] - reference[:, 0]), 0, atol=10 * QUAT_TOL[dtype])
+            seen = reference[:, 2] == 0
+            assert dtype == np.float32 or np.all(seen)
+            np.testing.assert_allclose(wrapped(got[seen, 0] - reference[seen, 0]), 0, atol=10 * QUAT_TOL[dtype])
             assert_same_rotation(qk.from_euler(got, seq), q, QUAT_TOL[dtype])
 
 

@@ -36,6 +36,39 @@ template <axis A, class T> inline quat<T> elemental(T angle) {
   else return make_quat(T(0), T(0), s, c);
 }
 
+// sin and cos of a half angle |h| <= π/2 (the half of |angle| <= π) as the quarter-turn
+// series in h² (elementary.hpp: within 0.75 eps of sin h / h and 0.45 eps of cos h,
+// absolute, as a unit quaternion's components are measured): no call, no range
+// reduction. h² is not formed below the series' rounding (tiny_root): no underflow
+// flag, and the same sums.
+template <class T> inline std::pair<T, T> quarter_turn_sin_cos(T h) {
+  const T h2 = h * zero_unless(!magnitude_below(h, tiny_root<T>), h);
+  return {h * sinc_of_square(h2), cos_of_square(h2)};
+}
+
+// The product e_A(s1, c1) e_B(s2, c2) of two elemental rotations about different axes,
+// [s1 c2 e_A + c1 s2 e_B + s1 s2 (e_A × e_B), c1 c2] with e_A × e_B = ±e_C: the 4
+// products that are not zero, where a Hamilton product forms 16.
+template <int A, int B, class T> inline quat<T> elemental_product(T s1, T c1, T s2, T c2) {
+  static_assert(A != B);
+  constexpr int C = 3 - A - B;
+  constexpr T sign = (B - A + 3) % 3 == 1 ? T(1) : T(-1);  // e_A × e_B = sign e_C
+  T v[3];
+  v[A] = s1 * c2, v[B] = c1 * s2, v[C] = sign * (s1 * s2);
+  return make_quat(v[0], v[1], v[2], c1 * c2);
+}
+
+// e_D(s, c) q written out: [c v + s w e_D + s e_D × v, c w − s v_D], 8 multiplies where
+// a Hamilton product forms 16.
+template <int D, class T> inline quat<T> elemental_times(T s, T c, quat<T> q) {
+  constexpr int D1 = (D + 1) % 3, D2 = (D + 2) % 3;  // (e_D × v)_D1 = −v_D2, (e_D × v)_D2 = v_D1
+  const T v[3] = {q.x, q.y, q.z};
+  T out[3];
+  out[D] = c * v[D] + s * q.w;
+  out[D1] = c * v[D1] - s * v[D2], out[D2] = c * v[D2] + s * v[D1];
+  return make_quat(out[0], out[1], out[2], c * q.w - s * v[D]);
+}
+
 // Below this ratio |(c, d)| / |(a, b)| (or its inverse) the middle rotation is at its
 // singular value to within rounding: a quaternion built at the lock (from_euler of
 // ±π/2, or SciPy's) shows a ratio under 1 ulp, from the rounding of c and d alone.
@@ -154,5 +187,34 @@ template <class T, axis A1, axis A2, axis A3, frame F> inline vec3<T> to_euler(q
     return vec3<T>(e.z, e.y, e.x);
   }
 }
+
+// The ufunc's kernel of from_euler, with a fast path (loops/adapters.hpp) for angles
+// within a half turn, |angle| <= π, where nearly every call's are: the half angles'
+// sin and cos as series (quarter_turn_sin_cos) and the two products written out (the
+// same products as from_euler's, less the zero terms), no call. apply takes the same
+// formula there (on zero angles elsewhere, which raise no flag), so an element's bits
+// do not depend on its neighbours; elsewhere from_euler.
+template <class T, axis A1, axis A2, axis A3, frame F> struct from_euler_kernel {
+  static bool on_fast_path(vec3<T> angles) {  // magnitude bits: no flag, and NaN fails
+    const auto bound = magnitude_bits(pi_v<T>);
+    return (magnitude_bits(angles.x) <= bound) & (magnitude_bits(angles.y) <= bound) &
+           (magnitude_bits(angles.z) <= bound);
+  }
+  static quat<T> fast(vec3<T> angles) {
+    constexpr int i = static_cast<int>(A1), j = static_cast<int>(A2), k = static_cast<int>(A3);
+    const auto [s1, c1] = euler_detail::quarter_turn_sin_cos(T(0.5) * angles.x);
+    const auto [s2, c2] = euler_detail::quarter_turn_sin_cos(T(0.5) * angles.y);
+    const auto [s3, c3] = euler_detail::quarter_turn_sin_cos(T(0.5) * angles.z);
+    using euler_detail::elemental_product, euler_detail::elemental_times;
+    if constexpr (F == frame::extrinsic)  // e3 (e2 e1)
+      return nonnegative_w(elemental_times<k>(s3, c3, elemental_product<j, i>(s2, c2, s1, c1)));
+    else  // e1 (e2 e3)
+      return nonnegative_w(elemental_times<i>(s1, c1, elemental_product<j, k>(s2, c2, s3, c3)));
+  }
+  static quat<T> apply(vec3<T> angles) {
+    const bool on = on_fast_path(angles);
+    return select(on, fast(select(on, angles, vec3<T>(T(0)))), from_euler<T, A1, A2, A3, F>(angles));
+  }
+};
 
 }  // namespace quatkit

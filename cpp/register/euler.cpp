@@ -12,10 +12,13 @@ namespace quatkit::registry {
 // compile time. QK_EULER(a, b, c, A, B, C) gives the four rows of sequence abc / ABC.
 #define QK_EULER_KERNEL(kernel, T, a, b, c, fr) \
   &quatkit::kernel<T, quatkit::axis::a, quatkit::axis::b, quatkit::axis::c, quatkit::frame::fr>
+// from_euler's rows take its kernel type (with the fast path of euler.hpp).
+#define QK_FROM_EULER_KERNEL(T, a, b, c, fr) \
+  quatkit::from_euler_kernel<T, quatkit::axis::a, quatkit::axis::b, quatkit::axis::c, quatkit::frame::fr>
 #define QK_EULER_FRAME(a, b, c, fr, spelled)                                                                   \
-  QK_NAMED_ROW("from_euler_" #a #b #c "_" #fr, QK_EULER_KERNEL(from_euler, float, a, b, c, fr),                \
-               QK_EULER_KERNEL(from_euler, double, a, b, c, fr), "angles",                                     \
-               "Unit quaternions (w >= 0) of Euler angles (radians) in sequence '" spelled "' (" #fr ")."),    \
+  row<QK_FROM_EULER_KERNEL(float, a, b, c, fr), QK_FROM_EULER_KERNEL(double, a, b, c, fr)>(                    \
+      "from_euler_" #a #b #c "_" #fr, "angles",                                                                \
+      "Unit quaternions (w >= 0) of Euler angles (radians) in sequence '" spelled "' (" #fr ")."),           \
       QK_NAMED_ROW("to_euler_" #a #b #c "_" #fr, QK_EULER_KERNEL(to_euler, float, a, b, c, fr),                \
                    QK_EULER_KERNEL(to_euler, double, a, b, c, fr), "q",                                        \
                    "Euler angles (radians) in sequence '" spelled "' (" #fr ") of quaternions; third angle 0 " \
