@@ -1,4 +1,4 @@
-"""Benchmark cases of interpolation: elementwise slerp and squad, and keyframe tracks
+"""Benchmark cases of interpolation: elementwise slerp, nlerp and squad, and keyframe tracks
 (N queries into K = N/10 keys, through the raw track ufuncs).
 
 Each case sits beside its pure-NumPy baseline, written for clarity, the way a careful
@@ -74,6 +74,34 @@ class ElementwiseSlerp(Case):
     unit_baseline = staticmethod(slerp_lean)
     peers = (scipy_peer(_scipy_slerp)
              + npq_peer(lambda p, q, t: np.slerp_vectorized(p, q, t), quaternion_args=(0, 1)))
+
+    def inputs(self, s):
+        return s.quaternions(0), s.quaternions(1), s.uniform(0, 1)
+
+
+def nlerp(p, q, t):
+    """Normalized lerp on the shorter arc: inputs normalized, q negated where p·q < 0,
+    then normalize((1 − t) p + t q)."""
+    p, q = normalize(p), normalize(q)
+    q = np.where(vdot(p, q) < 0, -q, q)
+    t = np.asarray(t)[..., None]
+    return normalize((1 - t) * p + t * q)
+
+
+def nlerp_lean(p, q, t):
+    """Nlerp for unit p and q: q negated where p·q < 0, the lerp divided by its length."""
+    q = q * np.sign(np.sum(p * q, axis=-1, keepdims=True))
+    t = np.asarray(t)[..., None]
+    r = (1 - t) * p + t * q
+    return r / np.sqrt(np.sum(r * r, axis=-1, keepdims=True))
+
+
+class ElementwiseNlerp(Case):
+    # Neither SciPy nor numpy-quaternion has a normalized lerp: no peers.
+    name = kernel = "nlerp"
+    target = "transcendental"
+    baseline = staticmethod(nlerp)
+    unit_baseline = staticmethod(nlerp_lean)
 
     def inputs(self, s):
         return s.quaternions(0), s.quaternions(1), s.uniform(0, 1)

@@ -406,6 +406,31 @@ def test_a_batch_of_tracks_gives_each_query_what_it_gives_alone(rng, kernel, dty
     np.testing.assert_array_equal(strided, together)
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("method", ["slerp", "nlerp", "squad"])
+def test_a_shared_track_gives_the_segment_function_of_each_query(rng, method, dtype):
+    # Each query of a track is the elementwise function on its segment's keys (and
+    # control points) at its local time u = (t − times[i]) / (times[i + 1] − times[i]),
+    # bit for bit, fast path or not: np.searchsorted finds the segment here.
+    from quatkit import ufuncs
+
+    k = 2000
+    times = np.cumsum(rng.uniform(0.5, 1.5, k)).astype(dtype)
+    keys = continuous(unit_quats(rng, k)).astype(dtype)
+    controls = (continuous(unit_quats(rng, k)).astype(dtype),) if method == "squad" else ()
+    t = (times[0] + rng.uniform(0, 1, 50_000) * (times[-1] - times[0])).astype(dtype)
+    t = t[(t > times[0]) & (t < times[-1])]
+    got = getattr(ufuncs, f"track_{method}")(times, keys, *controls, t)
+    i = np.searchsorted(times, t, side="right") - 1
+    u = (t - times[i]) / (times[i + 1] - times[i])
+    if method == "squad":
+        (c,) = controls
+        expected = qk.squad(keys[i], c[i], c[i + 1], keys[i + 1], u)
+    else:
+        expected = getattr(qk, method)(keys[i], keys[i + 1], u)
+    np.testing.assert_array_equal(got, expected)
+
+
 # A track shared by many queries (its times broadcast over them, as interpolate calls
 # the ufunc) is searched through a table of buckets built for the call
 # (loops/track.hpp); a track given once per query (an outer stride) never is. These

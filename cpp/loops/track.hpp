@@ -61,12 +61,14 @@ template <class T> struct table_search {
 
   // For t in [t0, times[n − 1]], where the product stays within rounding of B.
   index_t bucket_of(T t) const { return std::min(index_t((t - t0) * scale), buckets); }
+  // bucket_of(t) for a t strictly inside the track, 0 for any other (NaN included).
+  index_t bucket_inside(T t, T last) const { return std::isgreater(t, t0) && std::isless(t, last) ? bucket_of(t) : 0; }
 
-  // The segment of a t with times[0] < t < times[n − 1].
-  index_t find(const sequence<T>& times, T t) const {
-    const index_t b = bucket_of(t);
+  // The segment of a t with times[0] < t < times[n − 1], in bucket b = bucket_of(t).
+  index_t find_in(const sequence<T>& times, T t, index_t b) const {
     return find_segment_between(times, t, first[b], first[b + 1]);
   }
+  index_t find(const sequence<T>& times, T t) const { return find_in(times, t, bucket_of(t)); }
 };
 
 template <class T> class segment_table {
@@ -227,7 +229,29 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
       local[j] = at[j].u;
     };
     if constexpr (Search::apart) {
-      for (index_t j = 0; j < m; ++j) locate_one(j);
+      // One track shared by the block's queries (steps[0] == 0), read from memory in
+      // dependent steps: the table entry of each query's bucket, then the times of its
+      // bracket, then the keys of its segment. Each pass prefetches what the next one
+      // reads, so the block's cache misses overlap instead of following one another.
+      const sequence<T> times(args[0], n, steps[nargs], nullptr);
+      const T last = times[n - 1];
+      index_t bucket[block];
+      for (index_t j = 0; j < m; ++j) {
+        bucket[j] = search.bucket_inside(get<T>(t_at + j * steps[t_arg]), last);
+        __builtin_prefetch(search.first + bucket[j]);
+      }
+      for (index_t j = 0; j < m; ++j) __builtin_prefetch(times.address(search.first[bucket[j]]));
+      for (index_t j = 0; j < m; ++j) {
+        at[j] = locate(times, n, get<T>(t_at + j * steps[t_arg]), [&](T t) { return search.find_in(times, t, bucket[j]); });
+        if (at[j].place != track_place::segment) continue;
+        const index_t i = at[j].i;
+        const sequence<quat<T>> keys = keys_of(args, k0 + j, n, steps, 1, keys_core);
+        __builtin_prefetch(keys.address(i)), __builtin_prefetch(keys.address(i + 1));
+        if constexpr (Squad) {
+          const sequence<quat<T>> controls = keys_of(args, k0 + j, n, steps, 2, controls_core);
+          __builtin_prefetch(controls.address(i)), __builtin_prefetch(controls.address(i + 1));
+        }
+      }
       for (index_t j = 0; j < m; ++j) gather(j);
     } else {
       for (index_t j = 0; j < m; ++j) locate_one(j), gather(j);

@@ -99,31 +99,93 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp(quat<T> p, quat<T> q, T t
   return nan_if(nan, slerp_unit_unflipped(p, beside(p, normalize(q)), t));
 }
 
-// Slerp on the shorter arc for t in [0, 1] and quaternions of moderate size (no
-// rescaling, no NaN), with no vector math call: the reference text's
+// The local times of a slerp at t in [0, 1] for short_arc_direction: t, u = 1 − t, and
+// their squares, which are not formed below their rounding in the series (tiny_root):
+// the same bits, no underflow flag.
+template <class T> struct arc_time {
+  T t, u, tt, uu;
+};
+template <class T> QUATKIT_ALWAYS_INLINE arc_time<T> arc_time_of(T t) {
+  const T u = T(1) - t;
+  return {t, u, t * zero_unless(!magnitude_below(t, tiny_root<T>), t), u * zero_unless(!magnitude_below(u, tiny_root<T>), u)};
+}
+
+// Slerp(p, q; t) up to a positive factor, for p and q of one length with p·q >= 0 (so
+// Ω <= π/2) and t in [0, 1], with no vector math call: the reference text's
 //   Slerp(p, q; t) = p sin((1 − t)Ω) / sin Ω + q sin(tΩ) / sin Ω
-// written as a p + b q with a = (1 − t) S((1 − t)² Ω²) / S(Ω²), b = t S(t² Ω²) / S(Ω²),
-// S(x) = sin(√x) / √x (sinc_of_square: Ω ≤ π/2 on the shorter arc, so every argument
-// is within its quarter-turn reach). Ω² itself comes without a square root: with
-// d = |q − p| = 2 sin(Ω/2) and s = |q + p| = 2 cos(Ω/2), z² = d² / s² = tan²(Ω/2) is in
-// [0, 1] and Ω/2 = atan z = z atan_of_root_over_root(z²), so Ω² = 4 z² A(z²)².
-// Symmetric in (p, t) and (q, 1 − t); t = 0 gives p and t = 1 gives q before the final
-// renormalize. 3 square roots, 4 divisions, one fitted polynomial and three series.
-// t² and (1 − t)² are not formed below their rounding in the series (tiny_root): the
-// same bits, no underflow flag.
-template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp_short_arc(quat<T> p, quat<T> q, T t) {
-  p = p * (T(1) / std::sqrt(norm_of(p)));
-  q = beside(p, q * (T(1) / std::sqrt(norm_of(q))));
-  const T z2 = norm_of(q - p) / norm_of(q + p);  // s² >= 2 on the shorter arc
+// times sin Ω / Ω (in [2/π, 1]), that is (1 − t) S((1 − t)² Ω²) p + t S(t² Ω²) q with
+// S(x) = sin(√x) / √x (sinc_of_square: every argument is within its quarter-turn reach).
+// Ω² itself comes without a square root: with d = |q − p| = 2 sin(Ω/2) |p| and
+// s = |q + p| = 2 cos(Ω/2) |p|, z² = d² / s² = tan²(Ω/2) is in [0, 1] and
+// Ω/2 = atan z = z atan_of_root_over_root(z²), so Ω² = 4 z² A(z²)². Symmetric in (p, t)
+// and (q, 1 − t); t = 0 gives S(Ω²) p and t = 1 gives S(Ω²) q. One division, one fitted
+// polynomial and two series.
+template <class T> QUATKIT_ALWAYS_INLINE quat<T> short_arc_direction(quat<T> p, quat<T> q, const arc_time<T>& at) {
+  const T z2 = norm_of(q - p) / norm_of(q + p);  // s² >= 2 |p|² on the shorter arc
   const T half = atan_of_root_over_root(z2);
   const T omega2 = T(4) * z2 * (half * half);
-  const T u = T(1) - t;
-  const T tt = t * zero_unless(!magnitude_below(t, tiny_root<T>), t);
-  const T uu = u * zero_unless(!magnitude_below(u, tiny_root<T>), u);
-  const T inverse = T(1) / sinc_of_square(omega2);
-  const T a = u * sinc_of_square(zero_below_rounding(uu * omega2)) * inverse;
-  const T b = t * sinc_of_square(zero_below_rounding(tt * omega2)) * inverse;
-  return renormalize(p * a + q * b);
+  return p * (at.u * sinc_of_square(zero_below_rounding(at.uu * omega2))) +
+         q * (at.t * sinc_of_square(zero_below_rounding(at.tt * omega2)));
+}
+
+// q rescaled to p's length, q |p| / |q|, for p and q of moderate size (moderate_size:
+// the ratio of their norms stays finite and normal).
+template <class T> QUATKIT_ALWAYS_INLINE quat<T> to_length_of(quat<T> p, quat<T> q) {
+  return q * std::sqrt(norm_of(p) / norm_of(q));
+}
+
+// Slerp*(p, q; t) up to a positive factor, for p and q of one length L on any arc
+// Ω in [0, π] (no flip) and t in [0, 1], with no vector math call. With h = Ω/2 and
+// e = q + p, of length 2L cos h, the reference text's sin((1 − t)Ω) p + sin(tΩ) q is
+//   (sin((1 − t)Ω) − sin(tΩ)) p + sin(tΩ) e = 2 cos h (sin((1 − 2t)h) p + L sin(2th) ê),
+// ê = e / |e|, and with sin x = x S(x²), sin 2x = 2x S(x²) C(x²) (sinc_of_square,
+// cos_of_square: |(1 − 2t)h| and th are at most a quarter turn) it is, up to the
+// factor 2h cos h, (1 − 2t) S((1 − 2t)² h²) p + 2t S(t² h²) C(t² h²) L ê. No division
+// by sin Ω: stable up to q = −p, where ê is undefined and is taken as p ⊗ [0, 0, 1, 0]
+// (tangent_towards' choice). h = atan2(|q − p|, |q + p|) from the smaller over the
+// larger of the two squared lengths w (atan_of_root_over_root): h² = w A(w)² on the near
+// side, (π/2 − √w A(w))² past a quarter turn. Two divisions, two square roots, one
+// fitted polynomial and three series.
+template <class T> QUATKIT_ALWAYS_INLINE quat<T> arc_direction(quat<T> p, quat<T> q, const arc_time<T>& at) {
+  const quat<T> e = q + p;
+  const T d2 = norm_of(q - p), s2 = norm_of(e);
+  const bool near = less_equal(d2, s2);
+  const T w = select(near, d2, s2) / select(near, s2, d2);  // the larger is >= 2 L² > 0
+  const T a = atan_of_root_over_root(w);
+  const T far_half = pi_v<T> / T(2) - std::sqrt(w) * a;
+  const T h2 = select(near, w * (a * a), far_half * far_half);
+  const quat<T> tangent = select(max_abs_bits(e) == 0, p * make_quat<T>(0, 0, 1, 0), safe_direction(e));
+  const T v = T(1) - T(2) * at.t;
+  const T vv = v * zero_unless(!magnitude_below(v, tiny_root<T>), v);
+  const T th2 = zero_below_rounding(at.tt * h2);
+  return p * (v * sinc_of_square(zero_below_rounding(vv * h2))) +
+         to_length_of(p, tangent) * (T(2) * at.t * sinc_of_square(th2) * cos_of_square(th2));
+}
+
+// Slerp on the shorter arc for t in [0, 1] and quaternions of moderate size (no
+// rescaling, no NaN), with no vector math call: short_arc_direction on p and on q
+// rescaled to p's length, q negated when p·q < 0, renormalized. 2 square roots,
+// 3 divisions, one fitted polynomial and two series.
+template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp_short_arc(quat<T> p, quat<T> q, T t) {
+  return renormalize(short_arc_direction(p, beside(p, to_length_of(p, q)), arc_time_of(t)));
+}
+
+// t in [+0, 1], on the bits (no flag; NaN and −0 fail).
+template <class T> QUATKIT_ALWAYS_INLINE bool in_unit_interval(T t) {
+  using U = typename float_bits<T>::uint;
+  U t_bits;
+  std::memcpy(&t_bits, &t, sizeof(T));
+  constexpr U one_bits = U(float_bits<T>::exponent_mask >> 1) << float_bits<T>::mantissa;
+  return (t_bits >= 0) & (t_bits <= one_bits);
+}
+
+// Whether p and q are finite and nonzero (max_abs_bits of each): what safe_direction
+// needs to give a direction.
+template <class T> QUATKIT_ALWAYS_INLINE bool finite_nonzero(quat<T> p) {
+  using B = float_bits<T>;
+  constexpr typename B::uint infinite = B::exponent_mask << B::mantissa;
+  const auto bits = max_abs_bits(p);
+  return (bits != 0) & (bits < infinite);
 }
 
 // The ufunc's kernel: slerp, with a fast path (loops/adapters.hpp) for what nearly
@@ -135,22 +197,12 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp_short_arc(quat<T> p, quat
 // p, q of any scale; slerp's full kernel elsewhere. (The short-arc formula is
 // evaluated on placeholder inputs where it is not taken, so that it raises no flag.)
 template <class T> struct slerp_kernel {
-  static bool unit_interval(T t) {
-    using U = typename float_bits<T>::uint;
-    U t_bits;
-    std::memcpy(&t_bits, &t, sizeof(T));
-    constexpr U one_bits = U(float_bits<T>::exponent_mask >> 1) << float_bits<T>::mantissa;
-    return (t_bits >= 0) & (t_bits <= one_bits);
-  }
   static bool on_fast_path(quat<T> p, quat<T> q, T t) {
-    return moderate_size<T>(max_abs_bits(p)) & moderate_size<T>(max_abs_bits(q)) & unit_interval(t);
+    return moderate_size<T>(max_abs_bits(p)) & moderate_size<T>(max_abs_bits(q)) & in_unit_interval(t);
   }
   static quat<T> fast(quat<T> p, quat<T> q, T t) { return slerp_short_arc(p, q, t); }
   static quat<T> apply(quat<T> p, quat<T> q, T t) {
-    using B = float_bits<T>;
-    constexpr typename B::uint infinite = B::exponent_mask << B::mantissa;
-    const auto p_bits = max_abs_bits(p), q_bits = max_abs_bits(q);
-    const bool on = (p_bits != 0) & (p_bits < infinite) & (q_bits != 0) & (q_bits < infinite) & unit_interval(t);
+    const bool on = finite_nonzero(p) & finite_nonzero(q) & in_unit_interval(t);
     const quat<T> one = identity_quat<T>();
     const quat<T> short_arc = slerp_short_arc(select(on, safe_direction(p), one), select(on, safe_direction(q), one),
                                               zero_unless(on, t));
@@ -182,6 +234,34 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> nlerp(quat<T> p, quat<T> q, T t
   return nan_if(nan, renormalize(p * (T(1) - t) + beside(p, normalize(q)) * t));
 }
 
+// Nlerp for t in [0, 1] and p, q of moderate size (no rescaling, no NaN): the same
+// normalize((1 − t) p̂ + t q̂) on the shorter arc with one normalization instead of
+// three, as the direction of (1 − t) p + t q |p| / |q| (to_length_of), q negated when p·q < 0.
+// Its length is at least |p| / √2 (the two weights are >= 0 and p·q >= 0), so the
+// final rescaling never meets zero. 2 square roots, 2 divisions.
+template <class T> QUATKIT_ALWAYS_INLINE quat<T> nlerp_short_arc(quat<T> p, quat<T> q, T t) {
+  return renormalize(p * (T(1) - t) + beside(p, to_length_of(p, q)) * t);
+}
+
+// The ufunc's kernel: nlerp, with a fast path (loops/adapters.hpp) for t in [+0, 1] and
+// p, q of moderate size, there nlerp_short_arc. nlerp_short_arc is exactly invariant
+// under power-of-two scalings of p or q, so apply takes it on p and q rescaled
+// (safe_direction) wherever t is in [+0, 1] and both are finite and nonzero, the fast
+// path's bits there and for p, q of any scale; nlerp's full kernel elsewhere.
+template <class T> struct nlerp_kernel {
+  static bool on_fast_path(quat<T> p, quat<T> q, T t) {
+    return moderate_size<T>(max_abs_bits(p)) & moderate_size<T>(max_abs_bits(q)) & in_unit_interval(t);
+  }
+  static quat<T> fast(quat<T> p, quat<T> q, T t) { return nlerp_short_arc(p, q, t); }
+  static quat<T> apply(quat<T> p, quat<T> q, T t) {
+    const bool on = finite_nonzero(p) & finite_nonzero(q) & in_unit_interval(t);
+    const quat<T> one = identity_quat<T>();
+    const quat<T> short_arc = nlerp_short_arc(select(on, safe_direction(p), one), select(on, safe_direction(q), one),
+                                              zero_unless(on, t));
+    return select(on, short_arc, nlerp(p, q, t));
+  }
+};
+
 // The reference text's Squad with Shoemake's non-flipping slerp*:
 //   squad(q1, a1, b2, q2; t) = slerp*(slerp*(q1, q2; t), slerp*(a1, b2; t); 2t(1 − t)).
 // Three slerps; the keys' hemispheres are the caller's (a track makes them consistent).
@@ -191,6 +271,48 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> squad(quat<T> q1, quat<T> a1, q
   const quat<T> inner = slerp_unit_unflipped(normalize(a1), normalize(b2), t);
   return nan_if(nan, slerp_unit_unflipped(outer, inner, T(2) * t * (T(1) - t)));
 }
+
+// Squad on keys and control points of moderate size, q1·q2 >= 0 and t in [0, 1], with
+// no vector math call: the three slerps* of squad, each second operand rescaled to its
+// first's length (to_length_of), the keys' arc (a quarter turn at most) through
+// short_arc_direction and the two others, which may be longer (control points of a
+// fast-turning track, and so the points between them), through arc_direction. No
+// operand is normalized (each arc needs only its two lengths equal), the two first
+// arcs share their local times, and only the result is rescaled. 8 square roots,
+// 9 divisions, three fitted polynomials and eight series.
+template <class T> QUATKIT_ALWAYS_INLINE quat<T> squad_arcs(quat<T> q1, quat<T> a1, quat<T> b2, quat<T> q2, T t) {
+  const arc_time<T> at = arc_time_of(t);
+  const quat<T> outer = short_arc_direction(q1, to_length_of(q1, q2), at);
+  const quat<T> inner = arc_direction(a1, to_length_of(a1, b2), at);
+  return renormalize(arc_direction(outer, to_length_of(outer, inner), arc_time_of(T(2) * t * (T(1) - t))));
+}
+
+// The ufunc's kernel: squad, with a fast path (loops/adapters.hpp) for keys on one
+// hemisphere (q1·q2 >= 0, as on a track), t in [+0, 1] and operands of moderate size,
+// there squad_arcs. As for slerp_kernel, squad_arcs is exactly invariant under
+// power-of-two scalings of its operands, and the sign of q1·q2 is taken on the keys
+// scaled to [1, 4) (safe_direction) on both paths, so apply, which takes squad_arcs on
+// the scaled operands wherever t is in [+0, 1], all are finite and nonzero and
+// q1·q2 >= 0, gives the fast path's bits there and for operands of any scale; squad
+// elsewhere.
+template <class T> struct squad_kernel {
+  static bool same_side(quat<T> q1, quat<T> q2) { return !negative(glm::dot(safe_direction(q1), safe_direction(q2))); }
+  static bool on_fast_path(quat<T> q1, quat<T> a1, quat<T> b2, quat<T> q2, T t) {
+    return moderate_size<T>(max_abs_bits(q1)) & moderate_size<T>(max_abs_bits(a1)) &
+           moderate_size<T>(max_abs_bits(b2)) & moderate_size<T>(max_abs_bits(q2)) & in_unit_interval(t) &
+           same_side(q1, q2);
+  }
+  static quat<T> fast(quat<T> q1, quat<T> a1, quat<T> b2, quat<T> q2, T t) { return squad_arcs(q1, a1, b2, q2, t); }
+  static quat<T> apply(quat<T> q1, quat<T> a1, quat<T> b2, quat<T> q2, T t) {
+    const bool on = finite_nonzero(q1) & finite_nonzero(a1) & finite_nonzero(b2) & finite_nonzero(q2) &
+                    in_unit_interval(t) & same_side(q1, q2);
+    const quat<T> one = identity_quat<T>();
+    const quat<T> arcs = squad_arcs(select(on, safe_direction(q1), one), select(on, safe_direction(a1), one),
+                                    select(on, safe_direction(b2), one), select(on, safe_direction(q2), one),
+                                    zero_unless(on, t));
+    return select(on, arcs, squad(q1, a1, b2, q2, t));
+  }
+};
 
 // Shoemake's intermediate point for the key cur between prev and next:
 //   a = cur ⊗ exp(−(log(cur⁻¹ ⊗ next) + log(cur⁻¹ ⊗ prev)) / 4),

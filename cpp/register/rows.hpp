@@ -84,16 +84,17 @@ ufunc_row bones_row(const char* name, const char* arguments, const char* doc) {
 // and a query time, evaluated a block of queries at a time through the segment
 // kernel's vectorised loop (loops/track.hpp); a query held at an end of the track gives
 // the normalized key it holds.
-template <auto SegmentF, auto SegmentD, bool Squad>
+// The segment kernel is the segment ufunc's own (segment_kernel<T>, fast path and all),
+// so that a query's result is that ufunc's for its keys and local time.
+template <class SegmentF, class SegmentD, bool Squad>
 ufunc_row track_row(const char* name, const char* arguments, const char* doc) {
-  using quatkit::loops::function_kernel;
   using quatkit::loops::track_gufunc;
-  return row_of<track_gufunc<function_kernel<SegmentF>, Squad, &quatkit::normalize<float>>,
-                track_gufunc<function_kernel<SegmentD>, Squad, &quatkit::normalize<double>>>(name, arguments, doc);
+  return row_of<track_gufunc<SegmentF, Squad, &quatkit::normalize<float>>,
+                track_gufunc<SegmentD, Squad, &quatkit::normalize<double>>>(name, arguments, doc);
 }
 
 #define QK_TRACK_ROW(segment, squad, arguments, doc) \
-  track_row<&quatkit::segment<float>, &quatkit::segment<double>, squad>("track_" #segment, arguments, doc)
+  track_row<quatkit::segment##_kernel<float>, quatkit::segment##_kernel<double>, squad>("track_" #segment, arguments, doc)
 
 // A keyframe track of poses "track_<segment>": times, rotation and translation keys and
 // a query time to a pose, through a pose segment kernel (loops/track.hpp).

@@ -1,9 +1,10 @@
 """Kernels with a fast path for the common part of their domain (loops/adapters.hpp).
 
 from_rotvec and from_axis_angle (angles short of a half turn: sin and cos as series)
-and to_rotvec and to_axis_angle (quaternions of moderate size: no rescaling), and slerp
-(t in [0, 1] and quaternions of moderate size: no vector math call) and power (rotations
-and |t| <= 1: the same) decide
+and to_rotvec and to_axis_angle (quaternions of moderate size: no rescaling), slerp
+(t in [0, 1] and quaternions of moderate size: no vector math call), squad (the same,
+with keys and controls on one hemisphere), nlerp (t in [0, 1] and moderate size: one
+normalization) and power (rotations and |t| <= 1: no vector math call) decide
 for 16 elements at once: all of them on the fast path, or the full kernel for the 16
 and the fast formula again for those that qualify. An element's result must
 therefore not depend on its neighbours, nor on which side of a path's bound it falls
@@ -310,3 +311,138 @@ def test_power_element_does_not_depend_on_its_group(dtype, rng):
     q, t = q.astype(dtype), t.astype(dtype)
     with np.errstate(invalid="ignore"):
         assert_same_bits(qk.power(q, t), each_alone(qk.power, q, t))
+
+
+def slerp_by_power(p, q, t):
+    """float64 NumPy slerp* of p and q as given (no flip), p ⊗ (p⁻¹ ⊗ q)^t: the arc
+    Ω = 2 atan2(|v|, w) of p⁻¹ ⊗ q = (v, w) and p ⊗ (v̂ sin(tΩ/2), cos(tΩ/2)), which
+    keeps its accuracy for tiny arcs and for nearly opposite p and q alike."""
+    p, q = ref.normalize(p), ref.normalize(q)
+    r = ref.multiply(ref.conjugate(p), q)
+    v, w = r[..., :3], r[..., 3:]
+    length = np.linalg.norm(v, axis=-1, keepdims=True)
+    half = np.arctan2(length, w) * np.asarray(t, np.float64)[..., None]
+    axis = v / np.where(length == 0, 1, length)
+    return ref.multiply(p, np.concatenate([axis * np.sin(half), np.cos(half)], axis=-1))
+
+
+def squad_by_powers(q1, a1, b2, q2, t):
+    t = np.asarray(t, np.float64)
+    outer, inner = slerp_by_power(q1, q2, t), slerp_by_power(a1, b2, t)
+    return slerp_by_power(outer, inner, 2 * t * (1 - t))
+
+
+def turned_by(rng, q, angle):
+    """q turned by `angle` (quaternion arc) towards a random direction perpendicular to it."""
+    v = rng.standard_normal(q.shape)
+    v -= q * np.sum(v * q, axis=-1, keepdims=True)
+    v /= np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.cos(angle)[:, None] * q + np.sin(angle)[:, None] * v
+
+
+def squad_on_one_side(rng, n, arc):
+    """n sets (q1, a1, b2, q2) with every pairwise dot product >= 0: q2 and the controls up
+    to `arc` (quaternion arc, rad, a sampler) from q1, rejected where a dot product is negative."""
+    sets = []
+    while sum(len(s[0]) for s in sets) < n:
+        q1 = unit_quats(rng, 4 * n)
+        q2, a1, b2 = (turned_by(rng, q1, arc(4 * n)) for _ in range(3))
+        keys = (q1, a1, b2, q2)
+        ok = np.all([np.sum(x * y, axis=-1) >= 0 for i, x in enumerate(keys) for y in keys[i + 1 :]], axis=0)
+        sets.append([k[ok] for k in keys])
+    return [np.concatenate([s[k] for s in sets])[:n] for k in range(4)]
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_squad_element_does_not_depend_on_its_group(dtype, rng):
+    tiny, huge = tiny_and_huge(dtype)
+    q1, a1, b2, q2 = squad_on_one_side(rng, 512, lambda n: rng.uniform(0, 0.7, n))
+    t = rng.uniform(0, 1, 512)
+    # off the fast path by t (extrapolation, NaN), by a scale, or by a control on the far side
+    rare_t = np.array([-0.5, 1.5, 1 + 1e-7, -0.0, np.nan, 0.3, 0.6, 0.9] * 2)
+    rare_scale = np.array([1, 1, 1, 1, 1, tiny, huge, 0, 1, 1, 1, 1, 1, np.inf, 1, tiny])
+    flip = np.array([1.0] * 8 + [-1.0] * 8)
+    places = rng.choice(512, 16, replace=False)
+    t[places] = rare_t
+    q1[places] *= rare_scale[:, None]
+    a1[places] *= flip[:, None]
+    args = [x.astype(dtype) for x in (q1, a1, b2, q2, t)]
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore", under="ignore"):
+        assert_same_bits(qk.squad(*args), each_alone(qk.squad, *args))
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_squad_on_the_fast_path_matches_the_reference_text(dtype, rng):
+    # keys and controls on one side, from nearly perpendicular pairs (the fast path's bound,
+    # a dot product of 0) to arcs of 1e-12 rad, t at and next to 0 and 1, any norms
+    wide = squad_on_one_side(rng, 600, lambda n: rng.uniform(0, np.pi / 2, n))
+    edge = squad_on_one_side(rng, 200, lambda n: np.pi / 2 - 10.0 ** rng.uniform(-9, -3, n))
+    near = squad_on_one_side(rng, 200, lambda n: 10.0 ** rng.uniform(-12, -3, n))
+    keys = [np.concatenate(k) for k in zip(wide, edge, near)]
+    tiny_t = 1e-200 if dtype == np.float64 else 1e-20  # t S(t² Ω²) and its products stay normal
+    t = np.concatenate([rng.uniform(0, 1, 700), np.resize([0.0, 1.0, 0.5, tiny_t, 1 - 1e-7, 1e-7], 300)])
+    keys = [k.astype(dtype) for k in keys]
+    t = t.astype(dtype)
+    scaled = [k * rng.uniform(0.5, 2, (1000, 1)).astype(dtype) for k in keys]
+    with np.errstate(all="raise"):  # no flag on the fast path, tiny t included
+        got = qk.squad(*scaled, t)
+    expected = squad_by_powers(*(k.astype(np.float64) for k in keys), t.astype(np.float64))
+    np.testing.assert_allclose(got, expected, rtol=0, atol=8 * np.finfo(dtype).eps)
+    # the endpoints are the keys
+    ends = np.isin(t, [0.0, 1.0])
+    np.testing.assert_allclose(got[ends], ref.normalize(np.where((t[ends] == 0)[:, None], keys[0][ends], keys[3][ends])),
+                               rtol=0, atol=2 * np.finfo(dtype).eps)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_squad_on_and_off_the_fast_path_agree_at_its_bound(dtype, rng):
+    # a control just across a dot product of 0 takes the full kernel: the two are within rounding
+    q1, q2 = unit_quats(rng, 400), None
+    q2 = turned_by(rng, q1, rng.uniform(0, 0.3, 400))
+    a1 = turned_by(rng, q1, np.pi / 2 - np.resize([1e-7, -1e-7], 400))
+    b2 = q2
+    t = rng.uniform(0, 1, 400)
+    args = [x.astype(dtype) for x in (q1, a1, b2, q2, t)]
+    expected = squad_by_powers(q1, a1, b2, q2, t)
+    np.testing.assert_allclose(qk.squad(*args), expected, rtol=0, atol=8 * np.finfo(dtype).eps)
+
+
+def nlerp_reference(p, q, t):
+    """float64 NumPy nlerp: normalize((1 − t) p̂ + t q̂), q̂ negated where p·q < 0."""
+    p, q = ref.normalize(p), ref.normalize(q)
+    q = np.where(np.sum(p * q, axis=-1, keepdims=True) < 0, -q, q)
+    return ref.normalize((1 - t[:, None]) * p + t[:, None] * q)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_nlerp_element_does_not_depend_on_its_group(dtype, rng):
+    tiny, huge = tiny_and_huge(dtype)
+    p, q = quats(rng, 512), quats(rng, 512)
+    t = rng.uniform(0, 1, 512)
+    rare_t = np.array([-0.5, 1.5, 1 + 1e-7, -0.0, np.nan, 0.3, 0.6, 0.9] * 2)
+    rare_scale = np.array([1, 1, 1, 1, 1, tiny, huge, 0, 1, 1, 1, 1, 1, np.inf, 1, tiny])
+    places = rng.choice(512, 16, replace=False)
+    t[places] = rare_t
+    q[places] *= rare_scale[:, None]
+    p, q, t = p.astype(dtype), q.astype(dtype), t.astype(dtype)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore", under="ignore"):
+        assert_same_bits(qk.nlerp(p, q, t), each_alone(qk.nlerp, p, q, t))
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_nlerp_on_the_fast_path_matches_the_normalized_lerp(dtype, rng):
+    # any norms within the fast path's moderate range, pairs from equal to opposite, t at the ends
+    tiny, huge = (2.0**-240, 2.0**240) if dtype == np.float64 else (2.0**-25, 2.0**25)
+    # nearly perpendicular pairs stay clear of the dtype's rounding of p·q (whose sign picks the arc)
+    margin = -9 if dtype == np.float64 else -5
+    p = unit_quats(rng, 1200)
+    q = np.concatenate([unit_quats(rng, 400), turned_by(rng, p[400:800], np.pi / 2 - 10.0 ** rng.uniform(margin, -3, 400)),
+                        -turned_by(rng, p[800:], 10.0 ** rng.uniform(-12, -3, 400))])
+    t = np.concatenate([rng.uniform(0, 1, 900), np.resize([0.0, 1.0, 0.5, 1e-30], 300)])
+    sp = np.exp(rng.uniform(np.log(tiny), np.log(huge), (1200, 1)))
+    sq = np.exp(rng.uniform(np.log(tiny), np.log(huge), (1200, 1)))
+    args = ((p * sp).astype(dtype), (q * sq).astype(dtype), t.astype(dtype))
+    with np.errstate(all="raise"):
+        got = qk.nlerp(*args)
+    expected = nlerp_reference(*(a.astype(np.float64) for a in args))
+    np.testing.assert_allclose(got, expected, rtol=0, atol=4 * np.finfo(dtype).eps)
