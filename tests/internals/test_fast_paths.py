@@ -407,6 +407,40 @@ def test_squad_on_and_off_the_fast_path_agree_at_its_bound(dtype, rng):
     np.testing.assert_allclose(qk.squad(*args), expected, rtol=0, atol=8 * np.finfo(dtype).eps)
 
 
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_squad_with_control_points_far_apart_matches_the_reference_text(dtype, rng):
+    # the control points' arc past a quarter turn, up to near a half turn (a fast-turning
+    # track): on the fast path still, whose second and third arcs take any length. Near a
+    # half turn the arc's own plane is ill-conditioned (|a1 + b2| is small, and the inputs'
+    # rounding moves it): the error allowed grows as 1 / (π − Ω).
+    n = 1000
+    q1 = unit_quats(rng, n)
+    q2 = turned_by(rng, q1, rng.uniform(0, 0.6, n))
+    omega = np.concatenate([rng.uniform(np.pi / 2, np.pi - 0.05, n - 100), np.pi - 10.0 ** rng.uniform(-3, -1.3, 100)])
+    a1 = turned_by(rng, q1, rng.uniform(0, 0.4, n))
+    b2 = turned_by(rng, a1, omega)
+    t = np.concatenate([rng.uniform(0, 1, n - 100), np.resize([0.0, 1.0, 0.5, 0.25], 100)])
+    args = [x.astype(dtype) for x in (q1 * 1.5, a1, b2 * 0.75, q2, t)]
+    with np.errstate(all="raise"):
+        got = qk.squad(*args)
+    expected = squad_by_powers(*(a.astype(np.float64) for a in args))
+    tolerance = 8 * np.finfo(dtype).eps / (np.pi - omega)
+    assert np.all(np.max(np.abs(got - expected), axis=-1) <= tolerance)
+
+
+def test_squad_with_opposite_control_points_turns_about_the_z_axis_of_the_first():
+    # a1 = −b2 exactly: no plane; slerp*(a1, −a1; t) is cos(tπ) a1 + sin(tπ) a1 ⊗ k, as
+    # the full kernel takes it, on the fast path as well (q1·q2 >= 0, t in [0, 1])
+    rng = np.random.default_rng(7)
+    q1 = unit_quats(rng, 64)
+    a1 = unit_quats(rng, 64)
+    t = rng.uniform(0, 1, 64)
+    k = np.array([0.0, 0.0, 1.0, 0.0])
+    inner = np.cos(t * np.pi)[:, None] * a1 + np.sin(t * np.pi)[:, None] * ref.multiply(a1, k)
+    expected = slerp_by_power(q1, inner, 2 * t * (1 - t))
+    np.testing.assert_allclose(qk.squad(q1, a1, -a1, q1, t), expected, rtol=0, atol=8 * np.finfo(np.float64).eps)
+
+
 def nlerp_reference(p, q, t):
     """float64 NumPy nlerp: normalize((1 − t) p̂ + t q̂), q̂ negated where p·q < 0."""
     p, q = ref.normalize(p), ref.normalize(q)
