@@ -139,8 +139,17 @@ template <class T> inline pose<T> sclerp(quat<T> q1, vec3<T> t1, quat<T> q2, vec
 // The robotics interpolation of poses: slerp of the rotations (the shorter arc, unit
 // result) and the translation moved linearly, t₁ (1 − s) + t₂ s (exact at s = 0 and 1).
 // The segment of interpolate_poses' "slerp" method.
+// Its rotation is slerp's own kernel (slerp_kernel: the fast path's bits where it holds),
+// so a pose track's rotations are the rotation track's, bit for bit.
 template <class T> inline pose<T> slerp_and_lerp(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) {
-  return whole_pose(slerp(q1, q2, s), t1 * (T(1) - s) + t2 * s);
+  return whole_pose(slerp_kernel<T>::apply(q1, q2, s), t1 * (T(1) - s) + t2 * s);
 }
+template <class T> struct slerp_and_lerp_kernel {
+  static bool on_fast_path(quat<T> q1, vec3<T>, quat<T> q2, vec3<T>, T s) { return slerp_kernel<T>::on_fast_path(q1, q2, s); }
+  static pose<T> fast(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) {
+    return whole_pose(slerp_kernel<T>::fast(q1, q2, s), t1 * (T(1) - s) + t2 * s);
+  }
+  static pose<T> apply(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) { return slerp_and_lerp(q1, t1, q2, t2, s); }
+};
 
 }  // namespace quatkit

@@ -98,16 +98,18 @@ ufunc_row track_row(const char* name, const char* arguments, const char* doc) {
 
 // A keyframe track of poses "track_<segment>": times, rotation and translation keys and
 // a query time to a pose, through a pose segment kernel (loops/track.hpp).
-template <auto SegmentF, auto SegmentD>
+template <class SegmentF, class SegmentD>
 ufunc_row pose_track_row(const char* name, const char* arguments, const char* doc) {
-  using quatkit::loops::function_kernel;
   using quatkit::loops::pose_track_gufunc;
-  return row_of<pose_track_gufunc<function_kernel<SegmentF>>, pose_track_gufunc<function_kernel<SegmentD>>>(name, arguments,
-                                                                                                          doc);
+  return row_of<pose_track_gufunc<SegmentF>, pose_track_gufunc<SegmentD>>(name, arguments, doc);
 }
 
-#define QK_POSE_TRACK_ROW(segment, arguments, doc) \
-  pose_track_row<&quatkit::segment<float>, &quatkit::segment<double>>("track_" #segment, arguments, doc)
+// A segment function template quatkit::segment<T>, or a kernel type quatkit::segment_kernel<T>.
+#define QK_POSE_TRACK_ROW(segment, arguments, doc)                                            \
+  pose_track_row<quatkit::loops::function_kernel<&quatkit::segment<float>>,                   \
+                 quatkit::loops::function_kernel<&quatkit::segment<double>>>("track_" #segment, arguments, doc)
+#define QK_POSE_KERNEL_TRACK_ROW(segment, arguments, doc) \
+  pose_track_row<quatkit::segment##_kernel<float>, quatkit::segment##_kernel<double>>("track_" #segment, arguments, doc)
 
 // A row for a kernel function template quatkit::name<T>.
 #define QK_ROW(kernel, arguments, doc)                                                 \
