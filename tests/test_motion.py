@@ -130,6 +130,119 @@ def test_integrate_path_scalar_dt_keeps_the_dtype(rng):
     assert qk.integrate_path(q0, omega, 0.1, out=out) is out
 
 
+def sequential_path(q0, omega, dt, frame):
+    """The recurrence state_i = exp(ω_i dt_i / 2) ⊗ state_{i−1} (or ⊗ on the right) in
+    float64 NumPy, one step at a time: the reference for integrate_path."""
+    q0, omega = np.asarray(q0, float), np.asarray(omega, float)
+    dt = np.broadcast_to(np.asarray(dt, float), omega.shape[:-1])
+    q = np.broadcast_to(q0, np.broadcast_shapes(q0.shape[:-1], omega.shape[:-2]) + (4,))
+    states = np.empty(q.shape[:-1] + omega.shape[-2:-1] + (4,))
+    for i in range(omega.shape[-2]):
+        step = exp_pure(omega[..., i, :] * dt[..., i, None] / 2)
+        q = multiply(step, q) if frame == "world" else multiply(q, step)
+        states[..., i, :] = q
+    return states
+
+
+def random_path_inputs(rng, paths, n, dtype, long_steps=False):
+    """q0 of norm 0.5 .. 2 (|q| is kept), ω and dt at random; long_steps: turns of up to
+    3 rad per step (past the series' reach, |ω dt| / 2 > π/4), else up to about 0.5."""
+    q0 = unit_quats(rng, paths) * rng.uniform(0.5, 2.0, (paths, 1))
+    scale = 30.0 if long_steps else 2.0
+    omega = rng.normal(size=(paths, n, 3)) * scale
+    dt = rng.uniform(0.0, 0.1, (paths, n))
+    return q0.astype(dtype), omega.astype(dtype), dt.astype(dtype)
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+@pytest.mark.parametrize("long_steps", [False, True], ids=["short-steps", "long-steps"])
+def test_integrate_path_follows_the_float64_recurrence_within_rounding_per_step(rng, dtype, frame, long_steps):
+    q0, omega, dt = random_path_inputs(rng, 37, 200, dtype, long_steps)
+    path = qk.integrate_path(q0, omega, dt, frame=frame)
+    assert path.dtype == dtype and path.shape == (37, 200, 4)
+    expected = sequential_path(q0, omega, dt, frame)
+    # each step's factor and product round: the error grows at most linearly with k
+    k = np.arange(1, 201)[None, :, None]
+    bound = 8 * k * np.finfo(dtype).eps * np.linalg.norm(q0, axis=-1)[:, None, None]
+    assert np.all(np.abs(path - expected) <= bound)
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+def test_integrate_path_at_constant_rates_is_the_closed_form_turn(dtype, frame):
+    # ω constant along each path: state k is exp(k ω dt / 2) ⊗ q0 (world) or q0 ⊗ it.
+    rng = np.random.default_rng(5)
+    q0, n = unit_quats(rng, 9), 500
+    omega = unit_vectors(rng, 9) * np.array([0.0, 1e-9, 1e-3, 0.1, 1, 3, 10, 60, 150])[:, None]
+    dt = 0.02
+    path = qk.integrate_path(q0.astype(dtype), np.repeat(omega[:, None], n, 1).astype(dtype), dtype(dt), frame=frame)
+    omega32 = omega.astype(dtype).astype(float)  # the rates as the kernel sees them
+    turns = exp_pure(omega32[:, None] * (float(dtype(dt)) * np.arange(1, n + 1))[None, :, None] / 2)
+    start = q0.astype(dtype).astype(float)[:, None]
+    expected = multiply(turns, start) if frame == "world" else multiply(start, turns)
+    # within 2 eps per step in units of max(1, |ω dt| / 2) (docs/accuracy.md)
+    units = np.maximum(1, np.linalg.norm(omega32, axis=-1) * float(dtype(dt)) / 2)[:, None, None]
+    k = np.arange(1, n + 1)[None, :, None]
+    assert np.all(np.abs(path - expected) <= 2 * k * units * np.finfo(dtype).eps)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 15, 16, 17, 31, 32, 33, 47, 100])
+def test_integrate_path_of_any_length_gives_each_path_what_it_gives_alone(rng, dtype, n):
+    # paths in groups of any size and steps in chunks of any length: a path's states are
+    # the same bits whatever else is computed with it
+    paths = 37
+    q0, omega, dt = random_path_inputs(rng, paths, n, dtype)
+    omega[5, n // 2] *= 40  # a long step in one path only
+    for frame in FRAMES:
+        together = qk.integrate_path(q0, omega, dt, frame=frame)
+        for p in (0, 3, 4, 5, 6, 31, 32, 36):
+            np.testing.assert_array_equal(qk.integrate_path(q0[p], omega[p], dt[p], frame=frame), together[p])
+        np.testing.assert_allclose(together, sequential_path(q0, omega, dt, frame), rtol=0, atol=8 * n * 2 * np.finfo(dtype).eps)
+
+
+def test_integrate_path_bits_do_not_depend_on_layout_or_on_a_shared_dt(rng, dtype):
+    q0, omega, dt = random_path_inputs(rng, 70, 40, dtype)
+    expected = qk.integrate_path(q0, omega, np.broadcast_to(dt[0], dt.shape).copy())
+    # one dt for every path, as a shared (n,) array or repeated per path
+    np.testing.assert_array_equal(qk.integrate_path(q0, omega, dt[0]), expected)
+    # ω in Fortran order, every other path of a larger array, and a strided output
+    np.testing.assert_array_equal(qk.integrate_path(q0, np.asfortranarray(omega), dt[0]), expected)
+    wide = np.zeros((140, 40, 3), dtype)
+    wide[::2] = omega
+    np.testing.assert_array_equal(qk.integrate_path(q0, wide[::2], dt[0]), expected)
+    out = np.zeros((70, 40, 8), dtype)[..., ::2]
+    qk.integrate_path(q0, omega, dt[0], out=out)
+    np.testing.assert_array_equal(out, expected)
+    # a scalar step is the same step along n
+    np.testing.assert_array_equal(qk.integrate_path(q0, omega, dtype(0.05)), qk.integrate_path(q0, omega, np.full(40, 0.05, dtype)))
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_integrate_path_bits_do_not_depend_on_the_thread_count(dtype, threads):
+    rng = np.random.default_rng(11)
+    q0, omega, dt = random_path_inputs(rng, 1500, 70, dtype)
+    before = qk.get_num_threads()
+    try:
+        qk.set_num_threads(1)
+        serial = qk.integrate_path(q0, omega, dt, frame="body")
+        qk.set_num_threads(threads)
+        split = qk.integrate_path(q0, omega, dt, frame="body")
+    finally:
+        qk.set_num_threads(before)
+    np.testing.assert_array_equal(split, serial)
+
+
+def test_integrate_path_with_an_infinite_rate_warns_and_spares_the_other_paths(rng):
+    q0, omega, dt = random_path_inputs(rng, 20, 33, np.float64)
+    alone = [qk.integrate_path(q0[p], omega[p], dt[p]) for p in range(20)]
+    omega[7, 20] = [np.inf, 0, 0]
+    with pytest.warns(RuntimeWarning, match="invalid value encountered in integrate_path"):
+        path = qk.integrate_path(q0, omega, dt)
+    assert np.all(np.isnan(path[7, 20:])) and not np.any(np.isnan(path[7, :20]))
+    np.testing.assert_array_equal(path[7, :20], alone[7][:20])
+    for p in set(range(20)) - {7}:
+        np.testing.assert_array_equal(path[p], alone[p])
+
+
 def test_frame_must_be_world_or_body():
     for function, args in [
         (qk.integrate, (qk.identity(), [0.0, 0, 1], 1.0)),

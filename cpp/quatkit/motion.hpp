@@ -49,18 +49,70 @@ template <class T> inline vec3<T> angular_velocity_body(quat<T> p, quat<T> q, T 
   return to_rotvec(conjugate(safe_direction(p)) * safe_direction(q)) / dt;
 }
 
+// The factor exp([h, 0]) of one step of a path, h = ω dt / 2 (integrate_path and its
+// loop, loops/path.hpp): for |h| < π/4 the Taylor series of sin(h)/h and cos h in |h|²
+// (elementary.hpp's eighth-turn reach and its bounds: no square root, division or call),
+// elsewhere exp_pure. `apply` is the exact loop's formula; `mixed` gives the
+// same bits without a branch (the vectorised loop's, where a block has steps of either
+// kind), and `series` alone where every step of a block is short (`short_step`).
+template <class T> struct path_factor {
+  // (π/4)² = 0.61685027..., rounded down.
+  static constexpr T max_square = T(0.6168502);
+  // Components below this have squares under the smallest normal number: left out of
+  // |h|², they cannot change it wherever the series see it (zero_below_rounding: |h|² of
+  // 2^-53, 2^-24 in float, or more), and forming them would raise the underflow flag.
+  static constexpr T negligible = T(std::is_same_v<T, float> ? 0x1p-63 : 0x1p-511);
+
+  // |h|² where every |h_i| < 1 (0 elsewhere, NaN included): no flag on any h.
+  static T square_of(vec3<T> h) {
+    const bool bounded = max_abs_bits(h) < magnitude_bits(T(1));
+    const auto part = [&](T c) { return zero_unless(bounded & !magnitude_below(c, negligible), c); };
+    const vec3<T> kept(part(h.x), part(h.y), part(h.z));
+    return zero_below_rounding(glm::dot(kept, kept));
+  }
+  // Whether h is short: |h_i| < 1 each and |h|² < max_square (compared as bits: no flag).
+  static bool short_step(vec3<T> h, T h2) {
+    return (max_abs_bits(h) < magnitude_bits(T(1))) & magnitude_below(h2, max_square);
+  }
+  static quat<T> series(vec3<T> h, T h2) {
+    return make_quat(h * sinc_of_square<T, series::reach::eighth_turn>(h2), cos_of_square<T, series::reach::eighth_turn>(h2));
+  }
+  static quat<T> apply(vec3<T> h) {
+    const T h2 = square_of(h);
+    return short_step(h, h2) ? series(h, h2) : exp_pure(h);
+  }
+  // Both formulas on placeholders that raise no flag (0 for the one not taken), selected.
+  static quat<T> mixed(vec3<T> h) {
+    const T h2 = square_of(h);
+    const bool on = short_step(h, h2);
+    const vec3<T> off(zero_unless(!on, h.x), zero_unless(!on, h.y), zero_unless(!on, h.z));
+    return select(on, series(h, zero_unless(on, h2)), exp_pure(off));
+  }
+};
+
 // The n states after each of n exact steps from q0, world frame: the sequential
-// recurrence states[i] = integrate(states[i − 1], omega[i], dt[i]).
-template <class T>
-inline void integrate_path(quat<T> q0, sequence<vec3<T>> omega, sequence<T> dt, sequence_out<quat<T>> states) {
+// recurrence states[i] = exp([h_i, 0]) ⊗ states[i − 1], h_i = omega[i] dt[i] / 2, with
+// the factor of path_factor (integrate's step to rounding). loops/path.hpp computes
+// many paths at once, each the same way bit for bit; this is its exact loop.
+template <class T, bool body>
+inline void integrate_path_in(quat<T> q0, sequence<vec3<T>> omega, sequence<T> dt, sequence_out<quat<T>> states) {
   quat<T> q = q0;
-  for (std::ptrdiff_t i = 0; i < states.size(); ++i) states.set(i, q = integrate(q, omega[i], dt[i]));
+  for (std::ptrdiff_t i = 0; i < states.size(); ++i) {
+    const quat<T> e = path_factor<T>::apply(omega[i] * (T(0.5) * dt[i]));
+    q = body ? q * e : e * q;
+    states.set(i, q);
+  }
 }
 
 template <class T>
+inline void integrate_path(quat<T> q0, sequence<vec3<T>> omega, sequence<T> dt, sequence_out<quat<T>> states) {
+  integrate_path_in<T, false>(q0, omega, dt, states);
+}
+
+// The same in the body frame: states[i] = states[i − 1] ⊗ exp([h_i, 0]).
+template <class T>
 inline void integrate_path_body(quat<T> q0, sequence<vec3<T>> omega, sequence<T> dt, sequence_out<quat<T>> states) {
-  quat<T> q = q0;
-  for (std::ptrdiff_t i = 0; i < states.size(); ++i) states.set(i, q = integrate_body(q, omega[i], dt[i]));
+  integrate_path_in<T, true>(q0, omega, dt, states);
 }
 
 // ------------------------------------------------- rotations from directions
