@@ -40,7 +40,7 @@ struct path_gufunc : sequence_signature<void (*)(quat<T>, sequence<vec3<T>>, seq
   // AVX2 vector instead (the lanes of an empty path cost as much as a path's). Steps per
   // chunk: the buffers fit in L1.
   static constexpr index_t lanes = 128 / sizeof(T), narrow_lanes = 32 / sizeof(T);
-  static constexpr index_t chunk = 16;
+  static constexpr index_t chunk = 16, prefetch_chunks = 4;
   static_assert(narrow_lanes % 4 == 0 && chunk % 4 == 0);
 
   // The ufunc's arguments: q0 (4), omega (n, 3), dt (n), states (n, 4); outer strides,
@@ -240,6 +240,12 @@ struct path_gufunc : sequence_signature<void (*)(quat<T>, sequence<vec3<T>>, seq
           const char* from[4];
           for (int i = 0; i < 4; ++i) from[i] = ops.args[1] + (p0 + g + i) * ops.outer[1] + k0 * ops.core[1];
           into_lanes<3>(h, g, from, 3 * chunk);
+          // The group reads as many streams as it has paths, more than the hardware
+          // prefetchers follow: each path's ω a few chunks ahead is asked for here.
+          if (k0 + (prefetch_chunks + 1) * chunk <= ops.n)
+            for (int i = 0; i < 4; ++i)
+              for (index_t b = 0; b < index_t(3 * chunk * sizeof(T)); b += 64)
+                __builtin_prefetch(from[i] + prefetch_chunks * chunk * ops.core[1] + b);
         }
       }
       for (index_t lane = g; lane < L; ++lane) {
