@@ -63,7 +63,9 @@ def test_from_mrp_of_huge_and_tiny_parameters_is_finite_and_quiet(dtype):
         expected = 2 * unit / np.sum(unit**2) / scale
         np.testing.assert_allclose(q[:3], expected, rtol=8 * eps(dtype), atol=0)
         assert q[3] == -1
-    for tiny in (float(fi.smallest_subnormal) * 5, float(fi.tiny), 1e-30 if dtype == np.float32 else 1e-300):
+    # (1e-20 and 4e-159: |p|² is subnormal, and its reciprocal would overflow)
+    for tiny in (float(fi.smallest_subnormal) * 5, float(fi.tiny), 1e-30 if dtype == np.float32 else 1e-300,
+                 1e-20 if dtype == np.float32 else 4e-159):
         p = np.array([tiny, 0.0, -tiny], dtype)
         with warnings.catch_warnings():
             warnings.simplefilter("error")

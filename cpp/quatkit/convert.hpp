@@ -383,9 +383,10 @@ template <class T> inline quat<T> from_mrp(vec3<T> p) {
   const vec3<T> pm = p * zero_unless(!big & !tiny, T(1));
   const T t2 = glm::dot(pm, pm);
   const T inverse = T(1) / (T(1) + t2);
-  // big: p / t² = 2^k u / |u|² with u = 2^k p, |u| in [1, 4√3)
+  // big: p / t² = 2^k u / |u|² with u = 2^k p, |u| in [1, 4√3) (elsewhere u = (1, 1, 1),
+  // so that |u|² neither underflows nor, through its reciprocal, overflows)
   const T k = select(big, direction_scale<T>(p), T(1));
-  const vec3<T> u = p * k;
+  const vec3<T> u = select(big, p * k, vec3<T>(T(1)));
   const T u2 = glm::dot(u, u);
   const vec3<T> shadow = u * (k / patched(u2));
   const vec3<T> x = select(big, shadow, select(tiny, p, pm * inverse)) * T(2);
