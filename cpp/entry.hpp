@@ -18,7 +18,9 @@
 // exact ndarrays (or Python lists and tuples, converted as numpy converts them) that
 // select one of the ufunc's all-float32 or all-float64 loops without a cast, the result
 // is allocated here and the loop numpy would run is called on it, with the arguments
-// numpy would give it. Any call it cannot take goes to the ufunc as above.
+// numpy would give it. Any call it cannot take goes to the ufunc as above; for an entry
+// point made `cores_only` (a function that is its ufunc on inputs without loop
+// dimensions alone), to the function.
 #pragma once
 
 #include <Python.h>
@@ -47,6 +49,10 @@ struct object {
   vectorcallfunc vectorcall;
   PyObject* weak_references;
   int loops[2];  // the ufunc's loop over float32 and over float64 operands alone; -1: none
+  // The function is the ufunc only on bare cores (each array input of its core's
+  // dimensions alone, no loop dimension): make_continuous, whose sequence axis is the
+  // first. Another bare call goes to the function, never to the ufunc.
+  bool cores_only;
 };
 
 namespace direct {
@@ -77,11 +83,13 @@ inline int precision_of(int type) {
   return PyArray_CanCastSafely(type, NPY_FLOAT) ? 0 : PyArray_CanCastSafely(type, NPY_DOUBLE) ? 1 : -1;
 }
 
-// numpy's descriptor of a builtin type (one per process; a reference held for good).
-inline const PyArray_Descr* builtin(int type) {
-  static const PyArray_Descr* const f = PyArray_DescrFromType(NPY_FLOAT);
-  static const PyArray_Descr* const d = PyArray_DescrFromType(NPY_DOUBLE);
-  return type == NPY_FLOAT ? f : d;
+// numpy's descriptors of the builtin float types (one per process; references held for
+// good), indexed by precision: 0 float32, 1 float64. Set at import (descriptors()).
+inline PyArray_Descr* floats[2] = {nullptr, nullptr};
+inline bool descriptors() {
+  floats[0] = PyArray_DescrFromType(NPY_FLOAT);
+  floats[1] = PyArray_DescrFromType(NPY_DOUBLE);
+  return floats[0] != nullptr && floats[1] != nullptr;
 }
 
 // The operands of one call: references owned here (converted lists and tuples, and the
@@ -124,9 +132,9 @@ inline PyObject* run(const object* e, PyObject* const* args) {
       auto* arr = reinterpret_cast<PyArrayObject*>(a);
       const PyArray_Descr* d = PyArray_DESCR(arr);
       // The builtin descriptor itself: a swapped byte order or metadata make another one.
-      if (d == builtin(NPY_FLOAT))
+      if (d == floats[0])
         p = 0;
-      else if (d == builtin(NPY_DOUBLE))
+      else if (d == floats[1])
         p = 1;
       else
         return nullptr;
@@ -180,12 +188,13 @@ inline PyObject* run(const object* e, PyObject* const* args) {
   for (int ix = 0; ix < u->core_num_dim_ix; ++ix)
     if (u->core_dim_flags[ix] & ~npy_uint32(UFUNC_CORE_DIM_SIZE_INFERRED)) return nullptr;  // "?" dimensions
   npy_intp loop_shape[NPY_MAXDIMS];
+  npy_intp elements[most_operands];  // each input's loop elements: the product of its loop dimensions
   int loop_ndim = 0;
   for (int i = 0; i < nin; ++i) {
     if (in[i] == nullptr) continue;
     const int ndim = PyArray_NDIM(in[i]), core = u->core_num_dims[i];
     const npy_intp* shape = PyArray_DIMS(in[i]);
-    if (ndim < core) return nullptr;
+    if (ndim < core || (e->cores_only && ndim != core)) return nullptr;
     for (int c = 0; c < core; ++c) {
       const int ix = u->core_dim_ixs[u->core_offsets[i] + c];
       const npy_intp size = shape[ndim - core + c];
@@ -199,12 +208,15 @@ inline PyObject* run(const object* e, PyObject* const* args) {
       for (int k = 0; k < lead - loop_ndim; ++k) loop_shape[k] = 1;
       loop_ndim = lead;
     }
+    npy_intp count = 1;
     for (int k = 0; k < lead; ++k) {
       npy_intp& have = loop_shape[loop_ndim - lead + k];
       const npy_intp size = shape[k];
       if (size != have && size != 1 && have != 1) return nullptr;
       if (have == 1) have = size;
+      count *= size;
     }
+    elements[i] = count;
   }
   npy_intp n = 1;
   for (int k = 0; k < loop_ndim; ++k) n *= loop_shape[k];
@@ -231,13 +243,11 @@ inline PyObject* run(const object* e, PyObject* const* args) {
       steps[i] = 0;
       continue;
     }
-    const npy_intp size = PyArray_SIZE(in[i]);
-    if (size == 0) return nullptr;
-    const npy_intp elements = size / (core / itemsize);
-    if (elements != n && elements != 1) return nullptr;
-    steps[i] = elements == n ? core : 0;
+    if (core == 0) return nullptr;  // an empty core
+    if (elements[i] != n && elements[i] != 1) return nullptr;
+    steps[i] = elements[i] == n ? core : 0;
     data[i] = PyArray_BYTES(in[i]);
-    bytes += size * itemsize;
+    bytes += elements[i] * core;
   }
   npy_intp shapes[most_operands][NPY_MAXDIMS];  // the outputs'
   for (int o = 0; o < nout; ++o) {
@@ -255,16 +265,20 @@ inline PyObject* run(const object* e, PyObject* const* args) {
   if (bytes > most_bytes) return nullptr;
   for (int o = 0; o < nout; ++o) {
     const int a = nin + o;
-    PyObject* r = PyArray_SimpleNew(loop_ndim + u->core_num_dims[a], shapes[o], type);
+    PyArray_Descr* descr = floats[precision];
+    Py_INCREF(descr);  // the reference PyArray_NewFromDescr takes
+    PyObject* r = PyArray_NewFromDescr(&PyArray_Type, descr, loop_ndim + u->core_num_dims[a], shapes[o], nullptr,
+                                       nullptr, 0, nullptr);
     if (r == nullptr) return nullptr;  // with numpy's MemoryError
     held.owned[a] = r;
     data[a] = PyArray_BYTES(reinterpret_cast<PyArrayObject*>(r));
   }
 
-  // The loop, as numpy runs it: flags cleared first, read after. Any raised one is for
-  // numpy's error state to handle (ignore, warn, raise, call, log), so numpy runs it.
+  // The loop, as numpy runs it: flags cleared first (written only where one is up: the
+  // register write costs more than the read), read after. Any raised one is for numpy's
+  // error state to handle (ignore, warn, raise, call, log), so numpy runs it.
   dims[0] = n;
-  quatkit::loops::fp_flags_clear();
+  if (quatkit::loops::fp_flags_raised()) quatkit::loops::fp_flags_clear();
   u->functions[loop](data, dims, steps, u->data[loop]);
   if (quatkit::loops::fp_flags_raised()) {
     quatkit::loops::fp_flags_clear();
@@ -298,6 +312,7 @@ inline PyObject* call(PyObject* self, PyObject* const* args, size_t nargsf, PyOb
   if (PyVectorcall_NARGS(nargsf) == e->nin && (kwnames == nullptr || PyTuple_GET_SIZE(kwnames) == 0)) {
     if (PyObject* result = direct::run(e, args)) return result;
     if (PyErr_Occurred()) return nullptr;
+    if (e->cores_only) return PyObject_Vectorcall(e->function, args, nargsf, kwnames);
     if (PyObject* result = PyObject_Vectorcall(e->ufunc, args, e->nin, nullptr)) return result;
     // The function is asked again only where it has something to add: the argument
     // to name (ValueError, TypeError: numpy's refusals), or a dask array, which
@@ -428,15 +443,16 @@ inline PyType_Spec spec = {
     slots,
 };
 
-// The type, made once at import (module.cpp).
+// The type, made once at import (module.cpp), with the descriptors the direct path compares.
 inline PyObject* type() {
-  static PyObject* const t = PyType_FromSpec(&spec);
+  static PyObject* const t = direct::descriptors() ? PyType_FromSpec(&spec) : nullptr;
   return t;
 }
 
-// An entry point for `function` that calls `ufunc` directly (see above); nullptr with
-// a Python error set for anything but a ufunc.
-inline PyObject* make(PyObject* function, PyObject* ufunc) {
+// An entry point for `function` that calls `ufunc` directly (see above; `cores_only`:
+// on bare cores alone, see object); nullptr with a Python error set for anything but a
+// ufunc.
+inline PyObject* make(PyObject* function, PyObject* ufunc, bool cores_only = false) {
   PyObject* nin = PyObject_GetAttrString(ufunc, "nin");
   if (nin == nullptr) return nullptr;
   const Py_ssize_t n = PyLong_AsSsize_t(nin);
@@ -454,6 +470,7 @@ inline PyObject* make(PyObject* function, PyObject* ufunc) {
   const auto* u = reinterpret_cast<const PyUFuncObject*>(ufunc);
   e->loops[0] = direct::loop_of(u, NPY_FLOAT);
   e->loops[1] = direct::loop_of(u, NPY_DOUBLE);
+  e->cores_only = cores_only;
   PyObject_GC_Track(e);
   return reinterpret_cast<PyObject*>(e);
 }

@@ -98,18 +98,19 @@ PYBIND11_MODULE(_core, m) {
   m.add_object("entry_point", py::reinterpret_borrow<py::object>(entry_type));
   m.def(
       "entry_point_for",
-      [](py::object function, py::object ufunc) {
+      [](py::object function, py::object ufunc, bool cores_only) {
         if (!PyObject_TypeCheck(ufunc.ptr(), &PyUFunc_Type))
           throw py::type_error("entry_point_for: `ufunc` must be a numpy ufunc");
         if (!PyCallable_Check(function.ptr())) throw py::type_error("entry_point_for: `function` must be callable");
-        PyObject* e = quatkit::entry::make(function.ptr(), ufunc.ptr());
+        PyObject* e = quatkit::entry::make(function.ptr(), ufunc.ptr(), cores_only);
         if (e == nullptr) throw py::error_already_set();
         return py::reinterpret_steal<py::object>(e);
       },
-      py::arg("function"), py::arg("ufunc"),
+      py::arg("function"), py::arg("ufunc"), py::kw_only(), py::arg("cores_only") = false,
       "`function` as a callable that hands a call of exactly ufunc.nin positional arguments and no keyword "
       "straight to `ufunc`, and every other call, or one the ufunc refuses (ValueError, TypeError), to `function` "
-      "(entry.hpp).");
+      "(entry.hpp). With `cores_only`, only a call on inputs without loop dimensions, run by the direct path; "
+      "every other call goes to `function`.");
   m.def(
       "direct_call",
       [](py::handle function, py::args args) -> py::object {

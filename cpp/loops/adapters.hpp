@@ -143,8 +143,6 @@ template <class K> struct gufunc {
   // (parallel_for splits only there), so each element meets the same instructions
   // for any thread count, vectorised body or remainder alike.
   static constexpr index_t block = 256;
-  // The widest vector, in elements (AVX-512 on float32); blocks are multiples of it.
-  static constexpr index_t lanes = 16;
   using sig = signature_of<decltype(&K::apply)>;
   using inputs = typename sig::inputs;
   using outputs = typename sig::result::type;
@@ -154,6 +152,10 @@ template <class K> struct gufunc {
   template <std::size_t I> using input = element<std::tuple_element_t<I, inputs>>;
   template <std::size_t O> using output = element<std::tuple_element_t<O, outputs>>;
   using scalar = typename input<0>::scalar;
+  // The widest vector (AVX-512's 64 bytes), in elements: 16 float32, 8 float64. Blocks
+  // are multiples of it, and a short block is padded to it: a multiple of every clone's
+  // vector width, so each element is computed in a whole vector of its clone.
+  static constexpr index_t lanes = index_t(64 / sizeof(scalar));
   static constexpr bool staged = is_staged<K>::value;
 
   // numpy's signature string, e.g. "(4),(3)->(3)".
@@ -357,7 +359,7 @@ template <class K> struct gufunc {
         // results then do not depend on where a batch is cut (threads, dask chunks).
         const index_t run = round_up(m);
         const bool padded = run != m;
-        const scalar* src[nin] = {padded ? pad<input<I>>(in[I], in_slot[I], k0, m, run)
+        const scalar* src[nin] = {padded ? pad<input<I>>(in[I], in_slot[I], k0, m)
                                          : source<input<I>>(in[I], in_slot[I], k0, m)...};
         scalar* dst[2] = {nullptr, nullptr};
         ((dst[O] = padded ? out_slot[O] : target<output<O>>(out[O], out_slot[O], k0, m, src)), ...);
@@ -431,15 +433,17 @@ template <class K> struct gufunc {
 
     static constexpr index_t round_up(index_t m) { return (m + lanes - 1) / lanes * lanes; }
 
-    // This block's elements in the operand's buffer, followed by copies of the first
-    // up to `run` elements.
+    // A short block's m < lanes elements in the operand's buffer, followed by copies of
+    // the first up to `lanes` elements. One move per scalar (element k < m or element 0),
+    // a fixed count: no library call on the one-element calls this serves most.
     template <class E>
-    static const typename E::scalar* pad(const operand& op, typename E::scalar* slot, index_t k0, index_t m,
-                                         index_t run) {
+    static const typename E::scalar* pad(const operand& op, typename E::scalar* slot, index_t k0, index_t m) {
       const typename E::scalar* from = source<E>(op, slot, k0, m);
       if (op.mode == access::broadcast) return slot;  // replicated for a whole padded block already
-      if (from != slot) std::copy(from, from + m * E::size, slot);
-      for (index_t k = m; k < run; ++k) std::copy(slot, slot + E::size, slot + k * E::size);
+      for (index_t k = 0; k < lanes; ++k) {
+        const typename E::scalar* row = from + (k < m ? k : 0) * E::size;
+        for (int c = 0; c < E::size; ++c) slot[k * E::size + c] = row[c];
+      }
       return slot;
     }
 

@@ -86,7 +86,7 @@ _NON_REAL_KINDS = frozenset("cOSUVMm")
 _Function = TypeVar("_Function", bound=Callable[..., Any])
 
 
-def raw_first(ufunc: np.ufunc) -> Callable[[_Function], _Function]:
+def raw_first(ufunc: np.ufunc, *, cores_only: bool = False) -> Callable[[_Function], _Function]:
     """Decorator: the façade function as an entry point that calls ``ufunc`` itself.
 
     For a function that, given exactly the ufunc's inputs by position and no keyword,
@@ -96,10 +96,15 @@ def raw_first(ufunc: np.ufunc) -> Callable[[_Function], _Function]:
     the ufunc refuses (``ValueError``, ``TypeError``), runs the function, which names
     the bad argument (:func:`call`) or routes dask arrays. The entry point passes for
     the function (inspect, doctest, help, pickling); what differs is in cpp/entry.hpp.
+
+    ``cores_only``: the function is the ufunc call only on inputs of their core's
+    dimensions alone (``make_continuous``, whose sequence axis is the first): a bare
+    call on such inputs that the fast path takes runs there, every other call runs the
+    function.
     """
 
     def decorate(function: _Function) -> _Function:
-        return _core.entry_point_for(function, ufunc)
+        return _core.entry_point_for(function, ufunc, cores_only=cores_only)
 
     return decorate
 

@@ -652,6 +652,7 @@ def random(
 def make_continuous(q: NDArray[FloatT], axis: int = ..., **kwargs: Unpack[KeepDtypeNoAxis]) -> NDArray[FloatT]: ...
 @overload
 def make_continuous(q: ArrayLike, axis: int = ..., **kwargs: Unpack[UFuncKeywordsNoAxis]) -> FloatArray: ...
+@raw_first(_core.make_continuous, cores_only=True)
 def make_continuous(q: ArrayLike, axis: int = 0, **kwargs: Unpack[UFuncKeywordsNoAxis]) -> FloatArray:
     """``q`` with signs flipped along ``axis`` so that neighbours have ``qᵢ₋₁ · qᵢ >= 0``.
 

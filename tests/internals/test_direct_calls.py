@@ -24,9 +24,11 @@ from conftest import sample_args
 from quatkit import _core
 
 ENTRY_POINTS = sorted(name for name in qk.__all__ if type(getattr(qk, name)) is _core.entry_point)
-#: Entry points whose ufunc has a loop over float operands alone (not an index operand).
+#: Entry points whose ufunc has a loop over float operands alone (not an index operand),
+#: and whose bare call is the ufunc's on any shape (make_continuous is only on one
+#: sequence: its own test below).
 FLOAT_LOOPS = [n for n in ENTRY_POINTS if {"f" * getattr(_core, n).nargs, "d" * getattr(_core, n).nargs}
-               <= {t.replace("->", "") for t in getattr(_core, n).types}]
+               <= {t.replace("->", "") for t in getattr(_core, n).types} and n != "make_continuous"]
 
 
 def same(direct, expected):
@@ -234,6 +236,80 @@ def test_what_it_does_not_take_goes_to_numpy_unchanged(rng):
     assert _core.direct_call(qk.multiply, q, Override()) is None
 
 
+@pytest.mark.parametrize("name", FLOAT_LOOPS)
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_lengths_around_the_vector_give_the_ufuncs_result(name, dtype, rng):
+    """A batch is computed in vectors of 16 float32 or 8 float64 elements, a short one
+    padded to a vector: every length across those edges, with one input a single
+    element or not."""
+    f, ufunc = getattr(qk, name), getattr(_core, name)
+    for n in (1, 2, 7, 8, 9, 15, 16, 17, 24, 31, 33, 100):
+        args = [a.astype(dtype) for a in sample_args(rng, name, n)]
+        for single in (None, 0, len(args) - 1):
+            given = [a[:1] if i == single else a for i, a in enumerate(args)]
+            with np.errstate(all="ignore"):
+                expected = ufunc(*given)
+                direct = _core.direct_call(f, *given)
+                bare = f(*given)
+            same(bare, expected)
+            if direct is not None:
+                same(direct, expected)
+            else:
+                assert raises_flags(ufunc, given), (name, n, single)
+
+
+def flipping_track(rng, lead):
+    """Unit quaternions along the first axis of shape `lead` + (4,), with random signs."""
+    q = rng.standard_normal(lead + (4,))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    return q * rng.choice([-1.0, 1.0], lead + (1,))
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_make_continuous_runs_directly_on_one_sequence_alone(dtype, rng):
+    """make_continuous's sequence axis is the first, the ufunc's the last but one: the
+    two agree on a single (n, 4) sequence, which the direct path takes; on more axes
+    the call is the function's, never the ufunc's."""
+    for n in (1, 2, 9, 40):
+        q = flipping_track(rng, (n,)).astype(dtype)
+        expected = _core.make_continuous(q)
+        same(_core.direct_call(qk.make_continuous, q), expected)
+        same(qk.make_continuous(q), expected)
+        same(qk.make_continuous(q.tolist()), _core.make_continuous(q.tolist()))
+    q = flipping_track(rng, (5, 3)).astype(dtype)  # sequences along axis 0
+    assert _core.direct_call(qk.make_continuous, q) is None
+    along_first = _core.make_continuous(q, axes=[(0, -1), (0, -1)])
+    assert not np.array_equal(along_first, _core.make_continuous(q))
+    same(qk.make_continuous(q), along_first)
+    same(qk.make_continuous(q, 1), _core.make_continuous(q))
+    with pytest.raises(ValueError, match="make_continuous"):
+        qk.make_continuous(q[0, 0])  # no sequence axis
+    with pytest.raises(ValueError, match="make_continuous"):
+        qk.make_continuous(q[:, 0, :3])
+
+
+def test_dask_and_xarray_operands_go_through_numpy(rng):
+    da = pytest.importorskip("dask.array")
+    xr = pytest.importorskip("xarray")
+    q, p = sample_args(rng, "multiply", (6,))
+    lazy = da.from_array(q, chunks=3)
+    assert _core.direct_call(qk.multiply, lazy, p) is None
+    result = qk.multiply(lazy, p)
+    assert isinstance(result, da.Array)
+    same(result.compute(), _core.multiply(q, p))
+    labelled = xr.DataArray(q, dims=("n", "component"))
+    assert _core.direct_call(qk.multiply, labelled, p) is None
+    try:
+        expected = _core.multiply(labelled, p)
+    except Exception as error:
+        with pytest.raises(type(error)):
+            qk.multiply(labelled, p)
+    else:
+        got = qk.multiply(labelled, p)
+        assert type(got) is type(expected)
+        same(np.asarray(got), np.asarray(expected))
+
+
 def test_only_small_calls_run_directly_and_the_rest_as_numpy_runs_them(rng):
     q = sample_args(rng, "multiply", (4000,))[0]
     assert _core.direct_call(qk.multiply, q[:100], q[:100]) is not None
@@ -331,6 +407,7 @@ def test_a_user_errcall_runs_once():
 def test_no_reference_leaks(rng):
     q, v = sample_args(rng, "rotate", (3,))
     listed = q.tolist()
+    single = q[:1].astype(np.float32)
     t = 0.5
 
     def calls(n):
@@ -341,10 +418,14 @@ def test_no_reference_leaks(rng):
             qk.norm(q[0])
             qk.to_axis_angle(q)
             _core.direct_call(qk.rotate, q, v)
+            qk.make_continuous(q)
+            qk.make_continuous(single)
+            qk.make_continuous(listed)
             with np.errstate(all="ignore"):
                 qk.exp(OVERFLOWS)
         gc.collect()
-        return [sys.getrefcount(a) for a in (q, v, listed, t, OVERFLOWS, qk.rotate, _core.rotate)]
+        kept = (q, v, listed, t, single, OVERFLOWS, qk.rotate, _core.rotate, qk.make_continuous, np.dtype("f8"), np.dtype("f4"))
+        return [sys.getrefcount(a) for a in kept]
 
     assert calls(2000) == calls(10)
 
@@ -358,6 +439,7 @@ def test_memory_stays_flat_over_many_calls(rng):
             qk.rotate(q, v)
             qk.multiply(listed, q)
             qk.to_axis_angle(q)
+            qk.make_continuous(q)
 
     run(1000)
     gc.collect()

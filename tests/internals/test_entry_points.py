@@ -25,21 +25,25 @@ ENTRY_POINTS = sorted(name for name in qk.__all__ if type(getattr(qk, name)) is 
 
 
 def arguments(name, rng, n=5, dtype=np.float64):
-    """Valid inputs for the ufunc of the same name, from its signature."""
+    """Valid inputs for the ufunc of the same name, from its signature: `n` elements,
+    or for a named core length (make_continuous's sequence) one core of that length."""
     ufunc = getattr(_core, name)
     shapes = ufunc.signature.split("->")[0].split("),(")
     args = []
     for shape in shapes:
-        core = tuple(int(d) for d in shape.strip("()").split(",") if d)
-        args.append(rng.uniform(-1, 1, (n,) + core).astype(dtype))
+        dims = [d for d in shape.strip("()").split(",") if d]
+        core = tuple(n if d.isalpha() else int(d) for d in dims)
+        lead = () if any(d.isalpha() for d in dims) else (n,)
+        args.append(rng.uniform(-1, 1, lead + core).astype(dtype))
     return args
 
 
 def test_every_thin_function_is_an_entry_point():
     # The 40 functions that, given their inputs alone, are one ufunc call (pose_power and
     # sclerp are not: dask's own route for a lazy scalar-core argument and two outputs
-    # fails with an AttributeError, which only the façade's call() reroutes).
-    assert len(ENTRY_POINTS) == 40
+    # fails with an AttributeError, which only the façade's call() reroutes), and
+    # make_continuous, which is one on a single sequence.
+    assert len(ENTRY_POINTS) == 41
     for name in ("rotate", "transform", "multiply", "to_rotvec", "slerp", "squad", "from_two_vectors"):
         assert name in ENTRY_POINTS
     for name in ("to_euler", "from_euler", "interpolate", "integrate", "mean", "identity", "pose_from_matrix"):
