@@ -263,8 +263,15 @@ inline PyObject* run(const object* e, PyObject* const* args) {
     bytes += n * steps[a];
   }
   if (bytes > most_bytes) return nullptr;
+  // A 0-d output (no loop and no core dimension) is computed here and made numpy's
+  // scalar of it, as PyArray_Return makes one of a 0-d array: no array in between.
+  double scalars[most_operands];  // room for one float32 or float64 each
   for (int o = 0; o < nout; ++o) {
     const int a = nin + o;
+    if (loop_ndim + u->core_num_dims[a] == 0) {
+      data[a] = reinterpret_cast<char*>(&scalars[o]);
+      continue;
+    }
     PyArray_Descr* descr = floats[precision];
     Py_INCREF(descr);  // the reference PyArray_NewFromDescr takes
     PyObject* r = PyArray_NewFromDescr(&PyArray_Type, descr, loop_ndim + u->core_num_dims[a], shapes[o], nullptr,
@@ -286,10 +293,11 @@ inline PyObject* run(const object* e, PyObject* const* args) {
   }
 
   // numpy's result: a numpy scalar for a 0-d output, a tuple for several.
-  auto result_of = [&held, nin](int o) {
+  auto result_of = [&](int o) {
     PyObject* r = held.owned[nin + o];
+    if (r == nullptr) return PyArray_Scalar(data[nin + o], floats[precision], nullptr);
     held.owned[nin + o] = nullptr;
-    return PyArray_Return(reinterpret_cast<PyArrayObject*>(r));
+    return r;  // an array of one dimension or more, which PyArray_Return returns as it is
   };
   if (nout == 1) return result_of(0);
   PyObject* results = PyTuple_New(nout);

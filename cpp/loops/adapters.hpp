@@ -481,10 +481,15 @@ template <class K> struct gufunc {
     template <class E> void commit(const operand& op, const typename E::scalar* slot, index_t k0, index_t m) const {
       if (op.mode == access::packed) {
         auto* direct = reinterpret_cast<typename E::scalar*>(op.base + k0 * op.outer);
-        if (stream)
+        if (stream) {
           stream_copy(direct, slot, m * E::size);
-        else if (direct != slot)  // redirected: the output overlaps an input
+        } else if (m < lanes) {  // a padded short block: moves, as in pad()
+          for (index_t k = 0; k < lanes; ++k)
+            if (k < m)
+              for (int c = 0; c < E::size; ++c) direct[k * E::size + c] = slot[k * E::size + c];
+        } else if (direct != slot) {  // redirected: the output overlaps an input
           std::copy(slot, slot + m * E::size, direct);
+        }
         return;
       }
       for (index_t k = 0; k < m; ++k) E::scatter(op.base + (k0 + k) * op.outer, slot + k * E::size, op.core);

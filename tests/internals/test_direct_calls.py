@@ -49,6 +49,20 @@ def same(direct, expected):
     assert np.array_equal(direct, expected, equal_nan=True)
 
 
+def taken_and_agreeing(f, ufunc, args) -> bool:
+    """Whether the direct path takes the bare call of entry point `f` on `args`, having
+    checked that the bare call, and the direct path where it takes it, give the ufunc's
+    result (numpy's dispatch)."""
+    with np.errstate(all="ignore"):
+        expected = ufunc(*args)
+        direct = _core.direct_call(f, *args)
+        bare = f(*args)
+    same(bare, expected)
+    if direct is not None:
+        same(direct, expected)
+    return direct is not None
+
+
 def raises_flags(ufunc, args) -> bool:
     with np.errstate(all="raise"):
         try:
@@ -81,15 +95,8 @@ def test_exact_arrays_give_the_ufuncs_result(name, dtype):
     f, ufunc = getattr(qk, name), getattr(_core, name)
     for _ in range(12):
         args = broadcast_args(rng, name, dtype)
-        with np.errstate(all="ignore"):
-            expected = ufunc(*args)
-            direct = _core.direct_call(f, *args)
-            bare = f(*args)
-        same(bare, expected)
-        if direct is None:
+        if not taken_and_agreeing(f, ufunc, args):
             assert raises_flags(ufunc, args), (name, [a.shape for a in args])
-        else:
-            same(direct, expected)
 
 
 def test_a_zero_dimensional_result_is_a_numpy_scalar():
@@ -112,14 +119,7 @@ def test_lists_and_tuples_give_the_ufuncs_result(name, rng):
         arrays = sample_args(rng, name, lead)
         lists = [a.tolist() for a in arrays]
         for args in (lists, [as_tuples(a) for a in lists], [lists[0]] + arrays[1:], arrays[:-1] + [lists[-1]]):
-            with np.errstate(all="ignore"):
-                expected = ufunc(*args)
-                direct = _core.direct_call(f, *args)
-                bare = f(*args)
-            same(bare, expected)
-            if direct is not None:
-                same(direct, expected)
-            elif not raises_flags(ufunc, args):
+            if not taken_and_agreeing(f, ufunc, args) and not raises_flags(ufunc, args):
                 pytest.fail(f"{name}: not taken for {[type(a).__name__ for a in args]}")
 
 
@@ -247,14 +247,7 @@ def test_lengths_around_the_vector_give_the_ufuncs_result(name, dtype, rng):
         args = [a.astype(dtype) for a in sample_args(rng, name, n)]
         for single in (None, 0, len(args) - 1):
             given = [a[:1] if i == single else a for i, a in enumerate(args)]
-            with np.errstate(all="ignore"):
-                expected = ufunc(*given)
-                direct = _core.direct_call(f, *given)
-                bare = f(*given)
-            same(bare, expected)
-            if direct is not None:
-                same(direct, expected)
-            else:
+            if not taken_and_agreeing(f, ufunc, given):
                 assert raises_flags(ufunc, given), (name, n, single)
 
 
