@@ -152,10 +152,15 @@ template <class K> struct gufunc {
   template <std::size_t I> using input = element<std::tuple_element_t<I, inputs>>;
   template <std::size_t O> using output = element<std::tuple_element_t<O, outputs>>;
   using scalar = typename input<0>::scalar;
-  // The widest vector (AVX-512's 64 bytes), in elements: 16 float32, 8 float64. Blocks
-  // are multiples of it, and a short block is padded to it: a multiple of every clone's
-  // vector width, so each element is computed in a whole vector of its clone.
-  static constexpr index_t lanes = index_t(64 / sizeof(scalar));
+  // Elements computed (and their fast path decided) together: the widest vector in
+  // elements on float32 (AVX-512), two of them on float64. Blocks are multiples of it.
+  static constexpr index_t lanes = 16;
+  // The widest vector (AVX-512's 64 bytes) in elements, 16 float32 or 8 float64: a short
+  // block (fewer than `lanes` elements) is padded to a multiple of it and computed in
+  // groups of it. Every clone's vector width divides it, so each element is still
+  // computed in a whole vector of its clone, by the same instructions as in `lanes`.
+  static constexpr index_t short_lanes = index_t(64 / sizeof(scalar));
+  static_assert(lanes % short_lanes == 0);
   static constexpr bool staged = is_staged<K>::value;
 
   // numpy's signature string, e.g. "(4),(3)->(3)".
@@ -318,14 +323,16 @@ template <class K> struct gufunc {
       if constexpr (staged) {
         if (prepare_once) {
           if constexpr (Fast)
-            prepared_loop_fast(prepared, src, dst[0], dst[1], m, streamed, replicated);
+            m % lanes ? prepared_loop_fast<short_lanes>(prepared, src, dst[0], dst[1], m, streamed, replicated)
+                      : prepared_loop_fast<lanes>(prepared, src, dst[0], dst[1], m, streamed, replicated);
           else
             prepared_loop_exact(prepared, src, dst[0], dst[1], m);
           return;
         }
       }
       if constexpr (Fast)
-        loop_fast(src, dst[0], dst[1], m, streamed, replicated);
+        m % lanes ? loop_fast<short_lanes>(src, dst[0], dst[1], m, streamed, replicated)
+                  : loop_fast<lanes>(src, dst[0], dst[1], m, streamed, replicated);
       else
         loop_exact(src, dst[0], dst[1], m);
     }
@@ -431,7 +438,9 @@ template <class K> struct gufunc {
       return slot;
     }
 
-    static constexpr index_t round_up(index_t m) { return (m + lanes - 1) / lanes * lanes; }
+    // The elements a block of m computes: m itself when a multiple of `lanes` (the
+    // caller splits a block there), else m padded to whole short vectors.
+    static constexpr index_t round_up(index_t m) { return (m + short_lanes - 1) / short_lanes * short_lanes; }
 
     // A short block's m < lanes elements in the operand's buffer, followed by copies of
     // the first up to `lanes` elements. One move per scalar (element k < m or element 0),
@@ -483,7 +492,7 @@ template <class K> struct gufunc {
         auto* direct = reinterpret_cast<typename E::scalar*>(op.base + k0 * op.outer);
         if (stream) {
           stream_copy(direct, slot, m * E::size);
-        } else if (m < lanes) {  // a padded short block: moves, as in pad()
+        } else if (direct != slot && m < lanes) {  // a padded short block: moves, as in pad()
           for (index_t k = 0; k < lanes; ++k)
             if (k < m)
               for (int c = 0; c < E::size; ++c) direct[k * E::size + c] = slot[k * E::size + c];
@@ -532,11 +541,13 @@ template <class K> struct gufunc {
     }
   };
 
-  // The kernel over m packed elements (a multiple of `lanes`), outputs that alias
-  // nothing (__restrict, guaranteed by target()); see QUATKIT_FAST_LOOP.
+  // The kernel over m packed elements (a multiple of Group: `lanes`, or `short_lanes`
+  // for a short block), outputs that alias nothing (__restrict, guaranteed by target());
+  // see QUATKIT_FAST_LOOP.
+  template <index_t Group>
   QUATKIT_FAST_LOOP static void loop_fast(const scalar* const* src, scalar* __restrict out0,
                                           scalar* __restrict out1, index_t m, drain* streamed, unsigned replicated) {
-    by_columns<0>(0, src, out0, out1, m, streamed, replicated, std::make_index_sequence<nin>{});
+    by_columns<0, Group>(0, src, out0, out1, m, streamed, replicated, std::make_index_sequence<nin>{});
   }
   QUATKIT_EXACT_LOOP static void loop_exact(const scalar* const* src, scalar* __restrict out0, scalar* __restrict out1, index_t m) {
     compute_each(src, out0, out1, m, std::make_index_sequence<nin>{});
@@ -559,7 +570,7 @@ template <class K> struct gufunc {
   // transposed for the first chunk only (one pose's translation cost as much to
   // transpose as the points). A streamed block drains the previous chunk's rows
   // between vectors of this one.
-  template <std::size_t First, class P, std::size_t... I>
+  template <std::size_t First, index_t Group, class P, std::size_t... I>
   static inline __attribute__((always_inline)) void by_columns(const P& pre, const scalar* const* src,
                                                               scalar* __restrict out0, scalar* __restrict out1,
                                                               index_t m, drain* streamed, unsigned replicated,
@@ -582,32 +593,32 @@ template <class K> struct gufunc {
       scalar* oc[2] = {output<0>::size == 1 ? out0 + k0 : out_cols, out_cols + out1_offset};
       if constexpr (nout == 2)
         if (output<1>::size == 1) oc[1] = out1 + k0;
-      for (index_t v = 0; v < n; v += lanes) {
+      for (index_t v = 0; v < n; v += Group) {
         if constexpr (First == 1) {
-          for (index_t k = v; k < v + lanes; ++k)
+          for (index_t k = v; k < v + Group; ++k)
             store_columns(sig::result::wrap(K::finish(local, columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
         } else if constexpr (has_fast_path<K>::value) {
           // One test for the vector, taken as a whole (a branch per element would not
           // vectorise): all on the fast path, or the full kernel and then the fast
           // formula again where it holds.
           int on_fast_path = 0;  // a count, not a bool array or an early exit: the test vectorises
-          for (index_t k = v; k < v + lanes; ++k)
+          for (index_t k = v; k < v + Group; ++k)
             on_fast_path += K::on_fast_path(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...) ? 1 : 0;
-          if (on_fast_path == lanes) {
-            for (index_t k = v; k < v + lanes; ++k)
+          if (on_fast_path == Group) {
+            for (index_t k = v; k < v + Group; ++k)
               store_columns(sig::result::wrap(K::fast(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
           } else {
-            for (index_t k = v; k < v + lanes; ++k)
+            for (index_t k = v; k < v + Group; ++k)
               store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
-            for (index_t k = v; k < v + lanes; ++k)
+            for (index_t k = v; k < v + Group; ++k)
               if (K::on_fast_path(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...))
                 store_columns(sig::result::wrap(K::fast(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
           }
         } else {
-          for (index_t k = v; k < v + lanes; ++k)
+          for (index_t k = v; k < v + Group; ++k)
             store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
         }
-        if (streamed) streamed->step(out_rows, k0, lanes);
+        if (streamed) streamed->step(out_rows, k0, Group);
       }
       if constexpr (output<0>::size > 1)
         columns<std::tuple_element_t<0, outputs>>::to_rows(out_rows[0] + k0 * output<0>::size, oc[0], n);
@@ -632,11 +643,11 @@ template <class K> struct gufunc {
     if constexpr (nout == 2) columns<std::tuple_element_t<1, outputs>>::store(oc[1], k, std::get<1>(r));
   }
 
-  template <class P>
+  template <index_t Group, class P>
   QUATKIT_FAST_LOOP static void prepared_loop_fast(const P& pre, const scalar* const* src, scalar* __restrict out0,
                                                    scalar* __restrict out1, index_t m, drain* streamed,
                                                    unsigned replicated) {
-    by_columns<1>(pre, src, out0, out1, m, streamed, replicated, std::make_index_sequence<nin - 1>{});
+    by_columns<1, Group>(pre, src, out0, out1, m, streamed, replicated, std::make_index_sequence<nin - 1>{});
   }
   template <class P>
   QUATKIT_EXACT_LOOP static void prepared_loop_exact(const P& pre, const scalar* const* src, scalar* __restrict out0,

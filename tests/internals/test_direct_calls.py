@@ -239,9 +239,9 @@ def test_what_it_does_not_take_goes_to_numpy_unchanged(rng):
 @pytest.mark.parametrize("name", FLOAT_LOOPS)
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 def test_lengths_around_the_vector_give_the_ufuncs_result(name, dtype, rng):
-    """A batch is computed in vectors of 16 float32 or 8 float64 elements, a short one
-    padded to a vector: every length across those edges, with one input a single
-    element or not."""
+    """A batch is computed in groups of 16 elements, and what is left short of one
+    padded to whole vectors (of 16 float32 or 8 float64 elements): every length across
+    those edges, with one input a single element or not."""
     f, ufunc = getattr(qk, name), getattr(_core, name)
     for n in (1, 2, 7, 8, 9, 15, 16, 17, 24, 31, 33, 100):
         args = [a.astype(dtype) for a in sample_args(rng, name, n)]
@@ -249,6 +249,23 @@ def test_lengths_around_the_vector_give_the_ufuncs_result(name, dtype, rng):
             given = [a[:1] if i == single else a for i, a in enumerate(args)]
             if not taken_and_agreeing(f, ufunc, given):
                 assert raises_flags(ufunc, given), (name, n, single)
+
+
+@pytest.mark.parametrize("name", FLOAT_LOOPS)
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_an_element_alone_has_its_bits_in_a_batch(name, dtype, rng):
+    """A one-element call is a short block (padded, computed in its own vector); in a
+    batch of 40 the same element shares its group of 16 or falls in the padded rest.
+    Its bits are the same either way."""
+    ufunc = getattr(_core, name)
+    args = [a.astype(dtype) for a in sample_args(rng, name, 40)]
+    with np.errstate(all="ignore"):
+        batch = ufunc(*args)
+        alone = [ufunc(*(a[i : i + 1] for a in args)) for i in range(40)]
+    outputs = batch if isinstance(batch, tuple) else (batch,)
+    for k, output in enumerate(outputs):
+        joined = np.concatenate([r[k] if isinstance(r, tuple) else r for r in alone])
+        same(joined, output)
 
 
 def flipping_track(rng, lead):

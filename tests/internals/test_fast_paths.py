@@ -3,8 +3,8 @@
 from_rotvec and from_axis_angle (angles short of a half turn: sin and cos as series)
 and to_rotvec and to_axis_angle (quaternions of moderate size: no rescaling), and slerp
 (t in [0, 1] and quaternions of moderate size: no vector math call) and power (rotations
-and |t| <= 1: the same) decide for a vector of elements at once (16 float32, 8 float64):
-all of them on the fast path, or the full kernel for the vector and the fast formula
+and |t| <= 1: the same) decide for 16 elements at once (a short float64 call for 8):
+all of them on the fast path, or the full kernel for the group and the fast formula
 again for those that qualify. An element's result must
 therefore not depend on its neighbours, nor on which side of a path's bound it falls
 by more than the rounding: checked here against elements computed alone, against a
@@ -24,7 +24,7 @@ from conftest import quats, unit_quats, unit_vectors
 pytestmark = pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning")
 
 DTYPES = [np.float64, np.float32]
-GROUP = 16  # elements decided together (gufunc::lanes): 16 float32, two groups of 8 float64
+GROUP = 16  # elements decided together (gufunc::lanes)
 LIMIT = np.pi - 2.0**-10  # the from_rotvec / from_axis_angle fast paths' bound on the angle
 
 
