@@ -443,13 +443,14 @@ template <class K> struct gufunc {
     static constexpr index_t round_up(index_t m) { return (m + short_lanes - 1) / short_lanes * short_lanes; }
 
     // A short block's m < lanes elements in the operand's buffer, followed by copies of
-    // the first up to `lanes` elements. One move per scalar (element k < m or element 0),
-    // a fixed count: no library call on the one-element calls this serves most.
+    // the first up to round_up(m) elements. One move per scalar (element k < m or element
+    // 0), one of two fixed counts: no library call on the one-element calls this serves most.
     template <class E>
     static const typename E::scalar* pad(const operand& op, typename E::scalar* slot, index_t k0, index_t m) {
       const typename E::scalar* from = source<E>(op, slot, k0, m);
       if (op.mode == access::broadcast) return slot;  // replicated for a whole padded block already
-      for (index_t k = 0; k < lanes; ++k) {
+      const index_t rows = m <= short_lanes ? short_lanes : lanes;
+      for (index_t k = 0; k < rows; ++k) {
         const typename E::scalar* row = from + (k < m ? k : 0) * E::size;
         for (int c = 0; c < E::size; ++c) slot[k * E::size + c] = row[c];
       }
