@@ -4,9 +4,11 @@ from_rotvec and from_axis_angle (angles short of a half turn: sin and cos as ser
 and to_rotvec and to_axis_angle (quaternions of moderate size: no rescaling), slerp
 (t in [0, 1] and quaternions of moderate size: no vector math call), squad (the same,
 with keys and controls on one hemisphere), nlerp (t in [0, 1] and moderate size: one
-normalization) and power (rotations and |t| <= 1: no vector math call) decide
-for 16 elements at once: all of them on the fast path, or the full kernel for the 16
-and the fast formula again for those that qualify. An element's result must
+normalization), power (rotations and |t| <= 1: no vector math call), exp and log
+(moderate sizes: no vector math call) and from_euler (angles within a half turn: series)
+decide for 16 elements at once (a short float64 call for 8): all of them on the fast
+path, or the full kernel for the group and the fast formula again for those that
+qualify. An element's result must
 therefore not depend on its neighbours, nor on which side of a path's bound it falls
 by more than the rounding: checked here against elements computed alone, against a
 separate float64 NumPy formula (tests/reference.py), and across the bounds.
