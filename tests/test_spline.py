@@ -272,3 +272,17 @@ def test_cubic_spline_that_does_not_converge_is_refused():
     keys, times = rng.normal(size=(300, 4)), np.cumsum(rng.uniform(0.01, 1.5, 300))
     with pytest.raises(ValueError, match=r"^interpolate: `keys` must give a cubic spline whose continuity equations"):
         qk.interpolate(times, keys, 1.0, method="cubic")
+
+
+def test_spline_coefficients_that_do_not_converge_are_nan_not_left_unwritten():
+    # The raw ufunc reports −1 steps; its coefficient rows are then NaN, whatever the
+    # output memory held before (here: filled with a finite pattern first).
+    from quatkit import ufuncs
+
+    rng = np.random.default_rng(3)
+    keys, times = rng.normal(size=(300, 4)), np.cumsum(rng.uniform(0.01, 1.5, 300))
+    outs = tuple(np.full((300, 3), 7.0) for _ in range(3))
+    *coefficients, steps = ufuncs.spline_coefficients(times, keys, out=outs + (np.empty(()),))
+    assert steps == -1
+    for c in coefficients:
+        assert np.isnan(c).all()

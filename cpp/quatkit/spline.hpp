@@ -181,10 +181,18 @@ inline dvec log_unflipped(dquat q) {
 
 }  // namespace spline_detail
 
+namespace spline_detail {
+template <class T>
+inline void fill_rows(vec3<T> value, sequence_out<vec3<T>>& c1, sequence_out<vec3<T>>& c2, sequence_out<vec3<T>>& c3,
+                      std::ptrdiff_t n) {
+  for (std::ptrdiff_t i = 0; i < n; ++i) c1.set(i, value), c2.set(i, value), c3.set(i, value);
+}
+}  // namespace spline_detail
+
 // The spline's cubic coefficients per segment (rows 0 .. n − 2; row n − 1 is zero) from
 // times (strictly increasing, finite: the façade checks) and keys; returns the number of
-// Newton steps taken, −1 when they did not converge within max_steps, NaN (with NaN
-// coefficients) when a key is NaN or zero. n = 2 is a constant-rate segment; n < 2 gives
+// Newton steps taken, −1 (with NaN coefficients) when they did not converge within
+// max_steps, NaN (with NaN coefficients) when a key is NaN or zero. n = 2 is a constant-rate segment; n < 2 gives
 // zeros.
 template <class T>
 inline T spline_coefficients(sequence<T> times, sequence<quat<T>> keys, sequence_out<vec3<T>> c1,
@@ -193,9 +201,11 @@ inline T spline_coefficients(sequence<T> times, sequence<quat<T>> keys, sequence
   constexpr int max_steps = 64;
   constexpr double tolerance = 64 * std::numeric_limits<double>::epsilon(), floor = 1e-9;
   const std::ptrdiff_t n = times.size();
-  const vec3<T> zero(T(0));
-  for (std::ptrdiff_t i = std::max<std::ptrdiff_t>(n - 1, 0); i < n; ++i) c1.set(i, zero), c2.set(i, zero), c3.set(i, zero);
-  if (n < 2) return T(0);
+  if (n < 2) {
+    fill_rows(vec3<T>(T(0)), c1, c2, c3, n);
+    return T(0);
+  }
+  c1.set(n - 1, vec3<T>(T(0))), c2.set(n - 1, vec3<T>(T(0))), c3.set(n - 1, vec3<T>(T(0)));
 
   const std::ptrdiff_t segments = n - 1;
   std::vector<double> h(segments);
@@ -263,11 +273,13 @@ inline T spline_coefficients(sequence<T> times, sequence<quat<T>> keys, sequence
                   (largest_step <= floor * largest_rate && largest_step >= 0.5 * previous_step);
       previous_step = largest_step;
     }
-    if (!nan && !converged) return T(-1);
+    if (!nan && !converged) {
+      fill_rows(nan_vec3<T>(), c1, c2, c3, n);
+      return T(-1);
+    }
   }
   if (nan) {
-    const vec3<T> missing = nan_vec3<T>();
-    for (std::ptrdiff_t i = 0; i < n; ++i) c1.set(i, missing), c2.set(i, missing), c3.set(i, missing);
+    fill_rows(nan_vec3<T>(), c1, c2, c3, n);
     return std::numeric_limits<T>::quiet_NaN();
   }
   for (std::ptrdiff_t i = 0; i < segments; ++i) {
