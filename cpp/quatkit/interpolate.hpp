@@ -188,27 +188,30 @@ template <class T> QUATKIT_ALWAYS_INLINE bool finite_nonzero(quat<T> p) {
   return (bits != 0) & (bits < infinite);
 }
 
-// The ufunc's kernel: slerp, with a fast path (loops/adapters.hpp) for what nearly
-// every call holds: t in [+0, 1] and p, q of moderate size (moderate_size, which NaN
-// and zero fail), there slerp_short_arc. slerp_short_arc is exactly invariant under
-// power-of-two scalings of p or q (every product and quotient scales exactly), so
-// apply, which takes it on p and q rescaled (safe_direction) wherever t is in [+0, 1]
-// and both are finite and nonzero, gives the same bits as the fast path there and for
-// p, q of any scale; slerp's full kernel elsewhere. (The short-arc formula is
-// evaluated on placeholder inputs where it is not taken, so that it raises no flag.)
-template <class T> struct slerp_kernel {
+// The ufunc's kernel of a two-key interpolation `full` whose fast path (loops/adapters.hpp)
+// is the short-arc formula `short_arc`, for what nearly every call holds: t in [+0, 1]
+// and p, q of moderate size (moderate_size, which NaN and zero fail). short_arc must be
+// exactly invariant under power-of-two scalings of p or q (every product and quotient
+// scales exactly), so apply, which takes it on p and q rescaled (safe_direction)
+// wherever t is in [+0, 1] and both are finite and nonzero, gives the same bits as the
+// fast path there and for p, q of any scale; `full` elsewhere. (short_arc is evaluated
+// on placeholder inputs where it is not taken, so that it raises no flag.)
+template <class T, quat<T> (*short_arc)(quat<T>, quat<T>, T), quat<T> (*full)(quat<T>, quat<T>, T)>
+struct short_arc_kernel {
   static bool on_fast_path(quat<T> p, quat<T> q, T t) {
     return moderate_size<T>(max_abs_bits(p)) & moderate_size<T>(max_abs_bits(q)) & in_unit_interval(t);
   }
-  static quat<T> fast(quat<T> p, quat<T> q, T t) { return slerp_short_arc(p, q, t); }
+  static quat<T> fast(quat<T> p, quat<T> q, T t) { return short_arc(p, q, t); }
   static quat<T> apply(quat<T> p, quat<T> q, T t) {
     const bool on = finite_nonzero(p) & finite_nonzero(q) & in_unit_interval(t);
     const quat<T> one = identity_quat<T>();
-    const quat<T> short_arc = slerp_short_arc(select(on, safe_direction(p), one), select(on, safe_direction(q), one),
-                                              zero_unless(on, t));
-    return select(on, short_arc, slerp(p, q, t));
+    const quat<T> arc = short_arc(select(on, safe_direction(p), one), select(on, safe_direction(q), one), zero_unless(on, t));
+    return select(on, arc, full(p, q, t));
   }
 };
+
+// The ufunc's kernel: slerp, with slerp_short_arc on the fast path.
+template <class T> struct slerp_kernel : short_arc_kernel<T, &slerp_short_arc<T>, &slerp<T>> {};
 
 // Slerp plus `spins` extra full turns (GLM's slerp with a spin count, Graphics Gems
 // III p. 96): along the same great circle as slerp(p, q, t), through the angle
@@ -243,24 +246,8 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> nlerp_short_arc(quat<T> p, quat
   return renormalize(p * (T(1) - t) + beside(p, to_length_of(p, q)) * t);
 }
 
-// The ufunc's kernel: nlerp, with a fast path (loops/adapters.hpp) for t in [+0, 1] and
-// p, q of moderate size, there nlerp_short_arc. nlerp_short_arc is exactly invariant
-// under power-of-two scalings of p or q, so apply takes it on p and q rescaled
-// (safe_direction) wherever t is in [+0, 1] and both are finite and nonzero, the fast
-// path's bits there and for p, q of any scale; nlerp's full kernel elsewhere.
-template <class T> struct nlerp_kernel {
-  static bool on_fast_path(quat<T> p, quat<T> q, T t) {
-    return moderate_size<T>(max_abs_bits(p)) & moderate_size<T>(max_abs_bits(q)) & in_unit_interval(t);
-  }
-  static quat<T> fast(quat<T> p, quat<T> q, T t) { return nlerp_short_arc(p, q, t); }
-  static quat<T> apply(quat<T> p, quat<T> q, T t) {
-    const bool on = finite_nonzero(p) & finite_nonzero(q) & in_unit_interval(t);
-    const quat<T> one = identity_quat<T>();
-    const quat<T> short_arc = nlerp_short_arc(select(on, safe_direction(p), one), select(on, safe_direction(q), one),
-                                              zero_unless(on, t));
-    return select(on, short_arc, nlerp(p, q, t));
-  }
-};
+// The ufunc's kernel: nlerp, with nlerp_short_arc on the fast path (short_arc_kernel).
+template <class T> struct nlerp_kernel : short_arc_kernel<T, &nlerp_short_arc<T>, &nlerp<T>> {};
 
 // The reference text's Squad with Shoemake's non-flipping slerp*:
 //   squad(q1, a1, b2, q2; t) = slerp*(slerp*(q1, q2; t), slerp*(a1, b2; t); 2t(1 − t)).
