@@ -26,6 +26,7 @@
 #include "loops/adapters.hpp"
 #include "loops/fp_flags.hpp"
 #include "loops/pool.hpp"
+#include "loops/transpose.hpp"
 #include "loops/sequence.hpp"
 #include "quatkit/motion.hpp"
 
@@ -120,17 +121,8 @@ struct path_gufunc : sequence_signature<void (*)(quat<T>, sequence<vec3<T>>, seq
     integrate_path_in<T, Body>(q0, omega, dt, states);
   }
 
-  // Four rows of four paths' scalars to four lanes of four rows, and back: a 4×4
-  // transpose in registers.
+  // Four rows of four paths' scalars to four lanes of four rows, and back (transpose.hpp).
   typedef T quad __attribute__((vector_size(4 * sizeof(T))));
-  static inline __attribute__((always_inline)) void transpose(quad* c, const quad* r) {
-    const quad t0 = __builtin_shufflevector(r[0], r[1], 0, 4, 2, 6), t1 = __builtin_shufflevector(r[0], r[1], 1, 5, 3, 7);
-    const quad t2 = __builtin_shufflevector(r[2], r[3], 0, 4, 2, 6), t3 = __builtin_shufflevector(r[2], r[3], 1, 5, 3, 7);
-    c[0] = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
-    c[1] = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
-    c[2] = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
-    c[3] = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
-  }
 
   // a ⊗ b as GLM's operator* computes it (algebra.hpp's multiply, the exact loop's),
   // term for term in the same order, so the same bits; written out because GCC leaves
@@ -217,7 +209,7 @@ struct path_gufunc : sequence_signature<void (*)(quat<T>, sequence<vec3<T>>, seq
       for (index_t r = 0; r < count; r += 4) {
         quad in[4], out[4];
         for (int i = 0; i < 4; ++i) std::memcpy(&in[i], from[i] + r * index_t(sizeof(T)), sizeof(quad));
-        transpose(out, in);
+        transpose::square4(out, in);
         for (int i = 0; i < 4; ++i) std::memcpy(row<C>(to, r + i) + g0, &out[i], sizeof(quad));
       }
     }
@@ -226,7 +218,7 @@ struct path_gufunc : sequence_signature<void (*)(quat<T>, sequence<vec3<T>>, seq
       for (index_t r = 0; r < count; r += 4) {
         quad in[4], out[4];
         for (int i = 0; i < 4; ++i) std::memcpy(&in[i], row<C>(from, r + i) + g0, sizeof(quad));
-        transpose(out, in);
+        transpose::square4(out, in);
         for (int i = 0; i < 4; ++i) std::memcpy(to[i] + r * index_t(sizeof(T)), &out[i], sizeof(quad));
       }
     }

@@ -22,6 +22,18 @@
 
 namespace quatkit::loops::transpose {
 
+// Four vectors of four lanes (any scalar type, V a generic vector of 4 lanes), as the
+// rows of a 4×4 block, to the block's four columns: 2×2 blocks within each pair of
+// rows, then the pairs' halves. Eight shuffles; its own inverse.
+template <class V> inline __attribute__((always_inline)) void square4(V* c, const V* r) {
+  const V t0 = __builtin_shufflevector(r[0], r[1], 0, 4, 2, 6), t1 = __builtin_shufflevector(r[0], r[1], 1, 5, 3, 7);
+  const V t2 = __builtin_shufflevector(r[2], r[3], 0, 4, 2, 6), t3 = __builtin_shufflevector(r[2], r[3], 1, 5, 3, 7);
+  c[0] = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
+  c[1] = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+  c[2] = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
+  c[3] = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
+}
+
 // Where the fast loop has an AVX2 clone (adapters.hpp: GCC on x86-64).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(QUATKIT_NO_CLONES) && \
     defined(__has_builtin)
@@ -64,17 +76,8 @@ template <class T, int S> struct step;
 
 template <> struct step<double, 4> {
   static constexpr int width = 4;
-  static inline __attribute__((always_inline)) void to_columns(f64x4* c, const f64x4* r) {
-    // 2×2 blocks within each row pair, then the 128-bit halves: a 4×4 transpose.
-    const f64x4 t0 = __builtin_shufflevector(r[0], r[1], 0, 4, 2, 6), t1 = __builtin_shufflevector(r[0], r[1], 1, 5, 3, 7);
-    const f64x4 t2 = __builtin_shufflevector(r[2], r[3], 0, 4, 2, 6), t3 = __builtin_shufflevector(r[2], r[3], 1, 5, 3, 7);
-    c[0] = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
-    c[1] = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
-    c[2] = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
-    c[3] = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
-  }
-  // A square transpose is its own inverse.
-  static inline __attribute__((always_inline)) void to_rows(f64x4* r, const f64x4* c) { to_columns(r, c); }
+  static inline __attribute__((always_inline)) void to_columns(f64x4* c, const f64x4* r) { square4(c, r); }
+  static inline __attribute__((always_inline)) void to_rows(f64x4* r, const f64x4* c) { square4(r, c); }
 };
 
 template <> struct step<double, 3> {
