@@ -65,8 +65,10 @@ endif()
 # AddressSanitizer and UBSan, for scripts/sanitize.sh (CI's memory-safety job), never a release.
 option(QUATKIT_SANITIZE "Build the extension with -fsanitize=address,undefined" OFF)
 if(QUATKIT_SANITIZE)
-  # The first report aborts the run (no recovering past UB); frame pointers and -g for its stack.
-  target_compile_options(_core PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  # The first report aborts the run (no recovering past UB); frame pointers and line tables
+  # (-g1: functions, files and lines, what a report's stack shows; no variable locations,
+  # whose tracking through the large fast-path kernels costs most of the compile) for its stack.
+  target_compile_options(_core PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
   # The runtimes are linked in; CPython is not instrumented, so the script preloads them.
   target_link_options(_core PRIVATE -fsanitize=address,undefined)
 endif()

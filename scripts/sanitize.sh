@@ -15,8 +15,9 @@ build=build/asan
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
 # Release's -O3: the optimised loops (vectorised, one clone per instruction set) are what
-# ships; RelWithDebInfo's name keeps the symbols (pybind11 strips Release builds).
-cmake -S . -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O3 -g -DNDEBUG" \
+# ships; RelWithDebInfo's name keeps the symbols (pybind11 strips Release builds), and
+# line tables (-g1) are all the reports' stacks need.
+cmake -S . -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O3 -g1 -DNDEBUG" \
   -DQUATKIT_SANITIZE=ON \
   -DCMAKE_CXX_COMPILER="$CXX" -DPython_EXECUTABLE="$(command -v "$PY")" \
   -Dpybind11_DIR="$("$PY" -m pybind11 --cmakedir)"
