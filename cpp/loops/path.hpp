@@ -19,15 +19,14 @@
 #pragma once
 
 #include <algorithm>
-#include <cstring>
 #include <memory>
 #include <new>
 
 #include "loops/adapters.hpp"
 #include "loops/fp_flags.hpp"
 #include "loops/pool.hpp"
-#include "loops/transpose.hpp"
 #include "loops/sequence.hpp"
+#include "loops/transpose.hpp"
 #include "quatkit/motion.hpp"
 
 namespace quatkit::loops {
@@ -122,7 +121,11 @@ struct path_gufunc : sequence_signature<void (*)(quat<T>, sequence<vec3<T>>, seq
   }
 
   // Four rows of four paths' scalars to four lanes of four rows, and back (transpose.hpp).
+  // Loaded and stored as whole vectors at the scalar's alignment (quad_memory), never
+  // through a copy on the stack: a vector read back from two half-width stores (as the
+  // AVX2 clone's tuning splits unaligned copies) waits on a failed store forwarding.
   typedef T quad __attribute__((vector_size(4 * sizeof(T))));
+  typedef T quad_memory __attribute__((vector_size(4 * sizeof(T)), aligned(sizeof(T)), may_alias));
 
   // a ⊗ b as GLM's operator* computes it (algebra.hpp's multiply, the exact loop's),
   // term for term in the same order, so the same bits; written out because GCC leaves
@@ -208,18 +211,18 @@ struct path_gufunc : sequence_signature<void (*)(quat<T>, sequence<vec3<T>>, seq
     static inline __attribute__((always_inline)) void into_lanes(column* to, index_t g0, const char* const* from, index_t count) {
       for (index_t r = 0; r < count; r += 4) {
         quad in[4], out[4];
-        for (int i = 0; i < 4; ++i) std::memcpy(&in[i], from[i] + r * index_t(sizeof(T)), sizeof(quad));
+        for (int i = 0; i < 4; ++i) in[i] = *reinterpret_cast<const quad_memory*>(from[i] + r * index_t(sizeof(T)));
         transpose::square4(out, in);
-        for (int i = 0; i < 4; ++i) std::memcpy(row<C>(to, r + i) + g0, &out[i], sizeof(quad));
+        for (int i = 0; i < 4; ++i) *reinterpret_cast<quad_memory*>(row<C>(to, r + i) + g0) = out[i];
       }
     }
     template <int C>
     static inline __attribute__((always_inline)) void out_of_lanes(char* const* to, const column* from, index_t g0, index_t count) {
       for (index_t r = 0; r < count; r += 4) {
         quad in[4], out[4];
-        for (int i = 0; i < 4; ++i) std::memcpy(&in[i], row<C>(from, r + i) + g0, sizeof(quad));
+        for (int i = 0; i < 4; ++i) in[i] = *reinterpret_cast<const quad_memory*>(row<C>(from, r + i) + g0);
         transpose::square4(out, in);
-        for (int i = 0; i < 4; ++i) std::memcpy(to[i] + r * index_t(sizeof(T)), &out[i], sizeof(quad));
+        for (int i = 0; i < 4; ++i) *reinterpret_cast<quad_memory*>(to[i] + r * index_t(sizeof(T))) = out[i];
       }
     }
 
