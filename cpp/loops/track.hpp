@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <new>
 #include <string>
@@ -187,77 +188,144 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
   }
 
   // The result of a query that falls on no segment: NaN, or the end key it holds.
-  static quat<T> off_segment(const sequence<quat<T>>& keys, const track_position<T>& at) {
-    return at.place == track_place::none ? nan_quat<T>() : EndKey(keys[at.i]);
+  static quat<T> off_segment(const sequence<quat<T>>& keys, track_place place, index_t i) {
+    return place == track_place::none ? nan_quat<T>() : EndKey(keys[i]);
   }
-
-  static void put(T* rows, index_t j, const quat<T>& q) { layout<quat<T>>::store(rows + 4 * j, q); }
 
   static sequence<quat<T>> keys_of(char** args, index_t k, index_t n, const index_t* steps, int arg, int core) {
     return {args[arg] + k * steps[arg], n, steps[nargs + core], steps + nargs + core + 1};
   }
 
+  // Keys (n, 4) whose rows are packed quaternions, the usual layout: a row is then one
+  // 4-scalar copy rather than four strided loads.
+  static bool packed_rows(const index_t* steps, int core) {
+    return steps[nargs + core] == index_t(4 * sizeof(T)) && steps[nargs + core + 1] == index_t(sizeof(T));
+  }
+
+  // Where each query of a block falls, as three arrays: place, key (the segment, or
+  // the end key held), and local[j], the segment's local time u (0 off a segment).
+  struct positions {
+    track_place place[block];
+    index_t key[block];
+    alignas(64) T local[block];
+  };
+
+  // Each query searched alone: its own track's times (a call with one track per query).
+  template <class Search>
+  static void locate_alone(char** args, index_t k0, index_t m, index_t n, const index_t* steps, const Search& search,
+                           positions& at) {
+    const char* t_at = args[t_arg] + k0 * steps[t_arg];
+    for (index_t j = 0; j < m; ++j) {
+      const sequence<T> times(args[0] + (k0 + j) * steps[0], n, steps[nargs], nullptr);
+      const track_position<T> p =
+          locate(times, n, get<T>(t_at + j * steps[t_arg]), [&](T t) { return search.find(times, t); });
+      at.place[j] = p.place, at.key[j] = p.i, at.local[j] = p.u;
+    }
+  }
+
+  // One track shared by the block's queries (steps[0] == 0), read from memory in
+  // dependent steps: the table entry of each query's bucket, then the times of its
+  // bracket, then the keys of its segment. Each pass prefetches what the next one
+  // reads, so the block's cache misses overlap instead of following one another.
+  // A query strictly inside the track gets its segment i = find_in and
+  //   u = (t − times[i]) / (times[i + 1] − times[i]),
+  // locate's place, segment and u, bit for bit; the quotients are taken in a pass of
+  // their own (a vector loop), the others' as 0 / 1, which raises no flag.
+  template <class Search>
+  static void locate_shared(char** args, index_t k0, index_t m, index_t n, const index_t* steps, const Search& search,
+                            positions& at) {
+    const sequence<T> times(args[0], n, steps[nargs], nullptr);
+    const T first_time = times[0], last_time = times[n - 1];
+    const char* t_at = args[t_arg] + k0 * steps[t_arg];
+    alignas(64) T when[block], since[block], span[block];
+    index_t bucket[block];
+    for (index_t j = 0; j < m; ++j) {
+      when[j] = get<T>(t_at + j * steps[t_arg]);
+      bucket[j] = search.bucket_inside(when[j], last_time);
+      __builtin_prefetch(search.first + bucket[j]);
+    }
+    for (index_t j = 0; j < m; ++j) __builtin_prefetch(times.address(search.first[bucket[j]]));
+    const bool packed = packed_rows(steps, keys_core) && (!Squad || packed_rows(steps, controls_core));
+    for (index_t j = 0; j < m; ++j) {
+      const T t = when[j];
+      if (std::isgreater(t, first_time) && std::isless(t, last_time)) {
+        const index_t i = search.find_in(times, t, bucket[j]);
+        const T t0 = times[i];
+        at.place[j] = track_place::segment, at.key[j] = i;
+        since[j] = t - t0, span[j] = times[i + 1] - t0;
+        if (packed) {
+          // Rows i and i + 1: 8 scalars from the first, on a line or two.
+          const char* row = args[1] + (k0 + j) * steps[1] + i * index_t(4 * sizeof(T));
+          __builtin_prefetch(row), __builtin_prefetch(row + 8 * sizeof(T) - 1);
+          if constexpr (Squad) {
+            const char* control = args[2] + (k0 + j) * steps[2] + i * index_t(4 * sizeof(T));
+            __builtin_prefetch(control), __builtin_prefetch(control + 8 * sizeof(T) - 1);
+          }
+        }
+      } else {
+        at.place[j] = std::isnan(t) ? track_place::none : std::isgreater(t, first_time) ? track_place::last_key
+                                                                                          : track_place::first_key;
+        at.key[j] = at.place[j] == track_place::last_key ? n - 1 : 0;
+        since[j] = T(0), span[j] = T(1);
+      }
+    }
+    for (index_t j = 0; j < m; ++j) at.local[j] = since[j] / span[j];
+  }
+
+  // The keys (and controls) around each query as packed rows, for the segment loop:
+  // around[0] = keys[i], around[keys_in − 1] = keys[i + 1], for squad around[1] =
+  // controls[i], around[2] = controls[i + 1]. A query off a segment gets unit
+  // quaternions there, which the segment kernel evaluates without a flag, and its own
+  // result in held (row j), read now: before the block's results are written (an out=
+  // over the keys themselves).
+  static void gather(char** args, index_t k0, index_t m, index_t n, const index_t* steps, const positions& at,
+                     T (&around)[keys_in][4 * block], T* held) {
+    constexpr index_t row = 4 * sizeof(T);
+    const bool packed = packed_rows(steps, keys_core) && (!Squad || packed_rows(steps, controls_core));
+    for (index_t j = 0; j < m; ++j) {
+      const index_t k = k0 + j, i = at.key[j];
+      if (at.place[j] != track_place::segment) {
+        for (auto& rows : around) layout<quat<T>>::store(rows + 4 * j, identity_quat<T>());
+        layout<quat<T>>::store(held + 4 * j, off_segment(keys_of(args, k, n, steps, 1, keys_core), at.place[j], i));
+      } else if (packed) {
+        const char* key = args[1] + k * steps[1] + i * row;
+        std::memcpy(around[0] + 4 * j, key, row), std::memcpy(around[keys_in - 1] + 4 * j, key + row, row);
+        if constexpr (Squad) {
+          const char* control = args[2] + k * steps[2] + i * row;
+          std::memcpy(around[1] + 4 * j, control, row), std::memcpy(around[2] + 4 * j, control + row, row);
+        }
+      } else {
+        const sequence<quat<T>> keys = keys_of(args, k, n, steps, 1, keys_core);
+        layout<quat<T>>::store(around[0] + 4 * j, keys[i]);
+        layout<quat<T>>::store(around[keys_in - 1] + 4 * j, keys[i + 1]);
+        if constexpr (Squad) {
+          const sequence<quat<T>> controls = keys_of(args, k, n, steps, 2, controls_core);
+          layout<quat<T>>::store(around[1] + 4 * j, controls[i]);
+          layout<quat<T>>::store(around[2] + 4 * j, controls[i + 1]);
+        }
+      }
+    }
+  }
+
   template <class Search>
   static void run_block(char** args, index_t k0, index_t m, index_t n, const index_t* steps, Search search) {
     alignas(64) T around[keys_in][4 * block];  // the keys (and controls) around each query
-    alignas(64) T local[block];
     alignas(64) T result[4 * block];
-    track_position<T> at[block];
+    alignas(64) T held[4 * block];  // the results of the queries off a segment
+    positions at;
+    if constexpr (Search::apart)
+      locate_shared(args, k0, m, n, steps, search, at);
+    else
+      locate_alone(args, k0, m, n, steps, search, at);
+    gather(args, k0, m, n, steps, at, around, held);
 
-    const char* t_at = args[t_arg] + k0 * steps[t_arg];
-    const auto locate_one = [&](index_t j) {
-      const sequence<T> times(args[0] + (k0 + j) * steps[0], n, steps[nargs], nullptr);
-      at[j] = locate(times, n, get<T>(t_at + j * steps[t_arg]), [&](T t) { return search.find(times, t); });
-    };
-    const auto gather = [&](index_t j) {
-      const index_t k = k0 + j;
-      if (at[j].place != track_place::segment) {
-        // Placeholders the segment kernel evaluates without a flag; the result is replaced.
-        for (auto& rows : around) put(rows, j, identity_quat<T>());
-        local[j] = T(0);
-        return;
-      }
-      const index_t i = at[j].i;
-      const sequence<quat<T>> keys = keys_of(args, k, n, steps, 1, keys_core);
-      put(around[0], j, keys[i]);
-      put(around[keys_in - 1], j, keys[i + 1]);
-      if constexpr (Squad) {
-        const sequence<quat<T>> controls = keys_of(args, k, n, steps, 2, controls_core);
-        put(around[1], j, controls[i]);
-        put(around[2], j, controls[i + 1]);
-      }
-      local[j] = at[j].u;
-    };
-    if constexpr (Search::apart) {
-      // One track shared by the block's queries (steps[0] == 0), read from memory in
-      // dependent steps: the table entry of each query's bucket, then the times of its
-      // bracket, then the keys of its segment. Each pass prefetches what the next one
-      // reads, so the block's cache misses overlap instead of following one another.
-      const sequence<T> times(args[0], n, steps[nargs], nullptr);
-      const T last = times[n - 1];
-      index_t bucket[block];
-      for (index_t j = 0; j < m; ++j) {
-        bucket[j] = search.bucket_inside(get<T>(t_at + j * steps[t_arg]), last);
-        __builtin_prefetch(search.first + bucket[j]);
-      }
-      for (index_t j = 0; j < m; ++j) __builtin_prefetch(times.address(search.first[bucket[j]]));
-      for (index_t j = 0; j < m; ++j) {
-        at[j] = locate(times, n, get<T>(t_at + j * steps[t_arg]), [&](T t) { return search.find_in(times, t, bucket[j]); });
-        if (at[j].place != track_place::segment) continue;
-        const index_t i = at[j].i;
-        const sequence<quat<T>> keys = keys_of(args, k0 + j, n, steps, 1, keys_core);
-        __builtin_prefetch(keys.address(i)), __builtin_prefetch(keys.address(i + 1));
-        if constexpr (Squad) {
-          const sequence<quat<T>> controls = keys_of(args, k0 + j, n, steps, 2, controls_core);
-          __builtin_prefetch(controls.address(i)), __builtin_prefetch(controls.address(i + 1));
-        }
-      }
-      for (index_t j = 0; j < m; ++j) gather(j);
-    } else {
-      for (index_t j = 0; j < m; ++j) locate_one(j), gather(j);
-    }
-
-    // The segment ufunc's own loop over the packed block: (4),...,(4),()->(4).
+    // The segment ufunc's own loop over the packed block: (4),...,(4),()->(4), written
+    // straight into a packed output (else into `result`, then stored row by row), after
+    // which the queries off a segment get theirs (held).
+    char* const out = args[out_arg] + k0 * steps[out_arg];
+    const index_t out_step = steps[out_arg], out_inner = steps[nargs + out_core];
+    const bool direct = out_step == index_t(4 * sizeof(T)) && out_inner == index_t(sizeof(T)) &&
+                        reinterpret_cast<std::uintptr_t>(out) % sizeof(T) == 0;
     char* segment_args[keys_in + 2];
     index_t segment_steps[2 * keys_in + 3];
     for (int a = 0; a < keys_in; ++a) {
@@ -265,18 +333,18 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
       segment_steps[a] = 4 * sizeof(T);
       segment_steps[keys_in + 2 + a] = sizeof(T);
     }
-    segment_args[keys_in] = reinterpret_cast<char*>(local), segment_steps[keys_in] = sizeof(T);
-    segment_args[keys_in + 1] = reinterpret_cast<char*>(result), segment_steps[keys_in + 1] = 4 * sizeof(T);
+    segment_args[keys_in] = reinterpret_cast<char*>(at.local), segment_steps[keys_in] = sizeof(T);
+    segment_args[keys_in + 1] = direct ? out : reinterpret_cast<char*>(result);
+    segment_steps[keys_in + 1] = 4 * sizeof(T);
     segment_steps[2 * keys_in + 2] = sizeof(T);
     const index_t count = m;
     gufunc<Segment>::loop(segment_args, &count, segment_steps, nullptr);
 
     for (index_t j = 0; j < m; ++j) {
-      const index_t k = k0 + j;
-      const quat<T> r = at[j].place == track_place::segment
-                            ? layout<quat<T>>::load(result + 4 * j)
-                            : off_segment(keys_of(args, k, n, steps, 1, keys_core), at[j]);
-      strided<quat<T>>::store(args[out_arg] + k * steps[out_arg], steps + nargs + out_core, r);
+      const bool on_segment = at.place[j] == track_place::segment;
+      if (direct && on_segment) continue;
+      const quat<T> r = layout<quat<T>>::load((on_segment ? result : held) + 4 * j);
+      strided<quat<T>>::store(out + j * out_step, steps + nargs + out_core, r);
     }
   }
 };
