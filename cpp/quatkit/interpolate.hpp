@@ -6,6 +6,8 @@
 // quaternions. Signs follow the inputs (never canonicalized), docs/conventions.md.
 #pragma once
 
+#include <algorithm>
+
 #include "quatkit/algebra.hpp"
 #include "quatkit/elementary.hpp"
 
@@ -99,8 +101,8 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp(quat<T> p, quat<T> q, T t
   return nan_if(nan, slerp_unit_unflipped(p, beside(p, normalize(q)), t));
 }
 
-// The local times of a slerp at t in [0, 1] for short_arc_direction: t, u = 1 − t, and
-// their squares, which are not formed below their rounding in the series (tiny_root):
+// The local times of a slerp at t in [0, 1] for short_arc_direction and
+// short_arc_weights: t, u = 1 − t, and their squares, which are not formed below their rounding in the series (tiny_root):
 // the same bits, no underflow flag.
 template <class T> struct arc_time {
   T t, u, tt, uu;
@@ -162,12 +164,51 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> arc_direction(quat<T> p, quat<T
          to_length_of(p, tangent) * (T(2) * at.t * sinc_of_square(th2) * cos_of_square(th2));
 }
 
+// The two weights (1 − t) S((1 − t)² Ω²) and t S(t² Ω²) of short_arc_direction's formula,
+// from z² = tan²(Ω/2) in [0, 1] as there (Ω² = 4 z² A(z²)²), with S the fitted
+// polynomial of half_turn_sinc_cos (every argument is within its quarter-turn reach):
+// fewer terms than the Taylor series, by Estrin's scheme (a shorter chain of dependent
+// operations). Three fitted polynomials.
+template <class T> struct arc_weights {
+  T on_p, on_q;
+};
+template <class T> QUATKIT_ALWAYS_INLINE arc_weights<T> short_arc_weights(T z2, const arc_time<T>& at) {
+  const T half = atan_of_root_over_root(z2);
+  const T omega2 = T(4) * z2 * (half * half);
+  return {at.u * half_turn_sinc_cos(at.uu * omega2).first, at.t * half_turn_sinc_cos(at.tt * omega2).first};
+}
+
+// tan²(Ω/2) of the angle Ω between p and q and the ratio |p| / |q| of their lengths, from
+// their squared lengths pp, qq and c = |p·q| (that is, with q on p's side), for p and q
+// of moderate size (moderate_size: every product below stays normal). With
+// r = √(pp qq) = |p| |q| and cos Ω = c / r,
+//   z² = (1 − cos Ω) / (1 + cos Ω) = (r − c) / (r + c),   |p| / |q| = r / qq,
+// both from one reciprocal R = 1 / ((r + c) qq): z² = (r − c) (qq R) and
+// |p| / |q| = r ((r + c) R). r − c is exact to a few roundings of r (absolute): z²'s
+// error is absolute, and the weights' (1 − x/6 + ...) carry it only as that. Where
+// rounding makes c exceed r (q along p), z² is 0. Exactly invariant under power-of-two
+// scalings of p and of q. One square root, one division.
+template <class T> struct arc_shape {
+  T z2, ratio;
+};
+template <class T> QUATKIT_ALWAYS_INLINE arc_shape<T> arc_shape_of(T pp, T qq, T c) {
+  const T r = std::sqrt(pp * qq);
+  const T sum = r + c;
+  const T shared = T(1) / (sum * qq);
+  return {std::max(r - c, T(0)) * (qq * shared), r * (sum * shared)};
+}
+
 // Slerp on the shorter arc for t in [0, 1] and quaternions of moderate size (no
-// rescaling, no NaN), with no vector math call: short_arc_direction on p and on q
-// rescaled to p's length, q negated when p·q < 0, renormalized. 2 square roots,
-// 3 divisions, one fitted polynomial and two series.
+// rescaling, no NaN), with no vector math call: short_arc_weights'
+// a p + b q' for q' = ±q |p| / |q| on p's side (the sign of p·q), taken as
+// a p + (±b |p| / |q|) q with z² and |p| / |q| from arc_shape_of, renormalized.
+// 2 square roots, 2 divisions and three fitted polynomials.
 template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp_short_arc(quat<T> p, quat<T> q, T t) {
-  return renormalize(short_arc_direction(p, beside(p, to_length_of(p, q)), arc_time_of(t)));
+  const T pq = glm::dot(p, q);
+  const T side = std::copysign(T(1), pq);  // p·q = −0 also flips (beside)
+  const arc_shape<T> shape = arc_shape_of(norm_of(p), norm_of(q), pq * side);
+  const arc_weights<T> w = short_arc_weights(shape.z2, arc_time_of(t));
+  return renormalize(p * w.on_p + q * (side * shape.ratio * w.on_q));
 }
 
 // t in [+0, 1], on the bits (no flag; NaN and −0 fail).
