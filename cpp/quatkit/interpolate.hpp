@@ -101,9 +101,9 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> slerp(quat<T> p, quat<T> q, T t
   return nan_if(nan, slerp_unit_unflipped(p, beside(p, normalize(q)), t));
 }
 
-// The local times of a slerp at t in [0, 1] for short_arc_direction and
-// short_arc_weights: t, u = 1 − t, and their squares, which are not formed below their rounding in the series (tiny_root):
-// the same bits, no underflow flag.
+// The local times of a slerp at t in [0, 1] for short_arc_direction and short_arc_weights:
+// t, u = 1 − t, and their squares, which are not formed below their rounding in the series
+// (tiny_root): the same bits, no underflow flag.
 template <class T> struct arc_time {
   T t, u, tt, uu;
 };
