@@ -201,6 +201,10 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
   static bool packed_rows(const index_t* steps, int core) {
     return steps[nargs + core] == index_t(4 * sizeof(T)) && steps[nargs + core + 1] == index_t(sizeof(T));
   }
+  // The keys, and for squad the controls, all as packed rows.
+  static bool packed_keys(const index_t* steps) {
+    return packed_rows(steps, keys_core) && (!Squad || packed_rows(steps, controls_core));
+  }
 
   // Where each query of a block falls, as three arrays: place, key (the segment, or
   // the end key held), and local[j], the segment's local time u (0 off a segment).
@@ -245,7 +249,7 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
       __builtin_prefetch(search.first + bucket[j]);
     }
     for (index_t j = 0; j < m; ++j) __builtin_prefetch(times.address(search.first[bucket[j]]));
-    const bool packed = packed_rows(steps, keys_core) && (!Squad || packed_rows(steps, controls_core));
+    const bool packed = packed_keys(steps);
     for (index_t j = 0; j < m; ++j) {
       const T t = when[j];
       if (std::isgreater(t, first_time) && std::isless(t, last_time)) {
@@ -262,10 +266,9 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
             __builtin_prefetch(control), __builtin_prefetch(control + 8 * sizeof(T) - 1);
           }
         }
-      } else {
-        at.place[j] = std::isnan(t) ? track_place::none : std::isgreater(t, first_time) ? track_place::last_key
-                                                                                          : track_place::first_key;
-        at.key[j] = at.place[j] == track_place::last_key ? n - 1 : 0;
+      } else {  // locate's place and key off the track (no search)
+        const track_position<T> p = locate(times, n, t, [](T) { return index_t(0); });
+        at.place[j] = p.place, at.key[j] = p.i;
         since[j] = T(0), span[j] = T(1);
       }
     }
@@ -281,7 +284,7 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
   static void gather(char** args, index_t k0, index_t m, index_t n, const index_t* steps, const positions& at,
                      T (&around)[keys_in][4 * block], T* held) {
     constexpr index_t row = 4 * sizeof(T);
-    const bool packed = packed_rows(steps, keys_core) && (!Squad || packed_rows(steps, controls_core));
+    const bool packed = packed_keys(steps);
     for (index_t j = 0; j < m; ++j) {
       const index_t k = k0 + j, i = at.key[j];
       if (at.place[j] != track_place::segment) {
