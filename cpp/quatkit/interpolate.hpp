@@ -112,22 +112,31 @@ template <class T> QUATKIT_ALWAYS_INLINE arc_time<T> arc_time_of(T t) {
   return {t, u, t * zero_unless(!magnitude_below(t, tiny_root<T>), t), u * zero_unless(!magnitude_below(u, tiny_root<T>), u)};
 }
 
-// Slerp(p, q; t) up to a positive factor, for p and q of one length with p·q >= 0 (so
-// Ω <= π/2) and t in [0, 1], with no vector math call: the reference text's
+// The weights of Slerp(p, q; t) up to a positive factor, for p·q >= 0 (so Ω <= π/2)
+// and t in [0, 1], with no vector math call, from z² = tan²(Ω/2) in [0, 1]: the
+// reference text's
 //   Slerp(p, q; t) = p sin((1 − t)Ω) / sin Ω + q sin(tΩ) / sin Ω
-// times sin Ω / Ω (in [2/π, 1]), that is (1 − t) S((1 − t)² Ω²) p + t S(t² Ω²) q with
-// S(x) = sin(√x) / √x (sinc_of_square: every argument is within its quarter-turn reach).
-// Ω² itself comes without a square root: with d = |q − p| = 2 sin(Ω/2) |p| and
-// s = |q + p| = 2 cos(Ω/2) |p|, z² = d² / s² = tan²(Ω/2) is in [0, 1] and
-// Ω/2 = atan z = z atan_of_root_over_root(z²), so Ω² = 4 z² A(z²)². Symmetric in (p, t)
-// and (q, 1 − t); t = 0 gives S(Ω²) p and t = 1 gives S(Ω²) q. One division, one fitted
-// polynomial and two series.
-template <class T> QUATKIT_ALWAYS_INLINE quat<T> short_arc_direction(quat<T> p, quat<T> q, const arc_time<T>& at) {
-  const T z2 = norm_of(q - p) / norm_of(q + p);  // s² >= 2 |p|² on the shorter arc
+// (unit p and q) times sin Ω / Ω (in [2/π, 1]), that is (1 − t) S((1 − t)² Ω²) p̂ +
+// t S(t² Ω²) q̂ with S(x) = sin(√x) / √x, half_turn_sinc_cos' fitted polynomial (every
+// argument is within its quarter-turn reach; Estrin's scheme, a short chain of dependent
+// operations). Ω² comes without a square root: Ω/2 = atan z = z atan_of_root_over_root(z²),
+// so Ω² = 4 z² A(z²)². Symmetric in (p, t) and (q, 1 − t); t = 0 gives S(Ω²) p̂ and t = 1
+// gives S(Ω²) q̂. Three fitted polynomials.
+template <class T> struct arc_weights {
+  T on_p, on_q;
+};
+template <class T> QUATKIT_ALWAYS_INLINE arc_weights<T> short_arc_weights(T z2, const arc_time<T>& at) {
   const T half = atan_of_root_over_root(z2);
   const T omega2 = T(4) * z2 * (half * half);
-  return p * (at.u * sinc_of_square(zero_below_rounding(at.uu * omega2))) +
-         q * (at.t * sinc_of_square(zero_below_rounding(at.tt * omega2)));
+  return {at.u * half_turn_sinc_cos(at.uu * omega2).first, at.t * half_turn_sinc_cos(at.tt * omega2).first};
+}
+
+// Slerp(p, q; t) up to a positive factor, for p and q of one length with p·q >= 0 and t
+// in [0, 1]: short_arc_weights on p and q, with z² = d² / s² from d = |q − p| =
+// 2 sin(Ω/2) |p| and s = |q + p| = 2 cos(Ω/2) |p|. One division and three fitted polynomials.
+template <class T> QUATKIT_ALWAYS_INLINE quat<T> short_arc_direction(quat<T> p, quat<T> q, const arc_time<T>& at) {
+  const arc_weights<T> w = short_arc_weights(norm_of(q - p) / norm_of(q + p), at);  // s² >= 2 |p|² on the shorter arc
+  return p * w.on_p + q * w.on_q;
 }
 
 // q rescaled to p's length, q |p| / |q|, for p and q of moderate size (moderate_size:
@@ -162,20 +171,6 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> arc_direction(quat<T> p, quat<T
   const T th2 = zero_below_rounding(at.tt * h2);
   return p * (v * sinc_of_square(zero_below_rounding(vv * h2))) +
          to_length_of(p, tangent) * (T(2) * at.t * sinc_of_square(th2) * cos_of_square(th2));
-}
-
-// The two weights (1 − t) S((1 − t)² Ω²) and t S(t² Ω²) of short_arc_direction's formula,
-// from z² = tan²(Ω/2) in [0, 1] as there (Ω² = 4 z² A(z²)²), with S the fitted
-// polynomial of half_turn_sinc_cos (every argument is within its quarter-turn reach):
-// fewer terms than the Taylor series, by Estrin's scheme (a shorter chain of dependent
-// operations). Three fitted polynomials.
-template <class T> struct arc_weights {
-  T on_p, on_q;
-};
-template <class T> QUATKIT_ALWAYS_INLINE arc_weights<T> short_arc_weights(T z2, const arc_time<T>& at) {
-  const T half = atan_of_root_over_root(z2);
-  const T omega2 = T(4) * z2 * (half * half);
-  return {at.u * half_turn_sinc_cos(at.uu * omega2).first, at.t * half_turn_sinc_cos(at.tt * omega2).first};
 }
 
 // tan²(Ω/2) of the angle Ω between p and q and the ratio |p| / |q| of their lengths, from
@@ -307,7 +302,7 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> squad(quat<T> q1, quat<T> a1, q
 // fast-turning track, and so the points between them), through arc_direction. No
 // operand is normalized (each arc needs only its two lengths equal), the two first
 // arcs share their local times, and only the result is rescaled. 8 square roots,
-// 9 divisions, three fitted polynomials and eight series.
+// 9 divisions, five fitted polynomials and six series.
 template <class T> QUATKIT_ALWAYS_INLINE quat<T> squad_arcs(quat<T> q1, quat<T> a1, quat<T> b2, quat<T> q2, T t) {
   const arc_time<T> at = arc_time_of(t);
   const quat<T> outer = short_arc_direction(q1, to_length_of(q1, q2), at);
