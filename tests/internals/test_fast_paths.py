@@ -60,6 +60,15 @@ def tiny_and_huge(dtype):
     return (1e-200, 1e200) if dtype == np.float64 else (1e-25, 1e25)
 
 
+def rare_interpolation_inputs(dtype):
+    """16 local times and 16 scales that take an interpolation off its fast path: t outside
+    [+0, 1] or NaN, and operands tiny, huge, zero or infinite (the others 1)."""
+    tiny, huge = tiny_and_huge(dtype)
+    t = np.array([-0.5, 1.5, 1 + 1e-7, -0.0, np.nan, 0.3, 0.6, 0.9] * 2)
+    scale = np.array([1, 1, 1, 1, 1, tiny, huge, 0, 1, 1, 1, 1, 1, np.inf, 1, tiny])
+    return t, scale
+
+
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 def test_from_rotvec_element_does_not_depend_on_its_group(dtype, rng):
     common = unit_vectors(rng, 512) * rng.uniform(0, 3, (512, 1))
@@ -266,12 +275,10 @@ def test_from_axis_angle_keeps_each_component_accurate_near_the_bound(rng):
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 def test_slerp_element_does_not_depend_on_its_group(dtype, rng):
-    tiny, huge = tiny_and_huge(dtype)
     p, q = quats(rng, 512), quats(rng, 512)
     t = rng.uniform(0, 1, 512)
     # out of the fast path by t (extrapolation, NaN) or by the scale of p or q
-    rare_t = np.array([-0.5, 1.5, 1 + 1e-7, -0.0, np.nan, 0.3, 0.6, 0.9] * 2)
-    rare_scale = np.array([1, 1, 1, 1, 1, tiny, huge, 0, 1, 1, 1, 1, 1, np.inf, 1, tiny])
+    rare_t, rare_scale = rare_interpolation_inputs(dtype)
     rare = interleave(np.arange(512), np.arange(16), rng)  # where the rare elements go
     places = np.flatnonzero(rare != np.arange(512))
     t[places] = rare_t[rare[places]]
@@ -357,12 +364,10 @@ def squad_on_one_side(rng, n, arc):
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 def test_squad_element_does_not_depend_on_its_group(dtype, rng):
-    tiny, huge = tiny_and_huge(dtype)
     q1, a1, b2, q2 = squad_on_one_side(rng, 512, lambda n: rng.uniform(0, 0.7, n))
     t = rng.uniform(0, 1, 512)
     # off the fast path by t (extrapolation, NaN), by a scale, or by a control on the far side
-    rare_t = np.array([-0.5, 1.5, 1 + 1e-7, -0.0, np.nan, 0.3, 0.6, 0.9] * 2)
-    rare_scale = np.array([1, 1, 1, 1, 1, tiny, huge, 0, 1, 1, 1, 1, 1, np.inf, 1, tiny])
+    rare_t, rare_scale = rare_interpolation_inputs(dtype)
     flip = np.array([1.0] * 8 + [-1.0] * 8)
     places = rng.choice(512, 16, replace=False)
     t[places] = rare_t
@@ -452,11 +457,9 @@ def nlerp_reference(p, q, t):
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 def test_nlerp_element_does_not_depend_on_its_group(dtype, rng):
-    tiny, huge = tiny_and_huge(dtype)
     p, q = quats(rng, 512), quats(rng, 512)
     t = rng.uniform(0, 1, 512)
-    rare_t = np.array([-0.5, 1.5, 1 + 1e-7, -0.0, np.nan, 0.3, 0.6, 0.9] * 2)
-    rare_scale = np.array([1, 1, 1, 1, 1, tiny, huge, 0, 1, 1, 1, 1, 1, np.inf, 1, tiny])
+    rare_t, rare_scale = rare_interpolation_inputs(dtype)
     places = rng.choice(512, 16, replace=False)
     t[places] = rare_t
     q[places] *= rare_scale[:, None]
