@@ -69,13 +69,25 @@ def young_garbage_collected():
     gc.collect()
 
 
+def settled():
+    """Collect the calls' cycles and empty CPython's type attribute cache. That cache
+    keeps a reference to each attribute name it saw, in a slot chosen by the name's
+    address: strings a call builds and drops (an error message, a dtype's name) stay
+    there until a later name takes the slot, so over the first few thousand calls the
+    traced memory grows by ~60 bytes a call, then stops."""
+    gc.collect()
+    clear_type_cache = getattr(sys, "_clear_type_cache", None)
+    if clear_type_cache is not None:
+        clear_type_cache()
+
+
 def traced_growth(call, calls):
     """Bytes of traced memory gained over ``calls`` calls."""
-    young_garbage_collected()
+    settled()
     before = tracemalloc.get_traced_memory()[0]
     for _ in range(calls):
         call()
-    young_garbage_collected()
+    settled()
     return tracemalloc.get_traced_memory()[0] - before
 
 
@@ -83,12 +95,7 @@ def traced_growth(call, calls):
 def test_repeated_calls_leave_no_traced_memory(key, rng):
     pub = REGISTRY[key]
     for label, calls, call, _ in patterns(pub, rng):
-        # Warm up numpy's small-array cache and the like. As long as the rounds: after
-        # the first ~2500 tests, the error paths' message strings were once seen kept
-        # by some bounded cache outside quatkit (tracemalloc: numpy's dtype.name and the
-        # message itself, ~60 B each, fewer in the second round than the first), which
-        # a warm-up of a quarter of the calls left unfilled: 7 KB over 150 calls.
-        for _ in range(calls):
+        for _ in range(calls):  # numpy's small-array cache and the like fill here
             call()
         tracemalloc.start()
         try:
