@@ -30,8 +30,11 @@
 
 // The numpy C API of the including translation unit (module.cpp, which imports it).
 #include <numpy/arrayobject.h>
+#include <numpy/arrayscalars.h>
 #include <numpy/ufuncobject.h>
 
+#include <cfloat>
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 
@@ -92,6 +95,61 @@ inline bool descriptors() {
   return floats[0] != nullptr && floats[1] != nullptr;
 }
 
+// A scalar input: a numpy float64 or float32 scalar (strong: its type counts as a 0-d
+// array's does), or a Python float or int (weak: cast to the loop's type, NEP 50).
+enum class scalar_kind : unsigned char { none, float64, float32, weak_float, weak_int };
+
+// The kind of `a` and its value in float64 (exact: every float32, and integers of at most
+// 53 bits); none for anything else (bool, a larger integer, another numpy scalar).
+inline scalar_kind scalar_of(PyObject* a, double& value) {
+  if (PyFloat_CheckExact(a)) {
+    value = PyFloat_AS_DOUBLE(a);
+    return scalar_kind::weak_float;
+  }
+  if (PyLong_CheckExact(a)) {
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(a, &overflow);
+    constexpr long long exact = 1LL << 53;
+    if (overflow != 0 || v < -exact || v > exact) return scalar_kind::none;  // (never -1 with an error: a Python int)
+    value = static_cast<double>(v);
+    return scalar_kind::weak_int;
+  }
+  if (Py_IS_TYPE(a, &PyDoubleArrType_Type)) {
+    value = PyArrayScalar_VAL(a, Double);
+    return scalar_kind::float64;
+  }
+  if (Py_IS_TYPE(a, &PyFloatArrType_Type)) {
+    value = PyArrayScalar_VAL(a, Float);
+    return scalar_kind::float32;
+  }
+  return scalar_kind::none;
+}
+
+// Whether numpy's cast of a scalar into the float32 loop raises nothing and keeps an
+// integer exact: a float32 scalar; a Python float that is 0, infinite, NaN or of a
+// normal float32 magnitude (no overflow, no underflow; the cast rounds it as numpy's
+// does); a Python int of at most 24 bits.
+inline bool fits_float32(scalar_kind kind, double v) {
+  switch (kind) {
+    case scalar_kind::float32:
+      return true;
+    case scalar_kind::weak_float: {
+      const double m = std::fabs(v);
+      return m == 0 || !std::isfinite(m) || (m >= double(FLT_MIN) && m <= double(FLT_MAX));
+    }
+    case scalar_kind::weak_int:
+      return v >= -16777216.0 && v <= 16777216.0;
+    default:
+      return false;
+  }
+}
+
+// A scalar's slot rewritten to hold its float32 value, as the float32 loop reads it.
+inline void store_float32(double& slot) {
+  const float f = static_cast<float>(slot);
+  std::memcpy(&slot, &f, sizeof f);
+}
+
 // The operands of one call: references owned here (converted lists and tuples, and the
 // outputs), released when the call is done.
 struct operands {
@@ -110,8 +168,11 @@ struct operands {
 // aligned, C-contiguous, in native byte order, all float32 or all float64 (the ufunc's
 // loop of that type); Python lists and tuples, converted by numpy's own conversion, of a
 // float type or an integer or bool type that numpy casts safely to the loop's (the float32
-// loop for bool and 8- and 16-bit integers, as numpy picks it); Python floats beside
-// float64 operands (numpy's weak scalars, exact in float64); core dimensions that fit the
+// loop for bool and 8- and 16-bit integers, as numpy picks it); for an input without core
+// dimensions (an interpolation's t, an exponent), a numpy float32 or float64 scalar (of
+// that type, as a 0-d array is), or a Python float or int (numpy's weak scalars, cast to
+// the loop's type: taken where that cast is exact or only rounds, never where numpy's
+// would overflow, underflow or round an integer); core dimensions that fit the
 // signature; loop dimensions where each input has all of them or a single element; no
 // empty operand.
 inline PyObject* run(const object* e, PyObject* const* args) {
@@ -122,9 +183,9 @@ inline PyObject* run(const object* e, PyObject* const* args) {
 
   operands held;
   PyArrayObject* in[most_operands] = {};
-  double weak[most_operands];  // Python floats, read in float64
-  int precision = -1;          // the loop: 0 float32, 1 float64
-  bool any_weak = false;
+  double value[most_operands];  // the scalar inputs, read in float64 (exact for each kind taken)
+  scalar_kind kind[most_operands] = {};
+  int precision = -1;  // the loop: 0 float32, 1 float64
   for (int i = 0; i < nin; ++i) {
     PyObject* a = args[i];
     int p;
@@ -150,24 +211,27 @@ inline PyObject* run(const object* e, PyObject* const* args) {
       in[i] = reinterpret_cast<PyArrayObject*>(converted);
       p = precision_of(PyArray_TYPE(in[i]));
       if (p < 0 || !PyArray_ISNBO(PyArray_DESCR(in[i])->byteorder) || !PyArray_ISCARRAY_RO(in[i])) return nullptr;
-    } else if (PyFloat_CheckExact(a)) {
-      weak[i] = PyFloat_AS_DOUBLE(a);
-      any_weak = true;
-      if (u->core_num_dims[i] != 0) return nullptr;
-      continue;
     } else {
-      return nullptr;
+      if (u->core_num_dims[i] != 0) return nullptr;
+      kind[i] = scalar_of(a, value[i]);
+      if (kind[i] == scalar_kind::none) return nullptr;
+      if (kind[i] == scalar_kind::weak_float || kind[i] == scalar_kind::weak_int) continue;  // the arrays' type
+      p = kind[i] == scalar_kind::float64 ? 1 : 0;
     }
     precision = precision < p ? p : precision;
   }
-  if (precision < 0) precision = 1;     // Python floats alone: numpy computes in float64
-  if (any_weak && precision == 0) return nullptr;  // numpy would cast them to float32
+  if (precision < 0) precision = 1;  // Python scalars alone: numpy computes in float64
   const int loop = e->loops[precision];
   if (loop < 0) return nullptr;
   const int type = precision ? NPY_DOUBLE : NPY_FLOAT;
   const npy_intp itemsize = precision ? npy_intp(sizeof(double)) : npy_intp(sizeof(float));
   for (int i = 0; i < nin; ++i) {
-    if (in[i] == nullptr || PyArray_TYPE(in[i]) == type) continue;
+    if (kind[i] != scalar_kind::none) {
+      if (precision == 0 && !fits_float32(kind[i], value[i])) return nullptr;
+      if (precision == 0) store_float32(value[i]);
+      continue;
+    }
+    if (PyArray_TYPE(in[i]) == type) continue;
     if (held.owned[i] == nullptr) return nullptr;  // an exact array of the other float type: numpy casts it
     // A converted list of an integer or bool type, or of the other float type, cast as
     // numpy casts it into the loop (safely: the loop is the first that takes it).
@@ -239,7 +303,7 @@ inline PyObject* run(const object* e, PyObject* const* args) {
   for (int i = 0; i < nin; ++i) {
     const npy_intp core = core_strides(i);
     if (in[i] == nullptr) {
-      data[i] = reinterpret_cast<char*>(&weak[i]);
+      data[i] = reinterpret_cast<char*>(&value[i]);
       steps[i] = 0;
       continue;
     }
@@ -283,10 +347,11 @@ inline PyObject* run(const object* e, PyObject* const* args) {
 
   // The loop, as numpy runs it: flags cleared first (written only where one is up: the
   // register write costs more than the read), read after. Any raised one is for numpy's
-  // error state to handle (ignore, warn, raise, call, log), so numpy runs it.
+  // error state to handle (ignore, warn, raise, call, log), so numpy runs it. The loop
+  // is told so (loops::flags_read_by_caller): it need not keep earlier flags.
   dims[0] = n;
   if (quatkit::loops::fp_flags_raised()) quatkit::loops::fp_flags_clear();
-  u->functions[loop](data, dims, steps, u->data[loop]);
+  u->functions[loop](data, dims, steps, &quatkit::loops::flags_read_by_caller);
   if (quatkit::loops::fp_flags_raised()) {
     quatkit::loops::fp_flags_clear();
     return nullptr;

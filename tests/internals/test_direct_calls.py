@@ -173,11 +173,71 @@ def test_python_floats_are_weak_as_in_numpy():
             if direct is not None:
                 same(direct, expected)
     assert _core.direct_call(qk.slerp, q, p, 0.25) is not None
-    assert _core.direct_call(qk.slerp, q.astype(np.float32), p.astype(np.float32), 0.25) is None  # cast by numpy
-    assert _core.direct_call(qk.power, q, 2) is None  # a Python int: numpy's
-    same(qk.power(q, 2), _core.power(q, 2))
-    assert _core.direct_call(qk.power, q, np.float64(2.0)) is None  # a numpy scalar is no weak scalar
-    same(qk.power(q, np.float64(2.0)), _core.power(q, np.float64(2.0)))
+    assert _core.direct_call(qk.slerp, q.astype(np.float32), p.astype(np.float32), 0.25).dtype == np.float32
+
+
+#: Scalars for an input without core dimensions, and whether the direct path takes each
+#: beside float32 and beside float64 arrays: numpy's own float scalars as 0-d arrays of
+#: their type (a float64 one makes float32 arrays cast: numpy's), Python floats and ints
+#: cast to the arrays' type where the cast is exact or only rounds.
+SCALARS = [
+    (0.25, True, True),
+    (-0.0, True, True),
+    (float("nan"), True, True),
+    (float("inf"), True, True),
+    (0.1, True, True),  # rounded to float32 as numpy rounds it
+    (3.4e38, True, True),
+    (1e300, False, True),  # overflows float32: numpy's warning
+    (1e-40, False, True),  # a float32 subnormal: numpy's underflow
+    (1.1754943508222875e-38, True, True),  # float32's smallest normal
+    (1, True, True),
+    (-3, True, True),
+    (2**24, True, True),
+    (2**24 + 1, False, True),  # not a float32
+    (2**53, False, True),
+    (2**53 + 1, False, False),  # not a float64
+    (2**80, False, False),
+    (True, False, False),
+    (np.float64(0.25), False, True),
+    (np.float32(0.25), True, True),
+    (np.float32("nan"), True, True),
+    (np.float16(0.25), False, False),
+    (np.int64(2), False, False),
+]
+
+
+@pytest.mark.parametrize("scalar, with_float32, with_float64", SCALARS, ids=[repr(s[0]) for s in SCALARS])
+def test_scalars_give_the_ufuncs_result(scalar, with_float32, with_float64, rng):
+    q, p = sample_args(rng, "multiply", (3,))
+    for dtype, taken in ((np.float32, with_float32), (np.float64, with_float64)):
+        for name, args in (("slerp", (q.astype(dtype), p.astype(dtype), scalar)),
+                           ("power", (q.astype(dtype), scalar)),
+                           ("nlerp", (q[0].astype(dtype), p[0].astype(dtype), scalar))):
+            f, ufunc = getattr(qk, name), getattr(_core, name)
+            direct = taken_and_agreeing(f, ufunc, args)
+            # Where it takes the scalar, the call still goes to numpy when flags come up.
+            assert direct == taken or (taken and raises_flags(ufunc, args)), (name, dtype)
+            expected, expected_warnings = warned(lambda: ufunc(*args))
+            result, bare_warnings = warned(lambda: f(*args))
+            same(result, expected)
+            assert [w[:2] for w in bare_warnings] == [w[:2] for w in expected_warnings], (name, dtype)
+
+
+def test_a_scalar_where_a_core_is_expected_or_of_no_loop_goes_to_numpy(rng):
+    q = sample_args(rng, "multiply", (2,))[0]
+    for scalar in (0.5, np.float64(0.5), 2):
+        assert _core.direct_call(qk.multiply, q, scalar) is None
+        assert _core.direct_call(qk.power, scalar, 0.5) is None
+    assert _core.direct_call(qk.power, q, np.longdouble(0.5)) is None
+    with pytest.raises(TypeError, match="power"):
+        qk.power(q, np.longdouble(0.5))
+
+
+def test_scalars_alone_give_a_numpy_scalar(rng):
+    q = sample_args(rng, "multiply", ())[0]
+    for t in (0.5, np.float32(0.5), 1):
+        same(qk.slerp(q, q, t), _core.slerp(q, q, t))
+        same(qk.slerp(q.astype(np.float32), q.astype(np.float32), t), _core.slerp(q.astype(np.float32), q.astype(np.float32), t))
 
 
 class Tagged(np.ndarray):
