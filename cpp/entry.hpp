@@ -15,8 +15,9 @@
 // so profilers and coverage see none, and numpy's warnings point at the caller's line.
 //
 // A small bare call skips numpy's dispatch too (direct::run below): when the inputs are
-// exact ndarrays (or Python lists and tuples, converted as numpy converts them) that
-// select one of the ufunc's all-float32 or all-float64 loops without a cast, the result
+// exact ndarrays (or Python lists and tuples, converted as numpy converts them, and
+// scalars where the core has no dimensions) that select one of the ufunc's all-float32
+// or all-float64 loops without a cast of an array (a scalar's is done as numpy does it), the result
 // is allocated here and the loop numpy would run is called on it, with the arguments
 // numpy would give it. Any call it cannot take goes to the ufunc as above; for an entry
 // point made `cores_only` (a function that is its ufunc on inputs without loop
@@ -36,6 +37,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 
 #include "loops/fp_flags.hpp"
@@ -96,14 +98,17 @@ inline bool descriptors() {
 }
 
 // A scalar input: a numpy float64 or float32 scalar (strong: its type counts as a 0-d
-// array's does), or a Python float or int (weak: cast to the loop's type, NEP 50).
+// array's does), or a Python float or int (weak, NEP 50: cast to the type of the float
+// operands beside it).
 enum class scalar_kind : unsigned char { none, float64, float32, weak_float, weak_int };
 
-// The kind of `a` and its value in float64 (exact: every float32, and integers of at most
-// 53 bits); none for anything else (bool, a larger integer, another numpy scalar).
-inline scalar_kind scalar_of(PyObject* a, double& value) {
+// The kind of `a` and its value in `slot`: a float64's, a Python float's and a Python
+// int's (of at most 53 bits: exact) as a double; a float32's as its own bits, in the
+// slot's first bytes (a conversion would quiet a signalling NaN). none for anything else
+// (bool, a larger integer, another numpy scalar).
+inline scalar_kind scalar_of(PyObject* a, double& slot) {
   if (PyFloat_CheckExact(a)) {
-    value = PyFloat_AS_DOUBLE(a);
+    slot = PyFloat_AS_DOUBLE(a);
     return scalar_kind::weak_float;
   }
   if (PyLong_CheckExact(a)) {
@@ -111,28 +116,26 @@ inline scalar_kind scalar_of(PyObject* a, double& value) {
     const long long v = PyLong_AsLongLongAndOverflow(a, &overflow);
     constexpr long long exact = 1LL << 53;
     if (overflow != 0 || v < -exact || v > exact) return scalar_kind::none;  // (never -1 with an error: a Python int)
-    value = static_cast<double>(v);
+    slot = static_cast<double>(v);
     return scalar_kind::weak_int;
   }
   if (Py_IS_TYPE(a, &PyDoubleArrType_Type)) {
-    value = PyArrayScalar_VAL(a, Double);
+    slot = PyArrayScalar_VAL(a, Double);
     return scalar_kind::float64;
   }
   if (Py_IS_TYPE(a, &PyFloatArrType_Type)) {
-    value = PyArrayScalar_VAL(a, Float);
+    std::memcpy(&slot, &PyArrayScalar_VAL(a, Float), sizeof(float));
     return scalar_kind::float32;
   }
   return scalar_kind::none;
 }
 
-// Whether numpy's cast of a scalar into the float32 loop raises nothing and keeps an
-// integer exact: a float32 scalar; a Python float that is 0, infinite, NaN or of a
-// normal float32 magnitude (no overflow, no underflow; the cast rounds it as numpy's
-// does); a Python int of at most 24 bits.
+// Whether numpy's cast of a weak scalar into the float32 loop raises nothing and keeps an
+// integer exact: a Python float that is 0, infinite, NaN or of a normal float32 magnitude
+// (no overflow, no underflow; the cast rounds it as numpy's does); a Python int of at
+// most 24 bits.
 inline bool fits_float32(scalar_kind kind, double v) {
   switch (kind) {
-    case scalar_kind::float32:
-      return true;
     case scalar_kind::weak_float: {
       const double m = std::fabs(v);
       return m == 0 || !std::isfinite(m) || (m >= double(FLT_MIN) && m <= double(FLT_MAX));
@@ -144,10 +147,25 @@ inline bool fits_float32(scalar_kind kind, double v) {
   }
 }
 
-// A scalar's slot rewritten to hold its float32 value, as the float32 loop reads it.
-inline void store_float32(double& slot) {
+// A scalar's slot rewritten as the loop of `precision` reads it (0 float32, 1 float64),
+// the cast numpy makes: false where numpy's would raise a flag (a weak scalar out of
+// float32's reach, a signalling NaN of float32 widened), which the call leaves to numpy.
+inline bool cast_scalar(scalar_kind kind, double& slot, int precision) {
+  if (kind == scalar_kind::float32) {
+    if (precision == 0) return true;  // its own bits
+    float f;
+    std::memcpy(&f, &slot, sizeof f);
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, sizeof bits);
+    if ((bits & 0x7f800000u) == 0x7f800000u && (bits & 0x007fffffu) != 0 && (bits & 0x00400000u) == 0) return false;
+    slot = static_cast<double>(f);
+    return true;
+  }
+  if (precision == 1) return true;  // float64 values as read
+  if (!fits_float32(kind, slot)) return false;
   const float f = static_cast<float>(slot);
   std::memcpy(&slot, &f, sizeof f);
+  return true;
 }
 
 // The operands of one call: references owned here (converted lists and tuples, and the
@@ -183,9 +201,11 @@ inline PyObject* run(const object* e, PyObject* const* args) {
 
   operands held;
   PyArrayObject* in[most_operands] = {};
-  double value[most_operands];  // the scalar inputs, read in float64 (exact for each kind taken)
+  double value[most_operands];  // the scalar inputs (scalar_of), then as the loop reads them
   scalar_kind kind[most_operands] = {};
-  int precision = -1;  // the loop: 0 float32, 1 float64
+  int precision = -1;       // the loop: 0 float32, 1 float64
+  bool float_typed = false;  // an input of a float type (array, list or numpy scalar) chose it
+  bool any_weak = false;
   for (int i = 0; i < nin; ++i) {
     PyObject* a = args[i];
     int p;
@@ -215,20 +235,25 @@ inline PyObject* run(const object* e, PyObject* const* args) {
       if (u->core_num_dims[i] != 0) return nullptr;
       kind[i] = scalar_of(a, value[i]);
       if (kind[i] == scalar_kind::none) return nullptr;
-      if (kind[i] == scalar_kind::weak_float || kind[i] == scalar_kind::weak_int) continue;  // the arrays' type
+      if (kind[i] == scalar_kind::weak_float || kind[i] == scalar_kind::weak_int) {
+        any_weak = true;  // of the type the others choose
+        continue;
+      }
       p = kind[i] == scalar_kind::float64 ? 1 : 0;
     }
+    if (in[i] == nullptr || PyArray_ISFLOAT(in[i])) float_typed = true;
     precision = precision < p ? p : precision;
   }
-  if (precision < 0) precision = 1;  // Python scalars alone: numpy computes in float64
+  // A weak scalar beside integer or bool operands alone makes numpy choose by the value's
+  // kind (a Python float makes float64 of them): numpy's.
+  if (any_weak && !float_typed) return nullptr;
   const int loop = e->loops[precision];
   if (loop < 0) return nullptr;
   const int type = precision ? NPY_DOUBLE : NPY_FLOAT;
   const npy_intp itemsize = precision ? npy_intp(sizeof(double)) : npy_intp(sizeof(float));
   for (int i = 0; i < nin; ++i) {
     if (kind[i] != scalar_kind::none) {
-      if (precision == 0 && !fits_float32(kind[i], value[i])) return nullptr;
-      if (precision == 0) store_float32(value[i]);
+      if (!cast_scalar(kind[i], value[i], precision)) return nullptr;
       continue;
     }
     if (PyArray_TYPE(in[i]) == type) continue;
@@ -351,7 +376,8 @@ inline PyObject* run(const object* e, PyObject* const* args) {
   // is told so (loops::flags_read_by_caller): it need not keep earlier flags.
   dims[0] = n;
   if (quatkit::loops::fp_flags_raised()) quatkit::loops::fp_flags_clear();
-  u->functions[loop](data, dims, steps, &quatkit::loops::flags_read_by_caller);
+  void* loop_data = u->data[loop] != nullptr ? u->data[loop] : &quatkit::loops::flags_read_by_caller;
+  u->functions[loop](data, dims, steps, loop_data);
   if (quatkit::loops::fp_flags_raised()) {
     quatkit::loops::fp_flags_clear();
     return nullptr;

@@ -360,9 +360,10 @@ template <class K> struct gufunc {
       [[maybe_unused]] const auto prepared = make_prepared();
 
       // Each block starts with no flag raised, so that the flags after it are its own.
-      // Those raised before it (and by a prepared operand's prepare) are raised again
-      // after the run.
-      const int before = keep_flags || prepare_once ? fp_flags_raised() : 0;
+      // Those raised before the run (by an earlier run on this thread, by a prepared
+      // operand's prepare) are raised again after it. Only the call's first run (from
+      // element 0, on the calling thread) may start from the caller's word that none is.
+      const int before = keep_flags || prepare_once || begin != 0 ? fp_flags_raised() : 0;
       if (before) fp_flags_clear();
       int reported = 0;
       // One block (or the part of one) of m elements from k0.

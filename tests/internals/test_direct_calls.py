@@ -233,11 +233,54 @@ def test_a_scalar_where_a_core_is_expected_or_of_no_loop_goes_to_numpy(rng):
         qk.power(q, np.longdouble(0.5))
 
 
-def test_scalars_alone_give_a_numpy_scalar(rng):
-    q = sample_args(rng, "multiply", ())[0]
-    for t in (0.5, np.float32(0.5), 1):
-        same(qk.slerp(q, q, t), _core.slerp(q, q, t))
-        same(qk.slerp(q.astype(np.float32), q.astype(np.float32), t), _core.slerp(q.astype(np.float32), q.astype(np.float32), t))
+def test_weak_scalars_beside_integer_lists_alone_go_to_numpy():
+    # numpy chooses by the scalar's kind there: a Python float makes float64 of bool or
+    # int8 operands, which alone would select the float32 loop.
+    for q in ([[True, False, False, False]], [[1, 0, 0, 0]], np.array([[1, 0, 0, 0]], np.int8).tolist()):
+        for t in (0.5, 2):
+            same(qk.power(q, t), _core.power(q, t))
+    assert _core.direct_call(qk.power, [[True, False, False, False]], 0.5) is None
+    q32 = np.array([[0.0, 0.6, 0.0, 0.8]], np.float32)
+    assert taken_and_agreeing(qk.slerp, _core.slerp, (q32, [[True, False, False, False]], 0.5))
+
+
+def signalling_nan(dtype):
+    bits = {np.float32: np.uint32(0x7F800001), np.float64: np.uint64(0x7FF0000000000001)}[dtype]
+    return np.frombuffer(bits.tobytes(), dtype)[0]
+
+
+@pytest.mark.parametrize("scalar_type", [np.float32, np.float64])
+@pytest.mark.parametrize("array_type", [np.float32, np.float64])
+def test_a_signalling_nan_scalar_warns_as_in_numpy(scalar_type, array_type, rng):
+    q = sample_args(rng, "multiply", (2,))[0].astype(array_type)
+    t = signalling_nan(scalar_type)
+    expected, expected_warnings = warned(lambda: _core.power(q, t))
+    result, bare_warnings = warned(lambda: qk.power(q, t))
+    same(result, expected)
+    assert expected_warnings  # numpy's: "invalid value" in the cast or in the loop
+    assert [w[:2] for w in bare_warnings] == [w[:2] for w in expected_warnings]
+    with np.errstate(invalid="raise"), pytest.raises(FloatingPointError):
+        qk.power(q, t)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_a_flag_early_in_a_shared_call_is_reported(threads):
+    # 1100 float32 quaternions: direct (under its size limit), and split over the pool
+    # when it has threads, the overflowing product in the first of the calling thread's runs.
+    a = np.tile(np.array([1, 0, 0, 0], np.float32), (1100, 1))
+    a[0, 0] = 1e30
+    before = qk.get_num_threads()
+    qk.set_num_threads(threads)
+    try:
+        expected, expected_warnings = warned(lambda: _core.multiply(a, a))
+        result, bare_warnings = warned(lambda: qk.multiply(a, a))
+        assert expected_warnings and _core.direct_call(qk.multiply, a, a) is None
+        same(result, expected)
+        assert [w[:2] for w in bare_warnings] == [w[:2] for w in expected_warnings]
+        with np.errstate(over="raise"), pytest.raises(FloatingPointError):
+            qk.multiply(a, a)
+    finally:
+        qk.set_num_threads(before)
 
 
 class Tagged(np.ndarray):
