@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import quatkit as qk
+from quatkit import _core
 import reference as ref
 from conftest import (
     INDICES,
@@ -229,15 +230,19 @@ def test_from_euler_degrees_of_float16_and_small_integers_keep_float32_precision
         np.testing.assert_allclose(got, expected, rtol=0, atol=4e-7)
 
 
-def test_casting_error_names_the_function():
-    with pytest.raises(TypeError, match="^normalize: "):
+def test_casting_error_names_the_function_and_the_operand():
+    with pytest.raises(TypeError, match="^normalize: Cannot cast `q` from dtype"):
         qk.normalize(np.ones(4, dtype=np.int64), casting="no")
+    with pytest.raises(TypeError, match="^multiply: Cannot cast `p` from dtype\\('float64'\\) to dtype\\('float32'\\)"):
+        qk.multiply(np.ones(4), np.ones(4), casting="no", dtype=np.float32)
+    with pytest.raises(TypeError, match="^slerp: Cannot cast `t` from"):
+        qk.slerp(np.ones(4, np.float32), np.ones(4, np.float32), np.float64(0.5), casting="no", dtype=np.float32)
 
 
 def test_output_casting_error_names_the_function():
     # numpy's casting errors are TypeError subclasses whose constructors take extra
     # arguments; re-raising them must still give a readable message.
-    with pytest.raises(TypeError, match="^normalize: .*int64"):
+    with pytest.raises(TypeError, match="^normalize: Cannot cast `out` from .*int64"):
         qk.normalize(np.ones(4), out=np.empty(4, np.int64))
     with pytest.raises(TypeError, match="^rotate: .*float32"):
         qk.rotate(np.ones(4), np.ones(3), out=np.empty(3, np.float32), casting="safe")
@@ -280,3 +285,15 @@ def test_out_of_another_dtype(key, dtype, rng):
             row(*args, out=one_or_tuple(outs))
         for o, s in zip(outs, snapshot):
             np.testing.assert_array_equal(o, s)
+
+
+@pytest.mark.parametrize("dtype", [np.int8, np.int16, np.bool_, np.float32, np.int64, np.float64])
+@pytest.mark.parametrize("dt", [0.1, 1, 300])
+def test_a_python_step_promotes_as_numpy_promotes_a_scalar(dtype, dt):
+    # numpy's own resolution of the same weak scalar beside the same operands, in the
+    # one-step ufunc: a Python float beside integers or bools alone makes float64.
+    q0 = np.array([0, 0, 0, 1]).astype(dtype)
+    omega = np.array([[0, 0, 1], [1, 0, 0]]).astype(dtype)
+    expected = _core.integrate(q0, omega[0], dt).dtype
+    assert qk.integrate_path(q0, omega, dt).dtype == expected
+    assert qk.integrate_path(q0.tolist(), omega, dt).dtype == _core.integrate(q0.tolist(), omega[0], dt).dtype

@@ -158,7 +158,7 @@ def test_python_scalars_and_ragged_lists(key, arg, rng):
             assert g.dtype == e.dtype
             np.testing.assert_array_equal(g, e)
     last = core[-1] if core else 1
-    with pytest.raises(ValueError, match=f"^{row.name}: "):
+    with pytest.raises(ValueError, match=f"^{row.name}: `{arg}` must be an array of numbers: .*inhomogeneous"):
         row(*with_arg(args, index, [[1.0] * last, [1.0] * (last + 1)]))
 
 

@@ -515,12 +515,25 @@ def explain(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[st
     loop shapes that do not broadcast, an ``out`` of the wrong shape."""
     names = _argument_names(ufunc, len(args))
     if isinstance(exc, TypeError):
-        return dtype_problem(function, names, args) or named(function, exc, ufunc)
+        return dtype_problem(function, names, args) or named(function, _inputs_named(exc, names), ufunc)
+    for arg_name, value in zip(names, args):
+        if isinstance(value, (list, tuple)) and _shape_of(value) is None:
+            return not_an_array(function, arg_name, exc)  # ragged
     axes = _axes_given(ufunc, kwargs)
     if axes is not None and _has_named_lengths(ufunc):
         return named(function, exc, ufunc)  # core axes moved over a length n: numpy's message says it best
     problem = _shape_problem(function, ufunc, args, axes, out=kwargs.get("out"))
     return problem if problem is not None else named(function, exc, ufunc)
+
+
+def _inputs_named(exc: TypeError, names: Sequence[str]) -> TypeError:
+    """numpy's refusal of a cast ("ufunc 'slerp' input 0 from ...") with the operand's name."""
+    def operand(m: re.Match[str]) -> str:
+        index = int(m.group(1) or 0)  # numpy gives no index for a ufunc of one input
+        return f"`{names[index]}`" if index < len(names) else m.group(0)
+
+    text = re.sub(r"ufunc '[^']*' input(?: (\d+))?", operand, str(exc))
+    return TypeError(re.sub(r"ufunc '[^']*' output( \d+)?", "`out`", text))
 
 
 def dtype_problem(function: str, names: Sequence[str], args: Sequence[Any]) -> TypeError | None:
@@ -616,7 +629,12 @@ def as_array(function: str, name: str, value: Any, dtype: Any = None) -> np.ndar
     try:
         return np.asarray(value, dtype=dtype)
     except (ValueError, TypeError) as exc:
-        raise named(function, type(exc)(f"`{name}` must be an array of numbers: {exc}")) from None
+        raise not_an_array(function, name, exc) from None
+
+
+def not_an_array(function: str, name: str, exc: Exception) -> Exception:
+    """numpy's refusal to make an array of argument ``name`` (a ragged list), named."""
+    return named(function, type(exc)(f"`{name}` must be an array of numbers: {exc}"))
 
 
 def named(function: str, exc: Exception, ufunc: np.ufunc | None = None) -> Exception:

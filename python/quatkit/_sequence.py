@@ -22,15 +22,18 @@ __all__ = ["apart_from_out", "steps_like", "weights_like"]
 # --------------------------------------------------------- defaults along n
 
 
-def _loop_dtype(*values: Any) -> np.dtype[Any]:
-    """The dtype numpy's type resolution gives these arguments' float loop
-    (float32 for float16/bool/small integers, float64 for wider ones). Read from
+def _loop_dtype(*values: Any, weak: int | float | None = None) -> np.dtype[Any]:
+    """The dtype numpy's type resolution gives these arguments' float loop: the first of
+    float32 and float64 their promoted type casts to safely (float32 for float16/bool/small
+    integers, float64 for wider ones), with a Python number ``weak`` among them promoted as
+    numpy promotes one (NEP 50: a float beside integers alone makes float64). Read from
     ``.dtype`` where there is one, so a dask array is not computed for it."""
-    dtypes = [dtype_of(v) for v in values]
+    dtypes = [d for d in (dtype_of(v) for v in values) if d is not None]
     try:
-        return np.result_type(*(d for d in dtypes if d is not None), np.float32)
-    except TypeError:  # a non-real argument: the ufunc call will say which
-        return np.dtype(np.float32)
+        found = np.result_type(*dtypes, *(() if weak is None else (weak,)))
+    except (TypeError, ValueError):  # a non-real argument, or none: the ufunc call will say
+        return np.dtype(np.float32 if weak is None else np.float64)
+    return np.dtype(np.float32) if np.can_cast(found, np.float32, "safe") else np.dtype(np.float64)
 
 
 def _length(value: Any, core_ndim: int, kwargs: Mapping[str, Any], position: int) -> int | None:
@@ -51,7 +54,7 @@ def steps_like(function: str, dt: Any, omega: Any, dtype_of: Sequence[Any], kwar
     ``n`` steps (a stride-0 view, nothing copied). A Python number takes the dtype of
     the other arguments' loop, as it would in any ufunc call."""
     if type(dt) in (int, float):
-        dt = np.asarray(dt, dtype=_loop_dtype(*dtype_of))
+        dt = np.asarray(dt, dtype=_loop_dtype(*dtype_of, weak=dt))
     elif not holds_dask(dt):
         dt = as_array(function, "dt", dt)
     if dt.ndim != 0:

@@ -54,8 +54,10 @@ def slerp(
     ``Slerp(p, q; t) = p sin((1 − t)Ω) / sin Ω + q sin(tΩ) / sin Ω`` with
     ``cos Ω = p·q``, after ``q`` is negated when ``p·q < 0`` (the shorter of the two
     arcs between the rotations). The coefficients are evaluated through
-    ``sin(x) / x``, so ``p ≈ ±q`` is accurate (no 0/0) and the endpoints are exact;
-    ``Ω`` comes from ``atan2(|p − q|, |p + q|)``, accurate where ``acos`` is not.
+    ``sin(x) / x``, so ``p ≈ ±q`` is accurate (no 0/0), and ``t = 0`` and ``t = 1``
+    give ``p`` and ``±q`` normalized, to rounding (not always the bits of
+    :func:`normalize`); ``Ω`` comes from ``atan2(|p − q|, |p + q|)``, accurate where
+    ``acos`` is not.
     ``t`` outside ``[0, 1]`` extrapolates along the same great circle.
 
     Parameters
