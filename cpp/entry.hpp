@@ -372,12 +372,10 @@ inline PyObject* run(const object* e, PyObject* const* args) {
 
   // The loop, as numpy runs it: flags cleared first (written only where one is up: the
   // register write costs more than the read), read after. Any raised one is for numpy's
-  // error state to handle (ignore, warn, raise, call, log), so numpy runs it. The loop
-  // is told so (loops::flags_read_by_caller): it need not keep earlier flags.
+  // error state to handle (ignore, warn, raise, call, log), so numpy runs it.
   dims[0] = n;
   if (quatkit::loops::fp_flags_raised()) quatkit::loops::fp_flags_clear();
-  void* loop_data = u->data[loop] != nullptr ? u->data[loop] : &quatkit::loops::flags_read_by_caller;
-  u->functions[loop](data, dims, steps, loop_data);
+  u->functions[loop](data, dims, steps, u->data[loop]);
   if (quatkit::loops::fp_flags_raised()) {
     quatkit::loops::fp_flags_clear();
     return nullptr;

@@ -170,8 +170,8 @@ template <class K> struct gufunc {
 
   // The ufunc inner loop: dims[0] elements; steps[0:nargs] are the outer strides,
   // steps[nargs:] the core strides of each operand in order.
-  static void loop(char** args, const index_t* dims, const index_t* steps, void* data) {
-    const plan p(args, dims[0], steps, data == &flags_read_by_caller);
+  static void loop(char** args, const index_t* dims, const index_t* steps, void*) {
+    const plan p(args, dims[0], steps);
     parallel_for(dims[0], block, [&p](index_t begin, index_t end) { p.run(begin, end); });
   }
 
@@ -261,10 +261,9 @@ template <class K> struct gufunc {
     operand out[nout];
     bool stream = false;
     bool prepare_once = false;
-    bool keep_flags = true;   // flags raised before a run are raised again after it (see flags_read_by_caller)
     unsigned replicated = 0;  // bit i: input i is broadcast, its rows replicated (and not prepared)
 
-    plan(char** args, index_t n, const index_t* steps, bool caller_reads_flags) : keep_flags(!caller_reads_flags) {
+    plan(char** args, index_t n, const index_t* steps) {
       classify(args, steps, steps + nargs, std::make_index_sequence<nin>{}, std::make_index_sequence<nout>{});
       stream = n * out_size * static_cast<index_t>(sizeof(scalar)) > stream_threshold_bytes;
       if constexpr (staged) prepare_once = in[0].mode == access::broadcast;
@@ -359,13 +358,6 @@ template <class K> struct gufunc {
       ((replicated >> I & 1 ? replicate<input<I>>(in_slot[I], in[I], first) : void()), ...);
       [[maybe_unused]] const auto prepared = make_prepared();
 
-      // Each block starts with no flag raised, so that the flags after it are its own.
-      // Those raised before the run (by an earlier run on this thread, by a prepared
-      // operand's prepare) are raised again after it. Only the call's first run (from
-      // element 0, on the calling thread) may start from the caller's word that none is.
-      const int before = keep_flags || prepare_once || begin != 0 ? fp_flags_raised() : 0;
-      if (before) fp_flags_clear();
-      int reported = 0;
       // One block (or the part of one) of m elements from k0.
       const auto one = [&](index_t k0, index_t m) {
         // A short block is computed padded to whole vectors (from the buffers, the
@@ -391,9 +383,11 @@ template <class K> struct gufunc {
             if (next < end && in[i].mode == access::packed)
               streamed.fetch_ahead(i, in[i].base + next * in[i].outer, next_m * in[i].outer, run / lanes);
         }
+        const int before = fp_flags_raised();
+        if (before) fp_flags_clear();
         compute<true>(prepared, src, dst, run, stream ? &streamed : nullptr);
-        const int raised = fp_flags_raised() ? recheck(prepared, src, dst, m) : 0;  // leaves none raised
-        reported |= raised;
+        const int raised = fp_flags_raised() ? recheck(prepared, src, dst, m) : 0;
+        if (before | raised) fp_flags_raise(before | raised);
         ((raised || !streamed.to[O] ? commit<output<O>>(out[O], dst[O], k0, m) : void()), ...);
       };
       for (index_t k0 = begin; k0 < end; k0 += block) {
@@ -408,7 +402,6 @@ template <class K> struct gufunc {
           one(k0 + whole, m - whole);
         }
       }
-      if (before | reported) fp_flags_raise(before | reported);
       if (stream) stream_fence();
     }
 

@@ -32,10 +32,4 @@ inline void fp_flags_clear() { std::feclearexcept(reported_fp_flags); }
 inline void fp_flags_raise(int flags) { std::feraiseexcept(flags & reported_fp_flags); }
 #endif
 
-// A loop's data pointer from a caller that has cleared the flags before the loop and
-// reads them after it (entry.hpp's direct path, which leaves any raised call to numpy):
-// a loop given it need not read the flags first to raise them again after. numpy passes
-// the data registered with the loop (quatkit registers nullptr).
-inline char flags_read_by_caller;
-
 }  // namespace quatkit::loops
