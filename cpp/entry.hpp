@@ -16,8 +16,8 @@
 //
 // A small bare call skips numpy's dispatch too (direct::run below): when the inputs are
 // exact ndarrays (or Python lists and tuples, converted as numpy converts them, and
-// scalars where the core has no dimensions) that select one of the ufunc's all-float32
-// or all-float64 loops without a cast of an array (a scalar's is done as numpy does it), the result
+// scalars where the core has no dimensions, cast as numpy casts them) that select one of
+// the ufunc's all-float32 or all-float64 loops without a cast of an array, the result
 // is allocated here and the loop numpy would run is called on it, with the arguments
 // numpy would give it. Any call it cannot take goes to the ufunc as above; for an entry
 // point made `cores_only` (a function that is its ufunc on inputs without loop
@@ -130,26 +130,11 @@ inline scalar_kind scalar_of(PyObject* a, double& slot) {
   return scalar_kind::none;
 }
 
-// Whether numpy's cast of a weak scalar into the float32 loop raises nothing and keeps an
-// integer exact: a Python float that is 0, infinite, NaN or of a normal float32 magnitude
-// (no overflow, no underflow; the cast rounds it as numpy's does); a Python int of at
-// most 24 bits.
-inline bool fits_float32(scalar_kind kind, double v) {
-  switch (kind) {
-    case scalar_kind::weak_float: {
-      const double m = std::fabs(v);
-      return m == 0 || !std::isfinite(m) || (m >= double(FLT_MIN) && m <= double(FLT_MAX));
-    }
-    case scalar_kind::weak_int:
-      return v >= -16777216.0 && v <= 16777216.0;
-    default:
-      return false;
-  }
-}
-
 // A scalar's slot rewritten as the loop of `precision` reads it (0 float32, 1 float64),
-// the cast numpy makes: false where numpy's would raise a flag (a weak scalar out of
-// float32's reach, a signalling NaN of float32 widened), which the call leaves to numpy.
+// the cast numpy makes; false where numpy's cast would raise a flag or round an integer,
+// which the call leaves to numpy: a float32 signalling NaN widened to float64, a Python
+// float beyond float32's normal range (not 0, infinite or NaN), a Python int of more than
+// 24 bits into float32.
 inline bool cast_scalar(scalar_kind kind, double& slot, int precision) {
   if (kind == scalar_kind::float32) {
     if (precision == 0) return true;  // its own bits
@@ -157,12 +142,16 @@ inline bool cast_scalar(scalar_kind kind, double& slot, int precision) {
     std::memcpy(&f, &slot, sizeof f);
     std::uint32_t bits;
     std::memcpy(&bits, &f, sizeof bits);
-    if ((bits & 0x7f800000u) == 0x7f800000u && (bits & 0x007fffffu) != 0 && (bits & 0x00400000u) == 0) return false;
+    if (std::isnan(f) && (bits & 0x00400000u) == 0) return false;  // the quiet bit clear
     slot = static_cast<double>(f);
     return true;
   }
   if (precision == 1) return true;  // float64 values as read
-  if (!fits_float32(kind, slot)) return false;
+  const double m = std::fabs(slot);
+  const bool fits = kind == scalar_kind::weak_int
+                        ? m <= 16777216.0
+                        : m == 0 || !std::isfinite(m) || (m >= double(FLT_MIN) && m <= double(FLT_MAX));
+  if (!fits) return false;
   const float f = static_cast<float>(slot);
   std::memcpy(&slot, &f, sizeof f);
   return true;
@@ -188,9 +177,9 @@ struct operands {
 // float type or an integer or bool type that numpy casts safely to the loop's (the float32
 // loop for bool and 8- and 16-bit integers, as numpy picks it); for an input without core
 // dimensions (an interpolation's t, an exponent), a numpy float32 or float64 scalar (of
-// that type, as a 0-d array is), or a Python float or int (numpy's weak scalars, cast to
-// the loop's type: taken where that cast is exact or only rounds, never where numpy's
-// would overflow, underflow or round an integer); core dimensions that fit the
+// that type, as a 0-d array is), or a Python float or int beside an operand of a float
+// type (numpy's weak scalars, cast to the loop's type where cast_scalar takes the cast);
+// core dimensions that fit the
 // signature; loop dimensions where each input has all of them or a single element; no
 // empty operand.
 inline PyObject* run(const object* e, PyObject* const* args) {

@@ -63,14 +63,9 @@ def frozen_heap():
     gc.unfreeze()
 
 
-def young_garbage_collected():
-    """Collect the cycles the calls may have made (an error path's exception and the
-    frame it holds)."""
-    gc.collect()
-
-
 def settled():
-    """Collect the calls' cycles and empty CPython's type attribute cache. That cache
+    """Collect the cycles the calls may have made (an error path's exception and the
+    frame it holds) and empty CPython's type attribute cache. That cache
     keeps a reference to each attribute name it saw, in a slot chosen by the name's
     address: strings a call builds and drops (an error message, a dtype's name) stay
     there until a later name takes the slot, so over the first few thousand calls the
@@ -114,11 +109,11 @@ def test_repeated_calls_leave_reference_counts_alone(key, rng):
     pub = REGISTRY[key]
     for label, calls, call, objects in patterns(pub, rng):
         call()
-        young_garbage_collected()
+        settled()
         before = [sys.getrefcount(o) for o in objects]
         for _ in range(calls // 2):
             call()
-        young_garbage_collected()  # the error paths' exceptions hold their frames in cycles
+        settled()  # the error paths' exceptions hold their frames in cycles
         after = [sys.getrefcount(o) for o in objects]
         assert after == before, f"{label}: {before} -> {after}"
 

@@ -259,10 +259,10 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
         since[j] = t - t0, span[j] = times[i + 1] - t0;
         if (packed) {
           // Rows i and i + 1: 8 scalars from the first, on a line or two.
-          const char* row = args[1] + (k0 + j) * steps[1] + i * index_t(4 * sizeof(T));
+          const char* row = keys_of(args, k0 + j, n, steps, 1, keys_core).address(i);
           __builtin_prefetch(row), __builtin_prefetch(row + 8 * sizeof(T) - 1);
           if constexpr (Squad) {
-            const char* control = args[2] + (k0 + j) * steps[2] + i * index_t(4 * sizeof(T));
+            const char* control = keys_of(args, k0 + j, n, steps, 2, controls_core).address(i);
             __builtin_prefetch(control), __builtin_prefetch(control + 8 * sizeof(T) - 1);
           }
         }
@@ -291,10 +291,10 @@ struct track_gufunc : sequence_signature<track_signature<typename gufunc<Segment
         for (auto& rows : around) layout<quat<T>>::store(rows + 4 * j, identity_quat<T>());
         layout<quat<T>>::store(held + 4 * j, off_segment(keys_of(args, k, n, steps, 1, keys_core), at.place[j], i));
       } else if (packed) {
-        const char* key = args[1] + k * steps[1] + i * row;
+        const char* key = keys_of(args, k, n, steps, 1, keys_core).address(i);
         std::memcpy(around[0] + 4 * j, key, row), std::memcpy(around[keys_in - 1] + 4 * j, key + row, row);
         if constexpr (Squad) {
-          const char* control = args[2] + k * steps[2] + i * row;
+          const char* control = keys_of(args, k, n, steps, 2, controls_core).address(i);
           std::memcpy(around[1] + 4 * j, control, row), std::memcpy(around[2] + 4 * j, control + row, row);
         }
       } else {

@@ -86,7 +86,7 @@ template <class V> class sequence {
       : base_(base), n_(n), step_(step), inner_(inner) {}
   index_t size() const { return n_; }
   V operator[](index_t i) const { return strided<V>::load(base_ + i * step_, inner_); }
-  // Where element i starts (for a prefetch).
+  // Where element i starts (for a prefetch, or a copy of a packed row).
   const char* address(index_t i) const { return base_ + i * step_; }
 
  private:

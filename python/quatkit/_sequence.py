@@ -32,7 +32,7 @@ def _loop_dtype(*values: Any, weak: int | float | None = None) -> np.dtype[Any]:
     try:
         found = np.result_type(*dtypes, *(() if weak is None else (weak,)))
     except (TypeError, ValueError):  # a non-real argument, or none: the ufunc call will say
-        return np.dtype(np.float32 if weak is None else np.float64)
+        return np.dtype(np.float32)
     return np.dtype(np.float32) if np.can_cast(found, np.float32, "safe") else np.dtype(np.float64)
 
 
