@@ -156,9 +156,9 @@ template <class K> struct gufunc {
   // elements on float32 (AVX-512), two of them on float64. Blocks are multiples of it.
   static constexpr index_t lanes = 16;
   // The widest vector (AVX-512's 64 bytes) in elements, 16 float32 or 8 float64: a short
-  // block (fewer than `lanes` elements) is padded to a multiple of it and computed in
-  // groups of it. Every clone's vector width divides it, so each element is still
-  // computed in a whole vector of its clone, by the same instructions as in `lanes`.
+  // block (fewer than `lanes` elements) is computed in groups of it, padded to one when
+  // shorter. Every clone's vector width divides it, so each element is still computed
+  // in a whole vector of its clone, by the same instructions as in `lanes`.
   static constexpr index_t short_lanes = index_t(64 / sizeof(scalar));
   static_assert(lanes % short_lanes == 0);
   static constexpr bool staged = is_staged<K>::value;
@@ -323,7 +323,7 @@ template <class K> struct gufunc {
       if constexpr (staged) {
         if (prepare_once) {
           if constexpr (Fast)
-            m % lanes ? prepared_loop_fast<short_lanes>(prepared, src, dst[0], dst[1], m, streamed, replicated)
+            m < lanes ? prepared_loop_fast<short_lanes>(prepared, src, dst[0], dst[1], m, streamed, replicated)
                       : prepared_loop_fast<lanes>(prepared, src, dst[0], dst[1], m, streamed, replicated);
           else
             prepared_loop_exact(prepared, src, dst[0], dst[1], m);
@@ -331,7 +331,7 @@ template <class K> struct gufunc {
         }
       }
       if constexpr (Fast)
-        m % lanes ? loop_fast<short_lanes>(src, dst[0], dst[1], m, streamed, replicated)
+        m < lanes ? loop_fast<short_lanes>(src, dst[0], dst[1], m, streamed, replicated)
                   : loop_fast<lanes>(src, dst[0], dst[1], m, streamed, replicated);
       else
         loop_exact(src, dst[0], dst[1], m);
@@ -354,17 +354,19 @@ template <class K> struct gufunc {
         ((in_slot[I] = in_buf + a, a += input<I>::size * block), ...);
         ((out_slot[O] = out_buf + b, b += output<O>::size * block), ...);
       }
-      const index_t first = std::min(block, round_up(end - begin));
+      const index_t first = std::min(block, std::max(end - begin, short_lanes));
       ((replicated >> I & 1 ? replicate<input<I>>(in_slot[I], in[I], first) : void()), ...);
       [[maybe_unused]] const auto prepared = make_prepared();
 
       // One block (or the part of one) of m elements from k0.
       const auto one = [&](index_t k0, index_t m) {
-        // A short block is computed padded to whole vectors (from the buffers, the
-        // padding a copy of its first element), so no element ever takes the scalar
-        // remainder of a vectorised loop, whose math functions round differently:
-        // results then do not depend on where a batch is cut (threads, dask chunks).
-        const index_t run = round_up(m);
+        // Fewer elements than a short vector are computed padded to one (from the
+        // buffers, the padding a copy of the first element); more, in whole vectors,
+        // the last ending at m over elements already computed (by_columns). So no
+        // element ever takes the scalar remainder of a vectorised loop, whose math
+        // functions round differently: results do not depend on where a batch is cut
+        // (threads, dask chunks).
+        const index_t run = std::max(m, short_lanes);
         const bool padded = run != m;
         const scalar* src[nin] = {padded ? pad<input<I>>(in[I], in_slot[I], k0, m)
                                          : source<input<I>>(in[I], in_slot[I], k0, m)...};
@@ -381,7 +383,7 @@ template <class K> struct gufunc {
           const index_t next = k0 + block, next_m = std::min(block, end - next);
           for (int i = 0; i < nin; ++i)
             if (next < end && in[i].mode == access::packed)
-              streamed.fetch_ahead(i, in[i].base + next * in[i].outer, next_m * in[i].outer, run / lanes);
+              streamed.fetch_ahead(i, in[i].base + next * in[i].outer, next_m * in[i].outer, (run + lanes - 1) / lanes);
         }
         const int before = fp_flags_raised();
         if (before) fp_flags_clear();
@@ -390,18 +392,7 @@ template <class K> struct gufunc {
         if (before | raised) fp_flags_raise(before | raised);
         ((raised || !streamed.to[O] ? commit<output<O>>(out[O], dst[O], k0, m) : void()), ...);
       };
-      for (index_t k0 = begin; k0 < end; k0 += block) {
-        const index_t m = std::min(block, end - k0);
-        // A short block's whole vectors are computed where they are, and only the rest
-        // padded: an element's result never depends on the vector it shares.
-        const index_t whole = m / lanes * lanes;
-        if (whole == 0 || whole == m) {
-          one(k0, m);
-        } else {
-          one(k0, whole);
-          one(k0 + whole, m - whole);
-        }
-      }
+      for (index_t k0 = begin; k0 < end; k0 += block) one(k0, std::min(block, end - k0));
       if (stream) stream_fence();
     }
 
@@ -438,19 +429,14 @@ template <class K> struct gufunc {
       return slot;
     }
 
-    // The elements a block of m computes: m itself when a multiple of `lanes` (the
-    // caller splits a block there), else m padded to whole short vectors.
-    static constexpr index_t round_up(index_t m) { return (m + short_lanes - 1) / short_lanes * short_lanes; }
-
-    // A short block's m < lanes elements in the operand's buffer, followed by copies of
-    // the first up to round_up(m) elements. One move per scalar (element k < m or element
-    // 0), one of two fixed counts: no library call on the one-element calls this serves most.
+    // A short block's m < short_lanes elements in the operand's buffer, followed by copies
+    // of the first up to a short vector. One move per scalar (element k < m or element 0),
+    // a fixed count: no library call on the one-element calls this serves most.
     template <class E>
     static const typename E::scalar* pad(const operand& op, typename E::scalar* slot, index_t k0, index_t m) {
       const typename E::scalar* from = source<E>(op, slot, k0, m);
       if (op.mode == access::broadcast) return slot;  // replicated for a whole padded block already
-      const index_t rows = m <= short_lanes ? short_lanes : lanes;
-      for (index_t k = 0; k < rows; ++k) {
+      for (index_t k = 0; k < short_lanes; ++k) {
         const typename E::scalar* row = from + (k < m ? k : 0) * E::size;
         for (int c = 0; c < E::size; ++c) slot[k * E::size + c] = row[c];
       }
@@ -493,8 +479,8 @@ template <class K> struct gufunc {
         auto* direct = reinterpret_cast<typename E::scalar*>(op.base + k0 * op.outer);
         if (stream) {
           stream_copy(direct, slot, m * E::size);
-        } else if (direct != slot && m < lanes) {  // a padded short block: moves, as in pad()
-          for (index_t k = 0; k < lanes; ++k)
+        } else if (direct != slot && m < short_lanes) {  // a padded short block: moves, as in pad()
+          for (index_t k = 0; k < short_lanes; ++k)
             if (k < m)
               for (int c = 0; c < E::size; ++c) direct[k * E::size + c] = slot[k * E::size + c];
         } else if (direct != slot) {  // redirected: the output overlaps an input
@@ -542,9 +528,9 @@ template <class K> struct gufunc {
     }
   };
 
-  // The kernel over m packed elements (a multiple of Group: `lanes`, or `short_lanes`
-  // for a short block), outputs that alias nothing (__restrict, guaranteed by target());
-  // see QUATKIT_FAST_LOOP.
+  // The kernel over m ≥ Group packed elements (Group: `lanes`, or `short_lanes` for a
+  // short block), outputs that alias nothing (__restrict, guaranteed by target()); see
+  // QUATKIT_FAST_LOOP.
   template <index_t Group>
   QUATKIT_FAST_LOOP static void loop_fast(const scalar* const* src, scalar* __restrict out0,
                                           scalar* __restrict out1, index_t m, drain* streamed, unsigned replicated) {
@@ -582,8 +568,12 @@ template <class K> struct gufunc {
     constexpr std::array<int, sizeof...(I) + 1> in_offsets = column_offsets<First>(std::index_sequence<I...>{});
     constexpr int out1_offset = output<0>::size * chunk;
     scalar* const out_rows[2] = {out0, out1};
-    for (index_t k0 = 0; k0 < m; k0 += chunk) {
-      const index_t n = std::min(chunk, m - k0);
+    for (index_t c0 = 0; c0 < m; c0 += chunk) {
+      // The last chunk is at least a vector and ends at m: when m is not whole vectors
+      // its first vector starts back over elements already computed, which get the
+      // same bits again (nothing here reads an output).
+      const index_t n = std::max(std::min(chunk, m - c0), Group);
+      const index_t k0 = std::min(c0, m - n);
       const scalar* cols[sizeof...(I) > 0 ? sizeof...(I) : 1] = {
           (input<First + I>::size == 1 ? src[First + I] + k0
                                        : ((k0 == 0 || !(replicated >> (First + I) & 1)
@@ -595,28 +585,29 @@ template <class K> struct gufunc {
       if constexpr (nout == 2)
         if (output<1>::size == 1) oc[1] = out1 + k0;
       for (index_t v = 0; v < n; v += Group) {
+        const index_t g = std::min(v, n - Group);  // likewise, the chunk's last vector ends at n
         if constexpr (First == 1) {
-          for (index_t k = v; k < v + Group; ++k)
+          for (index_t k = g; k < g + Group; ++k)
             store_columns(sig::result::wrap(K::finish(local, columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
         } else if constexpr (has_fast_path<K>::value) {
           // One test for the vector, taken as a whole (a branch per element would not
           // vectorise): all on the fast path, or the full kernel and then the fast
           // formula again where it holds.
           int on_fast_path = 0;  // a count, not a bool array or an early exit: the test vectorises
-          for (index_t k = v; k < v + Group; ++k)
+          for (index_t k = g; k < g + Group; ++k)
             on_fast_path += K::on_fast_path(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...) ? 1 : 0;
           if (on_fast_path == Group) {
-            for (index_t k = v; k < v + Group; ++k)
+            for (index_t k = g; k < g + Group; ++k)
               store_columns(sig::result::wrap(K::fast(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
           } else {
-            for (index_t k = v; k < v + Group; ++k)
+            for (index_t k = g; k < g + Group; ++k)
               store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
-            for (index_t k = v; k < v + Group; ++k)
+            for (index_t k = g; k < g + Group; ++k)
               if (K::on_fast_path(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...))
                 store_columns(sig::result::wrap(K::fast(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
           }
         } else {
-          for (index_t k = v; k < v + Group; ++k)
+          for (index_t k = g; k < g + Group; ++k)
             store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
         }
         if (streamed) streamed->step(out_rows, k0, Group);

@@ -342,11 +342,12 @@ def test_what_it_does_not_take_goes_to_numpy_unchanged(rng):
 @pytest.mark.parametrize("name", FLOAT_LOOPS)
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 def test_lengths_around_the_vector_give_the_ufuncs_result(name, dtype, rng):
-    """A batch is computed in groups of 16 elements, and what is left short of one
-    padded to whole vectors (of 16 float32 or 8 float64 elements): every length across
-    those edges, with one input a single element or not."""
+    """A batch is computed in groups of 16 elements, the last ending at the batch's end
+    over elements already computed; fewer than a short vector (16 float32 or 8 float64
+    elements) are padded to one: every length across those edges, with one input a
+    single element or not."""
     f, ufunc = getattr(qk, name), getattr(_core, name)
-    for n in (1, 2, 7, 8, 9, 15, 16, 17, 24, 31, 33, 100):
+    for n in (1, 2, 7, 8, 9, 15, 16, 17, 24, 31, 33, 65, 100):
         args = [a.astype(dtype) for a in sample_args(rng, name, n)]
         for single in (None, 0, len(args) - 1):
             given = [a[:1] if i == single else a for i, a in enumerate(args)]
@@ -356,19 +357,42 @@ def test_lengths_around_the_vector_give_the_ufuncs_result(name, dtype, rng):
 
 @pytest.mark.parametrize("name", FLOAT_LOOPS)
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_an_element_alone_has_its_bits_in_a_batch(name, dtype, rng):
+@pytest.mark.parametrize("n", [12, 40, 66, 270])
+def test_an_element_alone_has_its_bits_in_a_batch(name, dtype, n, rng):
     """A one-element call is a short block (padded, computed in its own vector); in a
-    batch of 40 the same element shares its group of 16 or falls in the padded rest.
-    Its bits are the same either way."""
+    batch the same element shares its group of 16, or of a short vector, or the group
+    that ends the batch (over elements already computed), or a padded short block
+    after whole blocks (270 = 256 + 14). Its bits are the same every way."""
     ufunc = getattr(_core, name)
-    args = [a.astype(dtype) for a in sample_args(rng, name, 40)]
+    args = [a.astype(dtype) for a in sample_args(rng, name, n)]
     with np.errstate(all="ignore"):
         batch = ufunc(*args)
-        alone = [ufunc(*(a[i : i + 1] for a in args)) for i in range(40)]
+        alone = [ufunc(*(a[i : i + 1] for a in args)) for i in range(n)]
     outputs = batch if isinstance(batch, tuple) else (batch,)
     for k, output in enumerate(outputs):
         joined = np.concatenate([r[k] if isinstance(r, tuple) else r for r in alone])
         same(joined, output)
+
+
+@pytest.mark.parametrize("name", FLOAT_LOOPS)
+@pytest.mark.parametrize("n", [20, 100, 270])
+def test_out_an_input_where_the_last_group_starts_back_gives_the_result(name, n, rng):
+    """The group ending a batch that is not whole vectors reads inputs of elements
+    already computed: with out= one of those inputs, it must still read the inputs."""
+    ufunc = getattr(_core, name)
+    args = sample_args(rng, name, n)
+    with np.errstate(all="ignore"):
+        expected = ufunc(*args)
+    expected = expected if isinstance(expected, tuple) else (expected,)
+    pairs = [(i, k) for i, a in enumerate(args) for k, e in enumerate(expected) if a.shape == e.shape]
+    for i, k in pairs:
+        given = [a.copy() for a in args]
+        out = tuple(given[i] if j == k else None for j in range(len(expected)))
+        with np.errstate(all="ignore"):
+            got = ufunc(*given, out=out)
+        got = got if isinstance(got, tuple) else (got,)
+        assert got[k] is given[i]
+        np.testing.assert_array_equal(got[k], expected[k], err_msg=f"{name}: out= input {i}")
 
 
 def flipping_track(rng, lead):
