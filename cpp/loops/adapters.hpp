@@ -500,7 +500,7 @@ template <class K> struct gufunc {
   // interleaved [x, y, z, w] row (or a 9-scalar matrix) vectorises only through
   // shuffles the compiler mostly gives up on; on columns every kernel is a plain loop
   // of vector arithmetic. The transposes are a few moves per scalar in L1
-  // (transpose.hpp: whole-vector shuffles in the AVX2 clone). The arithmetic per
+  // (transpose.hpp: whole-vector shuffles in the vector clones). The arithmetic per
   // element is the same either way, so the exact loop keeps rows.
   static constexpr index_t chunk = 64;
   static_assert(block % chunk == 0 && chunk % lanes == 0);

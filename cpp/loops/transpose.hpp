@@ -10,9 +10,11 @@
 // change.
 //
 // The shuffles are written with GCC's generic vectors, which compile for any target,
-// but only the AVX2 clone of the fast loop takes them: on baseline x86-64 the 256-bit
-// vectors are split into SSE halves and come out slower than the plain loop, and the
-// AVX-512 clone keeps the plain loop.
+// but only the vector clones of the fast loop take them: on baseline x86-64 the 256-bit
+// vectors are split into SSE halves and come out slower than the plain loop. The AVX2
+// clone takes the 256-bit steps; the AVX-512 clone takes 512-bit steps for quaternions
+// (wide_step) and keeps the plain loop for the rest, where the 256-bit steps were mixed
+// (faster from (3, 3) matrices, slower to them).
 #pragma once
 
 #include <type_traits>
@@ -55,8 +57,21 @@ inline const bool shuffles = [] {
 #endif
 }();
 
+// True where the AVX-512 clone runs: it takes the 512-bit steps for quaternions
+// (wide_step below) and the plain loop for the rest.
+inline const bool wide_shuffles = [] {
+  __builtin_cpu_init();
+#if defined(QUATKIT_NO_AVX512)
+  return false;
+#else
+  return __builtin_cpu_supports("avx512f") != 0;
+#endif
+}();
+
 typedef double f64x4 __attribute__((vector_size(32)));
 typedef float f32x8 __attribute__((vector_size(32)));
+typedef double f64x8 __attribute__((vector_size(64)));
+typedef float f32x16 __attribute__((vector_size(64)));
 
 // For loads and stores: the same vectors at the scalar's alignment, allowed to alias
 // the scalar arrays they are read from and written to.
@@ -201,6 +216,52 @@ template <> struct step<double, 9> : step9<double> {
   static inline __attribute__((always_inline)) void to_rows(f64x4* r, const f64x4* c) { rows(r, c, std::make_index_sequence<9>{}); }
 };
 
+// Quaternions (S = 4) in 512-bit vectors, the AVX-512 clone's: `width` = 8 float64 or 16
+// float32 rows in four vectors. Rows to columns: each pair of row vectors to its
+// elements' [x | y] and [z | w], then the two pairs' halves joined; columns to rows the
+// same two levels the other way. Eight two-source shuffles each way.
+template <class V> struct wide_step {
+  static constexpr int width = sizeof(V) / sizeof(V{}[0]);
+  using vector = V;
+  using scalar = std::remove_reference_t<decltype(V{}[0])>;
+  typedef scalar memory __attribute__((vector_size(sizeof(V)), aligned(sizeof(scalar)), may_alias));
+  // (Results through a reference: the baseline clone compiles this too, where a 512-bit
+  // vector returned by value would be an ABI of its own.)
+  template <class Pick, std::size_t... L>
+  static inline __attribute__((always_inline)) void shuffle(V& to, const V& a, const V& b, std::index_sequence<L...>) {
+    to = __builtin_shufflevector(a, b, Pick::lane(int(L))...);
+  }
+  // Lane l: component C (first half) or C + 1 (second) of element l mod width/2 of the pair.
+  template <int C> struct components {
+    static constexpr int lane(int l) { return 4 * (l % (width / 2)) + C + (l >= width / 2); }
+  };
+  // Lane l: half H of the first vector (l < width/2), then of the second.
+  template <int H> struct halves {
+    static constexpr int lane(int l) { return (l < width / 2 ? 0 : width) + H * (width / 2) + l % (width / 2); }
+  };
+  // Lane l of a row vector: component l mod 4 of element First + l/4, from [x | y] and [z | w].
+  template <int First> struct rows_of {
+    static constexpr int lane(int l) { return (l % 4 < 2 ? 0 : width) + (l % 2) * (width / 2) + First + l / 4; }
+  };
+  static inline __attribute__((always_inline)) void to_columns(V* c, const V* r) {
+    using seq = std::make_index_sequence<width>;
+    V xy0, zw0, xy1, zw1;
+    shuffle<components<0>>(xy0, r[0], r[1], seq{}), shuffle<components<2>>(zw0, r[0], r[1], seq{});
+    shuffle<components<0>>(xy1, r[2], r[3], seq{}), shuffle<components<2>>(zw1, r[2], r[3], seq{});
+    shuffle<halves<0>>(c[0], xy0, xy1, seq{}), shuffle<halves<1>>(c[1], xy0, xy1, seq{});
+    shuffle<halves<0>>(c[2], zw0, zw1, seq{}), shuffle<halves<1>>(c[3], zw0, zw1, seq{});
+  }
+  static inline __attribute__((always_inline)) void to_rows(V* r, const V* c) {
+    using seq = std::make_index_sequence<width>;
+    V xy0, xy1, zw0, zw1;
+    shuffle<halves<0>>(xy0, c[0], c[1], seq{}), shuffle<halves<1>>(xy1, c[0], c[1], seq{});
+    shuffle<halves<0>>(zw0, c[2], c[3], seq{}), shuffle<halves<1>>(zw1, c[2], c[3], seq{});
+    shuffle<rows_of<0>>(r[0], xy0, zw0, seq{}), shuffle<rows_of<width / 4>>(r[1], xy0, zw0, seq{});
+    shuffle<rows_of<0>>(r[2], xy1, zw1, seq{}), shuffle<rows_of<width / 4>>(r[3], xy1, zw1, seq{});
+  }
+};
+template <class T> using wide_vector = std::conditional_t<std::is_same_v<T, double>, f64x8, f32x16>;
+
 // Matrices take the gathered shuffles in float64 only: in float32 they gain nothing
 // over the two passes of three (matrices_to_columns).
 template <class T, int S>
@@ -210,11 +271,17 @@ inline constexpr bool has_step = ((S == 3 || S == 4) && (std::is_same_v<T, doubl
 // Whole steps of the shuffles, rows to columns or back; returns how many elements
 // they covered. Vector i of step k lies at k·S + i·width of the rows, at i·Stride + k
 // of the columns.
-template <bool IntoColumns, class T, int S, index_t Stride>
+template <class Step, class T, class = void> struct vectors_of : vector_of<T> {};
+template <class Step, class T> struct vectors_of<Step, T, std::void_t<typename Step::vector>> {
+  using type = typename Step::vector;
+  using memory = typename Step::memory;
+};
+
+template <bool IntoColumns, class T, int S, index_t Stride, class Step = step<T, S>>
 inline __attribute__((always_inline)) index_t by_steps(T* __restrict to, const T* __restrict from, index_t n) {
-  using V = typename vector_of<T>::type;
-  using M = typename vector_of<T>::memory;
-  constexpr index_t w = step<T, S>::width;
+  using V = typename vectors_of<Step, T>::type;
+  using M = typename vectors_of<Step, T>::memory;
+  constexpr index_t w = Step::width;
   constexpr auto in_rows = [](index_t k, int i) { return k * S + i * w; };
   constexpr auto in_columns = [](index_t k, int i) { return i * Stride + k; };
   index_t k = 0;
@@ -223,9 +290,9 @@ inline __attribute__((always_inline)) index_t by_steps(T* __restrict to, const T
 #pragma GCC unroll 9
     for (int i = 0; i < S; ++i) a[i] = *reinterpret_cast<const M*>(from + (IntoColumns ? in_rows(k, i) : in_columns(k, i)));
     if constexpr (IntoColumns)
-      step<T, S>::to_columns(b, a);
+      Step::to_columns(b, a);
     else
-      step<T, S>::to_rows(b, a);
+      Step::to_rows(b, a);
 #pragma GCC unroll 9
     for (int i = 0; i < S; ++i) *reinterpret_cast<M*>(to + (IntoColumns ? in_columns(k, i) : in_rows(k, i))) = b[i];
   }
@@ -235,8 +302,10 @@ inline __attribute__((always_inline)) index_t by_steps(T* __restrict to, const T
 #else
 
 inline constexpr bool shuffles = false;
+inline constexpr bool wide_shuffles = false;
 template <class T, int S> inline constexpr bool has_step = false;
-template <bool IntoColumns, class T, int S, index_t Stride> inline index_t by_steps(T*, const T*, index_t) { return 0; }
+template <bool IntoColumns, class T, int S, index_t Stride, class Step = void>
+inline index_t by_steps(T*, const T*, index_t) { return 0; }
 
 #endif
 
@@ -266,6 +335,10 @@ inline __attribute__((always_inline)) void to_columns(T* __restrict cols, const 
   index_t k = 0;
   if constexpr (has_step<T, S>)
     if (shuffles) k = by_steps<true, T, S, Stride>(cols, rows, n);
+#if defined(QUATKIT_SHUFFLED_TRANSPOSE)
+  if constexpr (S == 4 && std::is_floating_point_v<T>)
+    if (wide_shuffles) k = by_steps<true, T, S, Stride, wide_step<wide_vector<T>>>(cols, rows, n);
+#endif
   if constexpr (S == 9)
     if (k == 0) return matrices_to_columns<T, Stride>(cols, rows, n);
   for (; k < n; ++k)
@@ -278,6 +351,10 @@ inline __attribute__((always_inline)) void to_rows(T* __restrict rows, const T* 
   index_t k = 0;
   if constexpr (has_step<T, S>)
     if (shuffles) k = by_steps<false, T, S, Stride>(rows, cols, n);
+#if defined(QUATKIT_SHUFFLED_TRANSPOSE)
+  if constexpr (S == 4 && std::is_floating_point_v<T>)
+    if (wide_shuffles) k = by_steps<false, T, S, Stride, wide_step<wide_vector<T>>>(rows, cols, n);
+#endif
   if constexpr (S == 9)
     if (k == 0) return matrices_to_rows<T, Stride>(rows, cols, n);
   for (; k < n; ++k)
