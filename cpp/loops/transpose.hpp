@@ -13,8 +13,7 @@
 // but only the vector clones of the fast loop take them: on baseline x86-64 the 256-bit
 // vectors are split into SSE halves and come out slower than the plain loop. The AVX2
 // clone takes the 256-bit steps; the AVX-512 clone takes 512-bit steps for quaternions
-// (wide_step) and keeps the plain loop for the rest, where the 256-bit steps were mixed
-// (faster from (3, 3) matrices, slower to them).
+// (wide_step) and keeps the plain loop for the rest.
 #pragma once
 
 #include <type_traits>
@@ -73,16 +72,20 @@ typedef float f32x8 __attribute__((vector_size(32)));
 typedef double f64x8 __attribute__((vector_size(64)));
 typedef float f32x16 __attribute__((vector_size(64)));
 
-// For loads and stores: the same vectors at the scalar's alignment, allowed to alias
-// the scalar arrays they are read from and written to.
+// The 256-bit vector of a scalar type.
 template <class T> struct vector_of;
 template <> struct vector_of<double> {
   using type = f64x4;
-  typedef double memory __attribute__((vector_size(32), aligned(8), may_alias));
 };
 template <> struct vector_of<float> {
   using type = f32x8;
-  typedef float memory __attribute__((vector_size(32), aligned(4), may_alias));
+};
+
+// For loads and stores: the vector V at its scalar's alignment, allowed to alias the
+// scalar arrays it is read from and written to.
+template <class V> struct memory_of {
+  using scalar = std::remove_reference_t<decltype(V{}[0])>;
+  typedef scalar type __attribute__((vector_size(sizeof(V)), aligned(sizeof(scalar)), may_alias));
 };
 
 // One step: `width` rows in S vectors (r) to S column vectors (c), and back.
@@ -222,9 +225,6 @@ template <> struct step<double, 9> : step9<double> {
 // same two levels the other way. Eight two-source shuffles each way.
 template <class V> struct wide_step {
   static constexpr int width = sizeof(V) / sizeof(V{}[0]);
-  using vector = V;
-  using scalar = std::remove_reference_t<decltype(V{}[0])>;
-  typedef scalar memory __attribute__((vector_size(sizeof(V)), aligned(sizeof(scalar)), may_alias));
   // (Results through a reference: the baseline clone compiles this too, where a 512-bit
   // vector returned by value would be an ABI of its own.)
   template <class Pick, std::size_t... L>
@@ -271,16 +271,10 @@ inline constexpr bool has_step = ((S == 3 || S == 4) && (std::is_same_v<T, doubl
 // Whole steps of the shuffles, rows to columns or back; returns how many elements
 // they covered. Vector i of step k lies at k·S + i·width of the rows, at i·Stride + k
 // of the columns.
-template <class Step, class T, class = void> struct vectors_of : vector_of<T> {};
-template <class Step, class T> struct vectors_of<Step, T, std::void_t<typename Step::vector>> {
-  using type = typename Step::vector;
-  using memory = typename Step::memory;
-};
-
-template <bool IntoColumns, class T, int S, index_t Stride, class Step = step<T, S>>
+template <bool IntoColumns, class T, int S, index_t Stride, class V = typename vector_of<T>::type,
+          class Step = step<T, S>>
 inline __attribute__((always_inline)) index_t by_steps(T* __restrict to, const T* __restrict from, index_t n) {
-  using V = typename vectors_of<Step, T>::type;
-  using M = typename vectors_of<Step, T>::memory;
+  using M = typename memory_of<V>::type;
   constexpr index_t w = Step::width;
   constexpr auto in_rows = [](index_t k, int i) { return k * S + i * w; };
   constexpr auto in_columns = [](index_t k, int i) { return i * Stride + k; };
@@ -302,10 +296,8 @@ inline __attribute__((always_inline)) index_t by_steps(T* __restrict to, const T
 #else
 
 inline constexpr bool shuffles = false;
-inline constexpr bool wide_shuffles = false;
 template <class T, int S> inline constexpr bool has_step = false;
-template <bool IntoColumns, class T, int S, index_t Stride, class Step = void>
-inline index_t by_steps(T*, const T*, index_t) { return 0; }
+template <bool IntoColumns, class T, int S, index_t Stride> inline index_t by_steps(T*, const T*, index_t) { return 0; }
 
 #endif
 
@@ -337,7 +329,7 @@ inline __attribute__((always_inline)) void to_columns(T* __restrict cols, const 
     if (shuffles) k = by_steps<true, T, S, Stride>(cols, rows, n);
 #if defined(QUATKIT_SHUFFLED_TRANSPOSE)
   if constexpr (S == 4 && std::is_floating_point_v<T>)
-    if (wide_shuffles) k = by_steps<true, T, S, Stride, wide_step<wide_vector<T>>>(cols, rows, n);
+    if (wide_shuffles) k = by_steps<true, T, S, Stride, wide_vector<T>, wide_step<wide_vector<T>>>(cols, rows, n);
 #endif
   if constexpr (S == 9)
     if (k == 0) return matrices_to_columns<T, Stride>(cols, rows, n);
@@ -353,7 +345,7 @@ inline __attribute__((always_inline)) void to_rows(T* __restrict rows, const T* 
     if (shuffles) k = by_steps<false, T, S, Stride>(rows, cols, n);
 #if defined(QUATKIT_SHUFFLED_TRANSPOSE)
   if constexpr (S == 4 && std::is_floating_point_v<T>)
-    if (wide_shuffles) k = by_steps<false, T, S, Stride, wide_step<wide_vector<T>>>(rows, cols, n);
+    if (wide_shuffles) k = by_steps<false, T, S, Stride, wide_vector<T>, wide_step<wide_vector<T>>>(rows, cols, n);
 #endif
   if constexpr (S == 9)
     if (k == 0) return matrices_to_rows<T, Stride>(rows, cols, n);
