@@ -591,8 +591,8 @@ template <class K> struct gufunc {
             store_columns(sig::result::wrap(K::finish(local, columns<std::tuple_element_t<First + I, inputs>>::load(cols[I], k)...)), oc, k);
         } else if constexpr (has_fast_path<K>::value) {
           // One test for the vector, taken as a whole (a branch per element would not
-          // vectorise): all on the fast path, or the full kernel and then the fast
-          // formula again where it holds.
+          // vectorise): all on the fast path, or the full kernel, which gives fast's
+          // bits wherever on_fast_path holds (the kernels' contract).
           int on_fast_path = 0;  // a count, not a bool array or an early exit: the test vectorises
           for (index_t k = g; k < g + Group; ++k)
             on_fast_path += K::on_fast_path(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...) ? 1 : 0;
@@ -602,9 +602,6 @@ template <class K> struct gufunc {
           } else {
             for (index_t k = g; k < g + Group; ++k)
               store_columns(sig::result::wrap(K::apply(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
-            for (index_t k = g; k < g + Group; ++k)
-              if (K::on_fast_path(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...))
-                store_columns(sig::result::wrap(K::fast(columns<std::tuple_element_t<I, inputs>>::load(cols[I], k)...)), oc, k);
           }
         } else {
           for (index_t k = g; k < g + Group; ++k)

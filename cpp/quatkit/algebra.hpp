@@ -186,7 +186,7 @@ template <class T> inline T log_magnitude(quat<T> q) {
   const T scale = select(moderate, T(1), unit_scale_of_bits<T>(bits));  // 2^-e, a normal number
   const U e = bias - (magnitude_bits(scale) >> B::mantissa);
   const T half_ln_n = T(0.5) * math::log(norm_of(q * scale));
-  const T e_value = T(std::int32_t(e));  // through int32: AVX-512F has no int64 conversion to double
+  const T e_value = integer_value<T>(e);
   return (half_ln_n + e_value * ln2_low<T>) + e_value * ln2_high<T>;
 }
 

@@ -351,15 +351,31 @@ template <class T> struct to_axis_angle_kernel {
 
 // The ufunc's kernel: from_rotvec, with a fast path for |r| < fast_path_max_angle, the
 // principal range (loops/adapters.hpp): sin(θ/2)/θ and cos(θ/2) as series in (θ/2)² =
-// |r|²/4, so no square root, division or range reduction.
+// |r|²/4, so no square root, division or range reduction. apply takes the same series
+// there (on r = 0 elsewhere, so that it raises no flag), at |r|² without the squares
+// kept_in_square drops, which would underflow: below 2^-800, they are under half an ulp of
+// any |r|² whose (θ/2)² the series does not take as 0, so the sum is the same and so are
+// the bits, wherever the fast loop's own test (on_fast_path) puts an element.
 template <class T> struct from_rotvec_kernel {
   static constexpr T max_square = fast_path_max_angle<T> * fast_path_max_angle<T>;
-  static quat<T> apply(vec3<T> r) { return from_rotvec(r); }
+  // The domain, tested without a flag (|r|² formed only for components below the bound):
+  // true wherever on_fast_path is, since each r_i² <= |r|² and kept_square(r) <= |r|².
+  static bool in_domain(vec3<T> r) {
+    const bool bounded = max_abs_bits(r) < magnitude_bits(fast_path_max_angle<T>);
+    return bounded & (kept_square(select(bounded, r, vec3<T>(T(0)))) < max_square);
+  }
   // (A plain comparison, as in from_axis_angle_kernel: NaN costs at most a recheck.)
   static bool on_fast_path(vec3<T> r) { return glm::dot(r, r) < max_square; }
-  static quat<T> fast(vec3<T> r) {
-    const T h2 = zero_below_rounding(T(0.25) * glm::dot(r, r));
+  // The series at |r|² = square.
+  static quat<T> of_square(vec3<T> r, T square) {
+    const T h2 = zero_below_rounding(T(0.25) * square);
     return make_quat(r * (T(0.5) * sinc_of_square(h2)), cos_of_square(h2));
+  }
+  static quat<T> fast(vec3<T> r) { return of_square(r, glm::dot(r, r)); }
+  static quat<T> apply(vec3<T> r) {
+    const bool on = in_domain(r);
+    const vec3<T> inside = select(on, r, vec3<T>(T(0)));
+    return select(on, of_square(inside, kept_square(inside)), from_rotvec(r));
   }
 };
 

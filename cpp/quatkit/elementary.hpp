@@ -50,6 +50,22 @@ template <class T> inline T sinc(T theta) {
   return series * w + ratio * (T(1) - w);
 }
 
+// 1.5 × 2^52 (float 2^23): added to a number below 2^51 (2^22) in magnitude, it leaves
+// that number rounded to an integer k in the low bits of the sum, which reads as
+// integer_shifter + k. Integers and floats of one width pass each other this way, with no
+// conversion instruction: AVX-512F has none between int64 and double, and one through
+// int32 would make a float64 loop's vectors 16 lanes wide (and leave an 8-lane group
+// scalar, with the C library's scalar functions in it).
+template <class T> inline constexpr T integer_shifter = std::is_same_v<T, float> ? T(0x1.8p23) : T(0x1.8p52);
+
+// The integer k as T, for |k| < 2^51 (float 2^22), exactly (through integer_shifter).
+template <class T> inline T integer_value(typename float_bits<T>::uint k) {
+  const typename float_bits<T>::uint bits = k + magnitude_bits(integer_shifter<T>);
+  T shifted;
+  std::memcpy(&shifted, &bits, sizeof(T));
+  return shifted - integer_shifter<T>;
+}
+
 // x >= 0, or 0 where a series 1 − c x + ... (c <= 1/2) rounds to 1 anyway: its powers,
 // which would underflow and raise the flag, are then not formed. The same bits either way.
 template <class T> inline T zero_below_rounding(T x) {
@@ -227,11 +243,10 @@ template <class T> inline T exp_of_moderate(T w) {
       2.763263963904103e-07, 2.5110037605963777e-08};
   static constexpr std::array<float, 7> in_float = {
       1.0f, 1.0f, 0.5f, 0.16666415333747864f, 0.04166635125875473f, 0.00837512593716383f, 0.0013941108481958508f};
-  constexpr T shifter = std::is_same_v<T, float> ? T(0x1.8p23) : T(0x1.8p52);
-  const T shifted = w * T(1.4426950408889634) + shifter;
-  const T k = shifted - shifter;
+  const T shifted = w * T(1.4426950408889634) + integer_shifter<T>;
+  const T k = shifted - integer_shifter<T>;
   const T r = (w - k * ln2_high<T>) - k * ln2_low<T>;
-  const U scale_bits = (magnitude_bits(shifted) - magnitude_bits(shifter) + (B::exponent_mask >> 1)) << B::mantissa;
+  const U scale_bits = (magnitude_bits(shifted) - magnitude_bits(integer_shifter<T>) + (B::exponent_mask >> 1)) << B::mantissa;
   T scale;
   std::memcpy(&scale, &scale_bits, sizeof(T));
   if constexpr (std::is_same_v<T, float>)
@@ -258,17 +273,14 @@ template <class T> inline T log_of_normal(T x) {
       0.18183631680229329, 0.1531252814836419, 0.14809710360655276};
   static constexpr std::array<float, 5> in_float = {
       2.0f, 0.6666666269302368f, 0.4000038504600525f, 0.285350501537323f, 0.23616358637809753f};
-  constexpr T shifter = std::is_same_v<T, float> ? T(0x1.8p23) : T(0x1.8p52);
   constexpr U bias = B::exponent_mask >> 1, low_bits = (U(1) << B::mantissa) - 1;
   const U root_half = magnitude_bits(T(0.70710678118654752440));
   const U offset = magnitude_bits(x) - root_half;  // (k << mantissa) + m's bits − root_half's
   const U m_bits = (offset & low_bits) + root_half;
   const U k_biased = U(Unsigned(offset + (bias << B::mantissa)) >> B::mantissa);  // k + bias > 0
-  const U k_shifted = k_biased - bias + magnitude_bits(shifter);
-  T m, k_plus_shifter;
+  T m;
   std::memcpy(&m, &m_bits, sizeof(T));
-  std::memcpy(&k_plus_shifter, &k_shifted, sizeof(T));
-  const T k = k_plus_shifter - shifter;
+  const T k = integer_value<T>(k_biased - bias);
   const T f = m - T(1);
   const T s = f / (T(2) + f);
   T a;

@@ -375,6 +375,28 @@ def test_an_element_alone_has_its_bits_in_a_batch(name, dtype, n, rng):
 
 
 @pytest.mark.parametrize("name", FLOAT_LOOPS)
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_an_element_has_its_bits_beside_neighbours_off_the_fast_path(name, dtype, rng):
+    """A group of 16 with any element off a kernel's fast path (t outside [0, 1], angles
+    past a half turn, quaternions off unit norm, huge or NaN operands) is computed by the
+    full kernel, which must give the fast formula's bits wherever that holds: a batch of
+    groups each mixed with such neighbours, every element against itself alone."""
+    n = 96
+    args = [a.astype(dtype) for a in sample_args(rng, name, n)]
+    huge = 1e30 if dtype == np.float64 else 1e15
+    for group in range(n // 16):
+        for k, factor in zip(rng.choice(16, 3, replace=False), (3.0, huge, np.nan)):
+            for a in args:
+                a[group * 16 + k] *= factor
+    with np.errstate(all="ignore"):
+        batch = getattr(_core, name)(*args)
+        alone = [getattr(_core, name)(*(a[i : i + 1] for a in args)) for i in range(n)]
+    outputs = batch if isinstance(batch, tuple) else (batch,)
+    for k, output in enumerate(outputs):
+        same(np.concatenate([r[k] if isinstance(r, tuple) else r for r in alone]), output)
+
+
+@pytest.mark.parametrize("name", FLOAT_LOOPS)
 @pytest.mark.parametrize("n", [20, 100, 270])
 def test_out_an_input_where_the_last_group_starts_back_gives_the_result(name, n, rng):
     """The group ending a batch that is not whole vectors reads inputs of elements

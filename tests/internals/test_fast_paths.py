@@ -7,8 +7,8 @@ with keys and controls on one hemisphere), nlerp (t in [0, 1] and moderate size:
 normalization), power (rotations and |t| <= 1: no vector math call), exp and log
 (moderate sizes: no vector math call) and from_euler (angles within a half turn: series)
 decide for 16 elements at once (a short float64 call for 8): all of them on the fast
-path, or the full kernel for the group and the fast formula again for those that
-qualify. An element's result must
+path, or the full kernel for the group, which gives the fast formula's bits wherever
+that holds. An element's result must
 therefore not depend on its neighbours, nor on which side of a path's bound it falls
 by more than the rounding: checked here against elements computed alone, against a
 separate float64 NumPy formula (tests/reference.py), and across the bounds.
@@ -71,9 +71,12 @@ def rare_interpolation_inputs(dtype):
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
 def test_from_rotvec_element_does_not_depend_on_its_group(dtype, rng):
+    tiny, _ = tiny_and_huge(dtype)
     common = unit_vectors(rng, 512) * rng.uniform(0, 3, (512, 1))
     rare = unit_vectors(rng, 16) * np.array([3.2, 4.0, 7.0, 100.0, 1e5, np.inf, np.nan, 2 * np.pi] * 2)[:, None]
-    r = interleave(common, rare, rng).astype(dtype)
+    # On the path, beside those: components whose squares underflow, alone or beside a normal one.
+    small = np.array([[tiny, 0, 0], [tiny, tiny, -tiny], [1.5, tiny, 0], [0, -2.0, tiny]] * 4)
+    r = interleave(interleave(common, rare, rng), small, rng).astype(dtype)
     assert_same_bits(qk.from_rotvec(r), each_alone(qk.from_rotvec, r))
 
 
