@@ -11,9 +11,19 @@
 // `on_fast_path(inputs...)` (a cheap test, true where `fast` holds) and `fast(inputs...)`,
 // e.g. a rotation vector's sin and cos as series in |r|² where |r| < π, with no square
 // root, division or range reduction. The fast loop takes `fast` for a vector's worth of
-// elements (`lanes`) when all of them pass, and otherwise runs `apply` over them and
-// then `fast` again for each one that passes, so an element's formula never depends on
-// its neighbours. Only the fast loop calls them; the exact loop (recheck) runs `apply`.
+// elements (`lanes`) when all of them pass, and otherwise runs `apply` over them; the
+// kernel's contract is that `apply` gives `fast`'s bits wherever `on_fast_path` holds, so
+// an element's result never depends on its neighbours. Only the fast loop calls them; the
+// exact loop (recheck) runs `apply`.
+//
+// A kernel may declare `any_width = true`: its fast formula (its apply, where it has no
+// fast path) is made of correctly rounded operations and explicit fused multiply-adds
+// only, no vector math call, so an element's bits are the same computed alone as in a
+// vector of any width. A block of one element of such a kernel, on its fast path, is
+// computed alone instead of as a whole padded vector. (Only one: a short vector costs
+// its formula's latency, as one element does, and two or more elements alone cost more.)
+// The compiler's vector code for a formula is not always its plain arithmetic (from_euler's
+// is not, in the AVX2 clone), so the tests check each marked kernel alone against a batch.
 //
 // A kernel may also be staged: `prepare(first input)` and `finish(prepared, rest...)`
 // with apply = finish(prepare(a), ...). When the first operand is broadcast (one
@@ -107,6 +117,9 @@ template <class R, class... A> struct signature_of<R (*)(A...)> {
 
 template <class K, class = void> struct has_fast_path : std::false_type {};
 template <class K> struct has_fast_path<K, std::void_t<decltype(&K::on_fast_path), decltype(&K::fast)>> : std::true_type {};
+
+template <class K, class = void> struct any_width : std::false_type {};
+template <class K> struct any_width<K, std::void_t<decltype(K::any_width)>> : std::bool_constant<K::any_width> {};
 
 template <class K, class = void> struct is_staged : std::false_type {};
 template <class K> struct is_staged<K, std::void_t<decltype(&K::prepare), decltype(&K::finish)>> : std::true_type {};
@@ -337,6 +350,24 @@ template <class K> struct gufunc {
         loop_exact(src, dst[0], dst[1], m);
     }
 
+    // Whether a block of one element is computed alone (any_width): where it is on the
+    // kernel's fast path. Tested after the block's flags are cleared, since the test's
+    // comparisons may raise one (NaN), which then costs the block a recheck.
+    bool alone(const scalar* const* src) const {
+      if constexpr (!any_width<K>::value) {
+        return false;
+      } else {
+        if constexpr (staged)
+          if (prepare_once) return true;  // finish has no fast path
+        return on_fast_path_alone(src, std::make_index_sequence<nin>{});
+      }
+    }
+    template <class P> void compute_alone(const P& prepared, const scalar* const* src, scalar* const* dst) const {
+      if constexpr (staged)
+        if (prepare_once) return prepared_loop_alone(prepared, src, dst[0], dst[1]);
+      loop_alone(src, dst[0], dst[1]);
+    }
+
     void run(index_t begin, index_t end) const {
       run_blocks(begin, end, std::make_index_sequence<nin>{}, std::make_index_sequence<nout>{});
     }
@@ -361,7 +392,8 @@ template <class K> struct gufunc {
       // One block (or the part of one) of m elements from k0.
       const auto one = [&](index_t k0, index_t m) {
         // Fewer elements than a short vector are computed padded to one (from the
-        // buffers, the padding a copy of the first element); more, in whole vectors,
+        // buffers, the padding a copy of the first element), except one element of an
+        // any_width kernel on its fast path, computed alone; more, in whole vectors,
         // the last ending at m over elements already computed (by_columns). So no
         // element ever takes the scalar remainder of a vectorised loop, whose math
         // functions round differently: results do not depend on where a batch is cut
@@ -387,7 +419,10 @@ template <class K> struct gufunc {
         }
         const int before = fp_flags_raised();
         if (before) fp_flags_clear();
-        compute<true>(prepared, src, dst, run, stream ? &streamed : nullptr);
+        if (m == 1 && alone(src))
+          compute_alone(prepared, src, dst);
+        else
+          compute<true>(prepared, src, dst, run, stream ? &streamed : nullptr);
         const int raised = fp_flags_raised() ? recheck(prepared, src, dst, m) : 0;
         if (before | raised) fp_flags_raise(before | raised);
         ((raised || !streamed.to[O] ? commit<output<O>>(out[O], dst[O], k0, m) : void()), ...);
@@ -537,17 +572,33 @@ template <class K> struct gufunc {
     by_columns<0, Group>(0, src, out0, out1, m, streamed, replicated, std::make_index_sequence<nin>{});
   }
   QUATKIT_EXACT_LOOP static void loop_exact(const scalar* const* src, scalar* __restrict out0, scalar* __restrict out1, index_t m) {
-    compute_each(src, out0, out1, m, std::make_index_sequence<nin>{});
+    compute_each<false>(src, out0, out1, m, std::make_index_sequence<nin>{});
+  }
+  // The fast formula on one row (any_width; on the fast path).
+  QUATKIT_FAST_LOOP static void loop_alone(const scalar* const* src, scalar* __restrict out0, scalar* __restrict out1) {
+    compute_each<true>(src, out0, out1, 1, std::make_index_sequence<nin>{});
   }
 
-  template <std::size_t... I>
+  template <std::size_t... I> static bool on_fast_path_alone(const scalar* const* src, std::index_sequence<I...>) {
+    if constexpr (has_fast_path<K>::value)
+      return K::on_fast_path(layout<std::tuple_element_t<I, inputs>>::load(src[I])...);
+    else
+      return true;
+  }
+
+  template <bool Fast, std::size_t... I>
   static inline __attribute__((always_inline)) void compute_each(const scalar* const* src, scalar* __restrict out0,
                                                                   scalar* __restrict out1, index_t m,
                                                                   std::index_sequence<I...>) {
     const scalar* s[nin] = {src[I]...};
-    for (index_t k = 0; k < m; ++k)
-      store(sig::result::wrap(K::apply(layout<std::tuple_element_t<I, inputs>>::load(s[I] + k * input<I>::size)...)),
-            out0, out1, k);
+    for (index_t k = 0; k < m; ++k) {
+      if constexpr (Fast && has_fast_path<K>::value)
+        store(sig::result::wrap(K::fast(layout<std::tuple_element_t<I, inputs>>::load(s[I] + k * input<I>::size)...)),
+              out0, out1, k);
+      else
+        store(sig::result::wrap(K::apply(layout<std::tuple_element_t<I, inputs>>::load(s[I] + k * input<I>::size)...)),
+              out0, out1, k);
+    }
   }
 
   // Chunk by chunk: transpose the inputs in, run `apply` (or `finish` on a prepared
@@ -642,6 +693,11 @@ template <class K> struct gufunc {
   QUATKIT_EXACT_LOOP static void prepared_loop_exact(const P& pre, const scalar* const* src, scalar* __restrict out0,
                                   scalar* __restrict out1, index_t m) {
     compute_prepared_each(pre, src, out0, out1, m, std::make_index_sequence<nin - 1>{});
+  }
+  template <class P>
+  QUATKIT_FAST_LOOP static void prepared_loop_alone(const P& pre, const scalar* const* src, scalar* __restrict out0,
+                                                    scalar* __restrict out1) {
+    compute_prepared_each(pre, src, out0, out1, 1, std::make_index_sequence<nin - 1>{});
   }
 
   template <class P, std::size_t... I>

@@ -133,6 +133,7 @@ template <class T> inline T kept_square(vec3<T> v) {
 // (computed on the identity elsewhere, so that it raises no flag): the same bits on
 // either loop, wherever the fast loop's own test (on_fast_path) puts an element.
 template <class T> struct exp_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   // The domain, tested without a flag (integer comparisons; |v|² formed only below 8).
   static bool in_domain(quat<T> q) {
     const vec3<T> v = vector_part(q);

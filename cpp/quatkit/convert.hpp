@@ -108,6 +108,7 @@ inline void davenport_matrix(const double b[3][3], double k[4][4]) {
 // in double, on m scaled by a power of two (exact, and the nearest rotation of c m is
 // that of m for c > 0).
 template <class T> struct from_matrix_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static bool on_fast_path(mat3<T> m) {
     using U = typename float_bits<T>::uint;
     constexpr T tolerance = T(16) * std::numeric_limits<T>::epsilon();
@@ -236,6 +237,7 @@ template <class T> inline quat<T> from_axis_angle(vec3<T> axis, T angle) {
 // (loops/adapters.hpp): the series for sin and cos, and no rescaling of the axis.
 // Power-of-two scaling of the axis is exact both ways, so both paths give the same bits.
 template <class T> struct from_axis_angle_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static quat<T> apply(vec3<T> axis, T angle) { return from_axis_angle(axis, angle); }
   static bool on_fast_path(vec3<T> axis, T angle) {
     // A plain comparison: only the fast loop tests this, where the flag a NaN raises
@@ -328,6 +330,7 @@ template <class T> inline vec3<T> to_rotvec(quat<T> q) {
 // The ufunc's kernel: to_rotvec, with a fast path for a quaternion of moderate norm
 // (loops/adapters.hpp) that skips the rescaling; exact both ways, so the same bits.
 template <class T> struct to_rotvec_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static vec3<T> apply(quat<T> q) { return to_rotvec(q); }
   static bool on_fast_path(quat<T> q) { return moderate_size<T>(max_abs_bits(q)); }
   static vec3<T> fast(quat<T> q) { return rotvec_of_nonnegative_w<false>(nonnegative_w(q)); }
@@ -337,6 +340,7 @@ template <class T> struct to_rotvec_kernel {
 // vector part are both of moderate size, which skips both rescalings (exact, so the
 // same bits) and the identity's special axis.
 template <class T> struct to_axis_angle_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static std::tuple<vec3<T>, T> apply(quat<T> q) { return to_axis_angle(q); }
   static bool on_fast_path(quat<T> q) {
     return moderate_size<T>(max_abs_bits(vector_part(q))) & moderate_size<T>(max_abs_bits(q));
@@ -357,13 +361,8 @@ template <class T> struct to_axis_angle_kernel {
 // any |r|² whose (θ/2)² the series does not take as 0, so the sum is the same and so are
 // the bits, wherever the fast loop's own test (on_fast_path) puts an element.
 template <class T> struct from_rotvec_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static constexpr T max_square = fast_path_max_angle<T> * fast_path_max_angle<T>;
-  // The domain, tested without a flag (|r|² formed only for components below the bound):
-  // true wherever on_fast_path is, since each r_i² <= |r|² and kept_square(r) <= |r|².
-  static bool in_domain(vec3<T> r) {
-    const bool bounded = max_abs_bits(r) < magnitude_bits(fast_path_max_angle<T>);
-    return bounded & (kept_square(select(bounded, r, vec3<T>(T(0)))) < max_square);
-  }
   // (A plain comparison, as in from_axis_angle_kernel: NaN costs at most a recheck.)
   static bool on_fast_path(vec3<T> r) { return glm::dot(r, r) < max_square; }
   // The series at |r|² = square.
@@ -372,10 +371,13 @@ template <class T> struct from_rotvec_kernel {
     return make_quat(r * (T(0.5) * sinc_of_square(h2)), cos_of_square(h2));
   }
   static quat<T> fast(vec3<T> r) { return of_square(r, glm::dot(r, r)); }
+  // The domain is tested without a flag (|r|² formed only for components below the bound):
+  // it holds wherever on_fast_path does, since each r_i² <= |r|² and kept_square(r) <= |r|².
   static quat<T> apply(vec3<T> r) {
-    const bool on = in_domain(r);
-    const vec3<T> inside = select(on, r, vec3<T>(T(0)));
-    return select(on, of_square(inside, kept_square(inside)), from_rotvec(r));
+    const bool bounded = max_abs_bits(r) < magnitude_bits(fast_path_max_angle<T>);
+    const vec3<T> inside = select(bounded, r, vec3<T>(T(0)));
+    const T square = kept_square(inside);
+    return select(bounded & (square < max_square), of_square(inside, square), from_rotvec(r));
   }
 };
 

@@ -234,6 +234,7 @@ template <class T> QUATKIT_ALWAYS_INLINE bool finite_nonzero(quat<T> p) {
 // on placeholder inputs where it is not taken, so that it raises no flag.)
 template <class T, quat<T> (*short_arc)(quat<T>, quat<T>, T), quat<T> (*full)(quat<T>, quat<T>, T)>
 struct short_arc_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static bool on_fast_path(quat<T> p, quat<T> q, T t) {
     return moderate_size<T>(max_abs_bits(p)) & moderate_size<T>(max_abs_bits(q)) & in_unit_interval(t);
   }
@@ -319,6 +320,7 @@ template <class T> QUATKIT_ALWAYS_INLINE quat<T> squad_arcs(quat<T> q1, quat<T> 
 // q1·q2 >= 0, gives the fast path's bits there and for operands of any scale; squad
 // elsewhere.
 template <class T> struct squad_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static bool same_side(quat<T> q1, quat<T> q2) { return !negative(glm::dot(safe_direction(q1), safe_direction(q2))); }
   static bool on_fast_path(quat<T> q1, quat<T> a1, quat<T> b2, quat<T> q2, T t) {
     return moderate_size<T>(max_abs_bits(q1)) & moderate_size<T>(max_abs_bits(a1)) &

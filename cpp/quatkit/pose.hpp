@@ -88,6 +88,7 @@ template <class T> inline vec3<T> translation_column(const mat4<T>& m) { return 
 // rotation, w >= 0, with from_matrix's fast path for rotation blocks) and its last
 // column. The last row is not read: the façade checks that it is [0, 0, 0, 1].
 template <class T> struct pose_from_matrix_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   using rotation = from_matrix_kernel<T>;
   static pose<T> apply(mat4<T> m) { return whole_pose(rotation::apply(rotation_block(m)), translation_column(m)); }
   static bool on_fast_path(mat4<T> m) { return rotation::on_fast_path(rotation_block(m)); }

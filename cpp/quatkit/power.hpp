@@ -21,6 +21,7 @@ namespace quatkit {
 // result there (computed on [½, ½, ½, ½] elsewhere, so that it raises no flag): the
 // same bits wherever the fast loop's own test (on_fast_path) puts an element.
 template <class T> struct log_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static constexpr T largest = std::is_same_v<T, float> ? T(0x1p20) : T(0x1p100);
   static constexpr T smallest_square = std::is_same_v<T, float> ? T(0x1p-100) : T(0x1p-200);
   // The domain, tested without a flag (integer comparisons; |v|² formed only below largest).
@@ -89,6 +90,7 @@ template <class T> inline quat<T> power_of_rotation(quat<T> q, T t) {
 // there (on placeholder inputs elsewhere, so that it raises no flag): the same bits
 // wherever the fast loop's own test (on_fast_path) puts an element.
 template <class T> struct power_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   // The domain, tested without a flag (integer comparisons).
   static bool in_domain(quat<T> q, T t) {
     // N(q) formed only for q of moderate size (no overflow, nor a flag for it).

@@ -14,6 +14,7 @@ namespace quatkit {
 // (Applying q twice as products costs 2 × 16 multiplies per point, the cross-product
 // form ~18 plus a division; neither can be hoisted out of the loop.)
 template <class T> struct rotate_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static mat3<T> prepare(quat<T> q) { return to_matrix(q); }
   static vec3<T> finish(const mat3<T>& m, vec3<T> v) { return m * v; }
   static vec3<T> apply(quat<T> q, vec3<T> v) { return finish(prepare(q), v); }
@@ -21,6 +22,7 @@ template <class T> struct rotate_kernel {
 
 // The pose (q, translation) applied to points: rotate(q, v) + translation, one pass.
 template <class T> struct transform_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static mat3<T> prepare(quat<T> q) { return to_matrix(q); }
   static vec3<T> finish(const mat3<T>& m, vec3<T> translation, vec3<T> v) { return m * v + translation; }
   static vec3<T> apply(quat<T> q, vec3<T> translation, vec3<T> v) { return finish(prepare(q), translation, v); }

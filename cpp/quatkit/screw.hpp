@@ -145,6 +145,7 @@ template <class T> inline pose<T> slerp_and_lerp(quat<T> q1, vec3<T> t1, quat<T>
   return whole_pose(slerp_kernel<T>::apply(q1, q2, s), t1 * (T(1) - s) + t2 * s);
 }
 template <class T> struct slerp_and_lerp_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static bool on_fast_path(quat<T> q1, vec3<T>, quat<T> q2, vec3<T>, T s) { return slerp_kernel<T>::on_fast_path(q1, q2, s); }
   static pose<T> fast(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) {
     return whole_pose(slerp_kernel<T>::fast(q1, q2, s), t1 * (T(1) - s) + t2 * s);

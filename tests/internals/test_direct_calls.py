@@ -357,12 +357,14 @@ def test_lengths_around_the_vector_give_the_ufuncs_result(name, dtype, rng):
 
 @pytest.mark.parametrize("name", FLOAT_LOOPS)
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-@pytest.mark.parametrize("n", [12, 40, 66, 270])
+@pytest.mark.parametrize("n", [12, 40, 66, 257, 270])
 def test_an_element_alone_has_its_bits_in_a_batch(name, dtype, n, rng):
-    """A one-element call is a short block (padded, computed in its own vector); in a
-    batch the same element shares its group of 16, or of a short vector, or the group
-    that ends the batch (over elements already computed), or a padded short block
-    after whole blocks (270 = 256 + 14). Its bits are the same every way."""
+    """A one-element call is a short block: padded and computed in its own vector, or,
+    for a kernel whose fast formula has the same bits at any vector width (`any_width`)
+    and an element on its fast path, computed by itself in scalar code. In a batch the same element
+    shares its group of 16, or of a short vector, or the group that ends the batch (over
+    elements already computed), or a padded short block after whole blocks (270 = 256 +
+    14), or is the one element after them (257). Its bits are the same every way."""
     ufunc = getattr(_core, name)
     args = [a.astype(dtype) for a in sample_args(rng, name, n)]
     with np.errstate(all="ignore"):
@@ -422,6 +424,33 @@ def flipping_track(rng, lead):
     q = rng.standard_normal(lead + (4,))
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
     return q * rng.choice([-1.0, 1.0], lead + (1,))
+
+
+SEQUENCES = [a + b + c for a in "xyz" for b in "xyz" for c in "xyz" if a != b and b != c]
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("seq", SEQUENCES + [s.upper() for s in SEQUENCES])
+def test_from_euler_alone_has_its_bits_in_a_batch(seq, dtype, rng):
+    """from_euler's ufuncs (one per sequence, behind one façade function, so not among the
+    entry points above): an element alone, a short block, has the bits it has in a batch."""
+    angles = rng.uniform(-3, 3, (40, 3)).astype(dtype)
+    batch = qk.from_euler(angles, seq)
+    alone = np.array([qk.from_euler(angles[i], seq) for i in range(len(angles))])
+    same(alone, batch)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_pose_from_matrix_alone_has_its_bits_in_a_batch(dtype, rng):
+    """pose_from_matrix (its façade checks the last row, so it is not among the entry
+    points above): a pose alone, a short block, has the bits it has in a batch."""
+    q, t = rng.normal(size=(40, 4)), rng.normal(size=(40, 3))
+    m = qk.pose_to_matrix(q, t).astype(dtype)
+    m[::5, :3, :3] *= 3.0  # off the fast path: not rotations
+    batch = qk.pose_from_matrix(m)
+    alone = [qk.pose_from_matrix(m[i]) for i in range(len(m))]
+    for k in range(2):
+        same(np.array([a[k] for a in alone]), batch[k])
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
