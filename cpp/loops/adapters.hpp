@@ -16,8 +16,8 @@
 // an element's result never depends on its neighbours. Only the fast loop calls them; the
 // exact loop (recheck) runs `apply`.
 //
-// A kernel may declare `any_width = true`: its fast formula (its apply, where it has no
-// fast path) is made of correctly rounded operations and explicit fused multiply-adds
+// A kernel may declare `any_width = true` (a plain function: function_kernel<&f, true>):
+// its fast formula (its apply, where it has no fast path) is made of correctly rounded operations and explicit fused multiply-adds
 // only, no vector math call, so an element's bits are the same computed alone as in a
 // vector of any width. A block of one element of such a kernel, on its fast path, is
 // computed alone instead of as a whole padded vector. (Only one: a short vector costs
@@ -95,8 +95,9 @@
 
 namespace quatkit::loops {
 
-template <auto F> struct function_kernel;
-template <class R, class... A, R (*F)(A...)> struct function_kernel<F> {
+template <auto F, bool AnyWidth = false> struct function_kernel;
+template <class R, class... A, R (*F)(A...), bool AnyWidth> struct function_kernel<F, AnyWidth> {
+  static constexpr bool any_width = AnyWidth;
   static R apply(A... a) { return F(a...); }
 };
 

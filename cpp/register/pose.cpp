@@ -9,10 +9,10 @@ namespace quatkit::registry {
 void add_pose_rows(table_t& rows) {
   rows.insert(rows.end(), {
       // pose.hpp: poses (q, t) act as rotate(q, x) + t
-      QK_ROW(compose_poses, "q1, t1, q2, t2", "Pose 2, then pose 1: (q1 ⊗ q2, rotate(q1, t2) + t1)."),
-      QK_ROW(invert_pose, "q, t", "Inverse poses (q⁻¹, −rotate(q⁻¹, t)), q⁻¹ of unit norm."),
+      QK_ANY_WIDTH_ROW(compose_poses, "q1, t1, q2, t2", "Pose 2, then pose 1: (q1 ⊗ q2, rotate(q1, t2) + t1)."),
+      QK_ANY_WIDTH_ROW(invert_pose, "q, t", "Inverse poses (q⁻¹, −rotate(q⁻¹, t)), q⁻¹ of unit norm."),
       QK_KERNEL_ROW(inverse_transform, "q, t, v", "Points back through poses: rotate(q⁻¹, v − t)."),
-      QK_ROW(pose_to_matrix, "q, t", "Homogeneous matrices (4, 4) [R t; 0 1] of poses."),
+      QK_ANY_WIDTH_ROW(pose_to_matrix, "q, t", "Homogeneous matrices (4, 4) [R t; 0 1] of poses."),
       QK_KERNEL_ROW(pose_from_matrix, "m", "Poses (w >= 0) of homogeneous matrices (4, 4); last row not read."),
       QK_ROW(to_dual_quaternion, "q, t", "Unit dual quaternions [q̂ | ½ [t, 0] ⊗ q̂] (8) of poses."),
       QK_ROW(from_dual_quaternion, "dq", "Poses (w >= 0) of dual quaternions (8), any non-zero real part."),

@@ -111,10 +111,13 @@ ufunc_row pose_track_row(const char* name, const char* arguments, const char* do
 #define QK_POSE_KERNEL_TRACK_ROW(segment, arguments, doc) \
   pose_track_row<quatkit::segment##_kernel<float>, quatkit::segment##_kernel<double>>("track_" #segment, arguments, doc)
 
-// A row for a kernel function template quatkit::name<T>.
-#define QK_ROW(kernel, arguments, doc)                                                 \
-  row<quatkit::loops::function_kernel<&quatkit::kernel<float>>,                        \
-      quatkit::loops::function_kernel<&quatkit::kernel<double>>>(#kernel, arguments, doc)
+// A row for a kernel function template quatkit::name<T>; any_width (loops/adapters.hpp):
+// whether it is made of correctly rounded operations only, no vector math call.
+#define QK_FUNCTION_ROW(kernel, any_width, arguments, doc)                              \
+  row<quatkit::loops::function_kernel<&quatkit::kernel<float>, any_width>,             \
+      quatkit::loops::function_kernel<&quatkit::kernel<double>, any_width>>(#kernel, arguments, doc)
+#define QK_ROW(kernel, arguments, doc) QK_FUNCTION_ROW(kernel, false, arguments, doc)
+#define QK_ANY_WIDTH_ROW(kernel, arguments, doc) QK_FUNCTION_ROW(kernel, true, arguments, doc)
 // A row for a kernel type template quatkit::name_kernel<T> (a staged kernel).
 #define QK_KERNEL_ROW(name, arguments, doc) \
   row<quatkit::name##_kernel<float>, quatkit::name##_kernel<double>>(#name, arguments, doc)
