@@ -22,8 +22,8 @@
 // vector of any width. A block of one element of such a kernel, on its fast path, is
 // computed alone instead of as a whole padded vector. (Only one: a short vector costs
 // its formula's latency, as one element does, and two or more elements alone cost more.)
-// The compiler's vector code for a formula is not always its plain arithmetic (from_euler's
-// is not, in the AVX2 clone), so the tests check each marked kernel alone against a batch.
+// That the compiled code is the plain arithmetic on both sides rests on the compiler (see
+// QUATKIT_ALONE_LOOP), so the tests check each marked kernel alone against a batch.
 //
 // A kernel may also be staged: `prepare(first input)` and `finish(prepared, rest...)`
 // with apply = finish(prepare(a), ...). When the first operand is broadcast (one
@@ -78,18 +78,27 @@
 // the polynomials' multiply_add (common.hpp) is an instruction in both vector clones.
 // (QUATKIT_NO_AVX512 drops the AVX-512 clone: a build for testing the AVX2 code on a
 // machine that has AVX-512.)
+// The alone loop (one element of an any_width kernel) is the fast loop's clones without
+// basic-block (SLP) vectorisation: GCC packs a formula's alternating sums of products
+// (c x + s w, c y − s z, c z + s y, c w − s x) into one vfmsubadd in the x86-64-v3 clone
+// even under -ffp-contract=off, which rounds each once where the source rounds twice and
+// where the vector loop (one column per component, nothing to pack) does too.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(QUATKIT_NO_CLONES)
 #if defined(QUATKIT_NO_AVX512)
-#define QUATKIT_FAST_LOOP __attribute__((target_clones("arch=x86-64-v3", "default"), optimize("no-trapping-math"), flatten))
+#define QUATKIT_CLONES target_clones("arch=x86-64-v3", "default")
 #else
-#define QUATKIT_FAST_LOOP __attribute__((target_clones("avx512f", "arch=x86-64-v3", "default"), optimize("no-trapping-math"), flatten))
+#define QUATKIT_CLONES target_clones("avx512f", "arch=x86-64-v3", "default")
 #endif
+#define QUATKIT_FAST_LOOP __attribute__((QUATKIT_CLONES, optimize("no-trapping-math"), flatten))
+#define QUATKIT_ALONE_LOOP __attribute__((QUATKIT_CLONES, optimize("no-trapping-math", "no-tree-slp-vectorize"), flatten))
 #define QUATKIT_EXACT_LOOP __attribute__((optimize("no-tree-vectorize")))
 #elif defined(__GNUC__) && !defined(__clang__)
 #define QUATKIT_FAST_LOOP __attribute__((optimize("no-trapping-math")))
+#define QUATKIT_ALONE_LOOP __attribute__((optimize("no-trapping-math", "no-tree-slp-vectorize")))
 #define QUATKIT_EXACT_LOOP __attribute__((optimize("no-tree-vectorize")))
 #else
 #define QUATKIT_FAST_LOOP
+#define QUATKIT_ALONE_LOOP
 #define QUATKIT_EXACT_LOOP
 #endif
 
@@ -576,7 +585,7 @@ template <class K> struct gufunc {
     compute_each<false>(src, out0, out1, m, std::make_index_sequence<nin>{});
   }
   // The fast formula on one row (any_width; on the fast path).
-  QUATKIT_FAST_LOOP static void loop_alone(const scalar* const* src, scalar* __restrict out0, scalar* __restrict out1) {
+  QUATKIT_ALONE_LOOP static void loop_alone(const scalar* const* src, scalar* __restrict out0, scalar* __restrict out1) {
     compute_each<true>(src, out0, out1, 1, std::make_index_sequence<nin>{});
   }
 
@@ -696,7 +705,7 @@ template <class K> struct gufunc {
     compute_prepared_each(pre, src, out0, out1, m, std::make_index_sequence<nin - 1>{});
   }
   template <class P>
-  QUATKIT_FAST_LOOP static void prepared_loop_alone(const P& pre, const scalar* const* src, scalar* __restrict out0,
+  QUATKIT_ALONE_LOOP static void prepared_loop_alone(const P& pre, const scalar* const* src, scalar* __restrict out0,
                                                     scalar* __restrict out1) {
     compute_prepared_each(pre, src, out0, out1, 1, std::make_index_sequence<nin - 1>{});
   }

@@ -195,6 +195,7 @@ template <class T, axis A1, axis A2, axis A3, frame F> inline vec3<T> to_euler(q
 // formula there (on zero angles elsewhere, which raise no flag), so an element's bits
 // do not depend on its neighbours; elsewhere from_euler.
 template <class T, axis A1, axis A2, axis A3, frame F> struct from_euler_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
   static bool on_fast_path(vec3<T> angles) {  // magnitude bits: no flag, and NaN fails
     const auto bound = magnitude_bits(pi_v<T>);
     return (magnitude_bits(angles.x) <= bound) & (magnitude_bits(angles.y) <= bound) &
