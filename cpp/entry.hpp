@@ -20,8 +20,17 @@
 // the ufunc's all-float32 or all-float64 loops without a cast of an array, the result
 // is allocated here and the loop numpy would run is called on it, with the arguments
 // numpy would give it. Any call it cannot take goes to the ufunc as above; for an entry
-// point made `cores_only` (a function that is its ufunc on inputs without loop
-// dimensions alone), to the function.
+// point made `direct_only` (a function whose own call of the ufunc does more than numpy's
+// dispatch would: the public function's name in numpy's warnings, a dask route numpy's
+// lacks), and for one made `cores_only` (a function that is its ufunc on inputs without
+// loop dimensions alone), to the function.
+//
+// A choosing entry point (make_choosing) stands for a function whose option argument, the
+// one after the ufunc's inputs, picks one of several ufuncs (`from_euler(angles, seq)`).
+// A bare call is then the inputs and that option, or the inputs alone where the option
+// has a default; an option that is a str among the table's keys chooses the entry point
+// whose direct path runs, and every other call, or one that path declines, goes to the
+// function.
 #pragma once
 
 #include <Python.h>
@@ -58,6 +67,15 @@ struct object {
   // dimensions alone, no loop dimension): make_continuous, whose sequence axis is the
   // first. Another bare call goes to the function, never to the ufunc.
   bool cores_only;
+  // A bare call the direct path declines goes to the function, never to the ufunc (set
+  // with cores_only, and for every choosing entry point and its choices).
+  bool direct_only;
+  // A choosing entry point's table, option value (an exact str) -> the direct_only entry
+  // point of its ufunc, and the option's default (nullptr: none); both nullptr otherwise.
+  // `ufunc`, `nin` and `loops` are then those of one of the choices: every choice's ufunc
+  // takes `nin` inputs.
+  PyObject* choices;
+  PyObject* default_choice;
 };
 
 namespace direct {
@@ -393,12 +411,25 @@ inline PyObject* run(const object* e, PyObject* const* args) {
 
 }  // namespace direct
 
+// The entry point whose direct path takes a bare call of `nargs` positional arguments:
+// `e` itself for `e->nin` of them, or for a choosing entry point the choice its option
+// names (given after the inputs, or its default); nullptr for a call that is not bare
+// (the function's to run).
+inline const object* bare(const object* e, PyObject* const* args, Py_ssize_t nargs) {
+  if (e->choices == nullptr) return nargs == e->nin ? e : nullptr;
+  PyObject* option = nargs == e->nin + 1 ? args[e->nin] : nargs == e->nin ? e->default_choice : nullptr;
+  // An exact str hashes and compares without running Python code, and so without an error.
+  if (option == nullptr || !PyUnicode_CheckExact(option)) return nullptr;
+  return reinterpret_cast<const object*>(PyDict_GetItemWithError(e->choices, option));
+}
+
 inline PyObject* call(PyObject* self, PyObject* const* args, size_t nargsf, PyObject* kwnames) {
   auto* e = reinterpret_cast<object*>(self);
-  if (PyVectorcall_NARGS(nargsf) == e->nin && (kwnames == nullptr || PyTuple_GET_SIZE(kwnames) == 0)) {
-    if (PyObject* result = direct::run(e, args)) return result;
+  const bool keywords = kwnames != nullptr && PyTuple_GET_SIZE(kwnames) != 0;
+  if (const object* chosen = keywords ? nullptr : bare(e, args, PyVectorcall_NARGS(nargsf))) {
+    if (PyObject* result = direct::run(chosen, args)) return result;
     if (PyErr_Occurred()) return nullptr;
-    if (e->cores_only) return PyObject_Vectorcall(e->function, args, nargsf, kwnames);
+    if (chosen->direct_only) return PyObject_Vectorcall(e->function, args, nargsf, kwnames);
     if (PyObject* result = PyObject_Vectorcall(e->ufunc, args, e->nin, nullptr)) return result;
     // The function is asked again only where it has something to add: the argument
     // to name (ValueError, TypeError: numpy's refusals), or a dask array, which
@@ -461,6 +492,8 @@ inline int traverse(PyObject* self, visitproc visit, void* arg) {
   Py_VISIT(Py_TYPE(self));
   Py_VISIT(e->function);
   Py_VISIT(e->ufunc);
+  Py_VISIT(e->choices);
+  Py_VISIT(e->default_choice);
   return 0;
 }
 
@@ -471,6 +504,8 @@ inline void dealloc(PyObject* self) {
   if (e->weak_references != nullptr) PyObject_ClearWeakRefs(self);
   Py_DECREF(e->function);
   Py_DECREF(e->ufunc);
+  Py_XDECREF(e->choices);
+  Py_XDECREF(e->default_choice);
   type->tp_free(self);
   Py_DECREF(type);
 }
@@ -536,9 +571,9 @@ inline PyObject* type() {
 }
 
 // An entry point for `function` that calls `ufunc` directly (see above; `cores_only`:
-// on bare cores alone, see object); nullptr with a Python error set for anything but a
-// ufunc.
-inline PyObject* make(PyObject* function, PyObject* ufunc, bool cores_only = false) {
+// on bare cores alone, see object; `direct_only`: a call the direct path declines runs
+// the function); nullptr with a Python error set for anything but a ufunc.
+inline PyObject* make(PyObject* function, PyObject* ufunc, bool cores_only = false, bool direct_only = false) {
   PyObject* nin = PyObject_GetAttrString(ufunc, "nin");
   if (nin == nullptr) return nullptr;
   const Py_ssize_t n = PyLong_AsSsize_t(nin);
@@ -557,8 +592,53 @@ inline PyObject* make(PyObject* function, PyObject* ufunc, bool cores_only = fal
   e->loops[0] = direct::loop_of(u, NPY_FLOAT);
   e->loops[1] = direct::loop_of(u, NPY_DOUBLE);
   e->cores_only = cores_only;
+  e->direct_only = cores_only || direct_only;
+  e->choices = nullptr;
+  e->default_choice = nullptr;
   PyObject_GC_Track(e);
   return reinterpret_cast<PyObject*>(e);
+}
+
+// A choosing entry point for `function` (see above): `table` is a dict of exact str
+// option values to ufuncs, all of one number of inputs; `default_choice` one of its
+// keys or nullptr. The caller checks the types; nullptr with a Python error set on
+// failure.
+inline PyObject* make_choosing(PyObject* function, PyObject* table, PyObject* default_choice) {
+  PyObject* choices = PyDict_New();
+  if (choices == nullptr) return nullptr;
+  PyObject* first = nullptr;  // a choice, borrowed from `choices`
+  Py_ssize_t at = 0;
+  PyObject *option, *ufunc;
+  while (PyDict_Next(table, &at, &option, &ufunc)) {
+    PyObject* choice = make(function, ufunc, false, true);
+    if (choice == nullptr || PyDict_SetItem(choices, option, choice) < 0) {
+      Py_XDECREF(choice);
+      Py_DECREF(choices);
+      return nullptr;
+    }
+    Py_DECREF(choice);  // held by `choices`
+    if (first == nullptr) first = choice;
+    if (reinterpret_cast<object*>(choice)->nin != reinterpret_cast<object*>(first)->nin) {
+      Py_DECREF(choices);
+      PyErr_SetString(PyExc_ValueError, "entry_point_choosing: every ufunc of `table` must take as many inputs");
+      return nullptr;
+    }
+  }
+  if (first == nullptr) {
+    Py_DECREF(choices);
+    PyErr_SetString(PyExc_ValueError, "entry_point_choosing: `table` must not be empty");
+    return nullptr;
+  }
+  auto* one = reinterpret_cast<object*>(first);
+  PyObject* made = make(function, one->ufunc, false, true);
+  if (made == nullptr) {
+    Py_DECREF(choices);
+    return nullptr;
+  }
+  auto* e = reinterpret_cast<object*>(made);
+  e->choices = choices;
+  e->default_choice = Py_XNewRef(default_choice);
+  return made;
 }
 
 }  // namespace quatkit::entry

@@ -98,27 +98,50 @@ PYBIND11_MODULE(_core, m) {
   m.add_object("entry_point", py::reinterpret_borrow<py::object>(entry_type));
   m.def(
       "entry_point_for",
-      [](py::object function, py::object ufunc, bool cores_only) {
+      [](py::object function, py::object ufunc, bool cores_only, bool direct_only) {
         if (!PyObject_TypeCheck(ufunc.ptr(), &PyUFunc_Type))
           throw py::type_error("entry_point_for: `ufunc` must be a numpy ufunc");
         if (!PyCallable_Check(function.ptr())) throw py::type_error("entry_point_for: `function` must be callable");
-        PyObject* e = quatkit::entry::make(function.ptr(), ufunc.ptr(), cores_only);
+        PyObject* e = quatkit::entry::make(function.ptr(), ufunc.ptr(), cores_only, direct_only);
         if (e == nullptr) throw py::error_already_set();
         return py::reinterpret_steal<py::object>(e);
       },
       py::arg("function"), py::arg("ufunc"), py::kw_only(), py::arg("cores_only") = false,
+      py::arg("direct_only") = false,
       "`function` as a callable that hands a call of exactly ufunc.nin positional arguments and no keyword "
       "straight to `ufunc`, and every other call, or one the ufunc refuses (ValueError, TypeError), to `function` "
-      "(entry.hpp). With `cores_only`, only a call on inputs without loop dimensions, run by the direct path; "
-      "every other call goes to `function`.");
+      "(entry.hpp). With `direct_only`, the ufunc runs only on the direct path, and a bare call it declines goes "
+      "to `function`; with `cores_only`, likewise, and only a call on inputs without loop dimensions is bare.");
+  m.def(
+      "entry_point_choosing",
+      [](py::object function, py::dict table, py::object default_choice) {
+        if (!PyCallable_Check(function.ptr()))
+          throw py::type_error("entry_point_choosing: `function` must be callable");
+        for (auto [option, ufunc] : table) {
+          if (!PyUnicode_CheckExact(option.ptr()))
+            throw py::type_error("entry_point_choosing: the keys of `table` must be str");
+          if (!PyObject_TypeCheck(ufunc.ptr(), &PyUFunc_Type))
+            throw py::type_error("entry_point_choosing: the values of `table` must be numpy ufuncs");
+        }
+        if (!default_choice.is_none() && !table.contains(default_choice))
+          throw py::value_error("entry_point_choosing: `default` must be None or a key of `table`");
+        PyObject* e = quatkit::entry::make_choosing(function.ptr(), table.ptr(),
+                                                    default_choice.is_none() ? nullptr : default_choice.ptr());
+        if (e == nullptr) throw py::error_already_set();
+        return py::reinterpret_steal<py::object>(e);
+      },
+      py::arg("function"), py::arg("table"), py::kw_only(), py::arg("default") = py::none(),
+      "`function` as a callable whose bare call, the ufuncs' inputs by position and then an option (or the inputs "
+      "alone where `default` is given), runs the ufunc `table[option]` on the direct path (entry.hpp); every "
+      "other call, and one that path declines, goes to `function`.");
   m.def(
       "direct_call",
       [](py::handle function, py::args args) -> py::object {
         if (Py_TYPE(function.ptr()) != reinterpret_cast<PyTypeObject*>(quatkit::entry::type()))
           throw py::type_error("direct_call: `function` must be an entry point");
-        auto* e = reinterpret_cast<quatkit::entry::object*>(function.ptr());
-        if (static_cast<Py_ssize_t>(args.size()) != e->nin)
-          throw py::type_error("direct_call: the ufunc's inputs must be given, by position");
+        const auto* e = quatkit::entry::bare(reinterpret_cast<quatkit::entry::object*>(function.ptr()),
+                                             &PyTuple_GET_ITEM(args.ptr(), 0), static_cast<Py_ssize_t>(args.size()));
+        if (e == nullptr) throw py::type_error("direct_call: `args` must be a bare call's positional arguments");
         PyObject* result = quatkit::entry::direct::run(e, &PyTuple_GET_ITEM(args.ptr(), 0));
         if (result == nullptr && PyErr_Occurred()) throw py::error_already_set();
         return result ? py::reinterpret_steal<py::object>(result) : py::none();

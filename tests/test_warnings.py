@@ -35,6 +35,12 @@ CASES = {
     "integrate_path": ("integrate_path", lambda: qk.integrate_path(UNIT, INF3, 1.0)),
     "integrate-body": ("integrate", lambda: qk.integrate(UNIT, INF3[0], 1.0, frame="body")),
     "from_euler": ("from_euler", lambda: qk.from_euler(INF3[0], "xyz")),
+    "from_euler-intrinsic": ("from_euler", lambda: qk.from_euler(INF3[:2], "ZXZ")),
+    # Bare calls of entry points that run the function where the direct path declines
+    "integrate": ("integrate", lambda: qk.integrate(UNIT, INF3[0], 1.0)),
+    "angular_velocity": ("angular_velocity", lambda: qk.angular_velocity(ZERO, ZERO, 0.0)),
+    "pose_power": ("pose_power", lambda: qk.pose_power(UNIT, INF3[0], 0.5)),
+    "sclerp": ("sclerp", lambda: qk.sclerp(UNIT, INF3[0], UNIT, np.zeros(3), 0.5)),
     "bare": ("inverse", lambda: qk.inverse(ZERO)),  # the entry point's C path: numpy's own warning
 }
 

@@ -17,9 +17,9 @@
 // exact loop (recheck) runs `apply`.
 //
 // A kernel may declare `any_width = true` (a plain function: function_kernel<&f, true>):
-// its fast formula (its apply, where it has no fast path) is made of correctly rounded operations and explicit fused multiply-adds
-// only, no vector math call, so an element's bits are the same computed alone as in a
-// vector of any width. A block of one element of such a kernel, on its fast path, is
+// its fast formula (its apply, where it has no fast path) is made of correctly rounded
+// operations and explicit fused multiply-adds only, no vector math call, so an element's
+// bits are the same computed alone as in a vector of any width. A block of one element of such a kernel, on its fast path, is
 // computed alone instead of as a whole padded vector. (Only one: a short vector costs
 // its formula's latency, as one element does, and two or more elements alone cost more.)
 // That the compiled code is the plain arithmetic on both sides rests on the compiler (see
@@ -601,14 +601,16 @@ template <class K> struct gufunc {
                                                                   scalar* __restrict out1, index_t m,
                                                                   std::index_sequence<I...>) {
     const scalar* s[nin] = {src[I]...};
-    for (index_t k = 0; k < m; ++k) {
-      if constexpr (Fast && has_fast_path<K>::value)
-        store(sig::result::wrap(K::fast(layout<std::tuple_element_t<I, inputs>>::load(s[I] + k * input<I>::size)...)),
-              out0, out1, k);
-      else
-        store(sig::result::wrap(K::apply(layout<std::tuple_element_t<I, inputs>>::load(s[I] + k * input<I>::size)...)),
-              out0, out1, k);
-    }
+    for (index_t k = 0; k < m; ++k)
+      store(sig::result::wrap(formula<Fast>(layout<std::tuple_element_t<I, inputs>>::load(s[I] + k * input<I>::size)...)),
+            out0, out1, k);
+  }
+  // The fast formula where Fast and the kernel has one, else the full kernel.
+  template <bool Fast, class... A> static inline __attribute__((always_inline)) auto formula(const A&... a) {
+    if constexpr (Fast && has_fast_path<K>::value)
+      return K::fast(a...);
+    else
+      return K::apply(a...);
   }
 
   // Chunk by chunk: transpose the inputs in, run `apply` (or `finish` on a prepared

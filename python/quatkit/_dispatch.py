@@ -66,6 +66,7 @@ if TYPE_CHECKING:
 __all__ = [
     "call",
     "raw_first",
+    "chosen_first",
     "variants",
     "explain",
     "named",
@@ -86,7 +87,9 @@ _NON_REAL_KINDS = frozenset("cOSUVMm")
 _Function = TypeVar("_Function", bound=Callable[..., Any])
 
 
-def raw_first(ufunc: np.ufunc, *, cores_only: bool = False) -> Callable[[_Function], _Function]:
+def raw_first(
+    ufunc: np.ufunc, *, cores_only: bool = False, direct_only: bool = False
+) -> Callable[[_Function], _Function]:
     """Decorator: the façade function as an entry point that calls ``ufunc`` itself.
 
     For a function that, given exactly the ufunc's inputs by position and no keyword,
@@ -97,6 +100,11 @@ def raw_first(ufunc: np.ufunc, *, cores_only: bool = False) -> Callable[[_Functi
     the bad argument (:func:`call`) or routes dask arrays. The entry point passes for
     the function (inspect, doctest, help, pickling); what differs is in cpp/entry.hpp.
 
+    ``direct_only``: the ufunc runs from C on the small-call fast path alone; a bare
+    call that path declines runs the function (``pose_power``, ``sclerp``: dask's own
+    route for a lazy argument of no core dimension fails on their two outputs with an
+    error only :func:`call` reroutes).
+
     ``cores_only``: the function is the ufunc call only on inputs of their core's
     dimensions alone (``make_continuous``, whose sequence axis is the first): a bare
     call on such inputs that the fast path takes runs there, every other call runs the
@@ -104,7 +112,41 @@ def raw_first(ufunc: np.ufunc, *, cores_only: bool = False) -> Callable[[_Functi
     """
 
     def decorate(function: _Function) -> _Function:
-        return _core.entry_point_for(function, ufunc, cores_only=cores_only)
+        return _core.entry_point_for(function, ufunc, cores_only=cores_only, direct_only=direct_only)
+
+    return decorate
+
+
+def chosen_first(table: Variants) -> Callable[[_Function], _Function]:
+    """Decorator: the façade function as an entry point whose option picks the ufunc
+    from ``table``, for a function that, given its inputs by position and no keyword,
+    only calls the ufunc its option picks.
+
+    An option that follows the inputs (``from_euler(angles, seq)``): a bare call is the
+    inputs and the option by position, or the inputs alone where the option has a
+    default; a small one on exact float arrays, lists or tuples runs the chosen ufunc's
+    loop from C (cpp/entry.hpp, the small-call fast path), and every other call, or one
+    that path declines (floating-point flags among them), runs the function. A
+    keyword-only option (``slerp(..., spins=None)``): the entry point of
+    :func:`raw_first` on its default's ufunc, ``direct_only`` where that ufunc has
+    another name than the function (numpy's warnings would name it). The option's
+    position and default are read off the function.
+    """
+
+    def decorate(function: _Function) -> _Function:
+        code: Any = function.__code__
+        keyword_only = code.co_varnames[code.co_argcount : code.co_argcount + code.co_kwonlyargcount]
+        if table.option in keyword_only:
+            ufunc = table[(function.__kwdefaults__ or {})[table.option]]
+            return raw_first(ufunc, direct_only=ufunc.__name__ != function.__name__)(function)
+        choices = {value: ufunc for value, ufunc in table.items() if isinstance(value, str)}
+        nin = next(iter(choices.values())).nin
+        if code.co_varnames[nin] != table.option:
+            raise TypeError(f"{function.__name__}: `{table.option}` must follow the {nin} inputs")
+        defaults: tuple[Any, ...] = function.__defaults__ or ()
+        first_default = code.co_argcount - len(defaults)
+        default = defaults[nin - first_default] if nin >= first_default else None
+        return _core.entry_point_choosing(function, choices, default=default)
 
     return decorate
 

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call, holds_dask, variants
+from ._dispatch import call, chosen_first, holds_dask, variants
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -61,6 +61,7 @@ def from_euler(
 ) -> NDArray[FloatT]: ...
 @overload
 def from_euler(angles: ArrayLike, seq: str, *, degrees: bool = ..., **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@chosen_first(_FROM_EULER)
 def from_euler(angles: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Unit quaternions (``w >= 0``) of Euler angles in any of the 24 conventions.
 
@@ -126,6 +127,7 @@ def from_euler(angles: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: 
 def to_euler(q: NDArray[FloatT], seq: str, *, degrees: bool = ..., **kwargs: Unpack[KeepDtype]) -> NDArray[FloatT]: ...
 @overload
 def to_euler(q: ArrayLike, seq: str, *, degrees: bool = ..., **kwargs: Unpack[UFuncKeywords]) -> FloatArray: ...
+@chosen_first(_TO_EULER)
 def to_euler(q: ArrayLike, seq: str, *, degrees: bool = False, **kwargs: Unpack[UFuncKeywords]) -> FloatArray:
     """Euler angles, in any of the 24 conventions, of the rotations ``q / |q|``.
 

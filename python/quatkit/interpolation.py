@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._dispatch import call, dtype_problem, holds_dask, loop_dtypes, raw_first, variants
+from ._dispatch import call, chosen_first, dtype_problem, holds_dask, loop_dtypes, raw_first, variants
 from ._sequence import apart_from_out
 from ._tracks import consistent_hemispheres, increasing_times, track_arrays, track_lazily
 
@@ -45,7 +45,7 @@ def slerp(
 def slerp(
     p: ArrayLike, q: ArrayLike, t: ArrayLike, *, spins: ArrayLike | None = ..., **kwargs: Unpack[UFuncKeywords]
 ) -> FloatArray: ...
-@raw_first(_core.slerp)
+@chosen_first(_SPINS)
 def slerp(
     p: ArrayLike, q: ArrayLike, t: ArrayLike, *, spins: ArrayLike | None = None, **kwargs: Unpack[UFuncKeywords]
 ) -> FloatArray:

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
 from . import _core
-from ._dispatch import as_array, call, holds_dask, raw_first, variants
+from ._dispatch import as_array, call, chosen_first, holds_dask, raw_first, variants
 from ._sequence import apart_from_out, steps_like, weights_like
 from ._tracks import increasing_times
 from .algebra import _float_dtype, _leading_shape
@@ -70,6 +70,7 @@ def integrate(
 def integrate(
     q: ArrayLike, omega: ArrayLike, dt: ArrayLike, *, frame: Frame = ..., **kwargs: Unpack[UFuncKeywords]
 ) -> FloatArray: ...
+@chosen_first(_INTEGRATE)
 def integrate(
     q: ArrayLike, omega: ArrayLike, dt: ArrayLike, *, frame: Frame = "world", **kwargs: Unpack[UFuncKeywords]
 ) -> FloatArray:
@@ -119,6 +120,7 @@ def angular_velocity(
 def angular_velocity(
     p: ArrayLike, q: ArrayLike, dt: ArrayLike, *, frame: Frame = ..., **kwargs: Unpack[UFuncKeywords]
 ) -> FloatArray: ...
+@chosen_first(_ANGULAR_VELOCITY)
 def angular_velocity(
     p: ArrayLike, q: ArrayLike, dt: ArrayLike, *, frame: Frame = "world", **kwargs: Unpack[UFuncKeywords]
 ) -> FloatArray:

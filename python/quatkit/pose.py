@@ -480,6 +480,7 @@ def pose_power(
 def pose_power(
     q: ArrayLike, t: ArrayLike, n: ArrayLike, **kwargs: Unpack[UFuncKeywords]
 ) -> tuple[FloatArray, FloatArray]: ...
+@raw_first(_core.pose_power, direct_only=True)
 def pose_power(
     q: ArrayLike, t: ArrayLike, n: ArrayLike, **kwargs: Unpack[UFuncKeywords]
 ) -> tuple[FloatArray, FloatArray]:
@@ -534,6 +535,7 @@ def sclerp(
 def sclerp(
     q1: ArrayLike, t1: ArrayLike, q2: ArrayLike, t2: ArrayLike, s: ArrayLike, **kwargs: Unpack[UFuncKeywords]
 ) -> tuple[FloatArray, FloatArray]: ...
+@raw_first(_core.sclerp, direct_only=True)
 def sclerp(
     q1: ArrayLike, t1: ArrayLike, q2: ArrayLike, t2: ArrayLike, s: ArrayLike, **kwargs: Unpack[UFuncKeywords]
 ) -> tuple[FloatArray, FloatArray]:

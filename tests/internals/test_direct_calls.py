@@ -23,7 +23,10 @@ import quatkit as qk
 from conftest import sample_args
 from quatkit import _core
 
-ENTRY_POINTS = sorted(name for name in qk.__all__ if type(getattr(qk, name)) is _core.entry_point)
+#: Entry points over one ufunc of the same name (not the choosing ones: their own tests).
+ENTRY_POINTS = sorted(
+    name for name in qk.__all__ if type(getattr(qk, name)) is _core.entry_point and hasattr(_core, name)
+)
 #: Entry points whose ufunc has a loop over float operands alone (not an index operand),
 #: and whose bare call is the ufunc's on any shape (make_continuous is only on one
 #: sequence: its own test below).

@@ -20,8 +20,13 @@ import pytest
 
 import quatkit as qk
 from quatkit import _core
+from quatkit import _dispatch as dispatch
 
-ENTRY_POINTS = sorted(name for name in qk.__all__ if type(getattr(qk, name)) is _core.entry_point)
+ENTRY_POINTS = sorted(
+    name for name in qk.__all__ if type(getattr(qk, name)) is _core.entry_point and hasattr(_core, name)
+)
+#: Entry points whose option, after the ufunc's inputs, picks the ufunc (chosen_first).
+CHOOSING = sorted(name for name in qk.__all__ if type(getattr(qk, name)) is _core.entry_point and not hasattr(_core, name))
 
 
 def arguments(name, rng, n=5, dtype=np.float64):
@@ -39,14 +44,15 @@ def arguments(name, rng, n=5, dtype=np.float64):
 
 
 def test_every_thin_function_is_an_entry_point():
-    # The 40 functions that, given their inputs alone, are one ufunc call (pose_power and
-    # sclerp are not: dask's own route for a lazy scalar-core argument and two outputs
-    # fails with an AttributeError, which only the façade's call() reroutes), and
-    # make_continuous, which is one on a single sequence.
-    assert len(ENTRY_POINTS) == 41
-    for name in ("rotate", "transform", "multiply", "to_rotvec", "slerp", "squad", "from_two_vectors"):
+    # The 44 functions that, given their inputs alone, are one ufunc call, and
+    # make_continuous, which is one on a single sequence; and the two whose option, after
+    # the inputs, picks the ufunc.
+    assert len(ENTRY_POINTS) == 45
+    for name in ("rotate", "transform", "multiply", "to_rotvec", "slerp", "squad", "from_two_vectors", "integrate",
+                 "angular_velocity", "pose_power", "sclerp"):
         assert name in ENTRY_POINTS
-    for name in ("to_euler", "from_euler", "interpolate", "integrate", "mean", "identity", "pose_from_matrix"):
+    assert CHOOSING == ["from_euler", "to_euler"]
+    for name in ("interpolate", "mean", "identity", "pose_from_matrix", "from_davenport", "integrate_path"):
         assert type(getattr(qk, name)) is types.FunctionType
 
 
@@ -191,3 +197,127 @@ def test_the_type_is_not_for_users():
         _core.entry_point()
     with pytest.raises(TypeError, match="ufunc"):
         _core.entry_point_for(print, np.sin.__call__)
+
+
+# ------------------------------------------------------------ choosing entry points
+
+
+def euler_ufunc(name, seq):
+    return getattr(_core, f"{name}_{seq.lower()}_{'intrinsic' if seq.isupper() else 'extrinsic'}")
+
+
+@pytest.mark.parametrize("name", CHOOSING)
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_a_chosen_bare_call_is_the_functions_call(name, dtype, rng):
+    # Every sequence: the bare call (the direct path), the direct path alone, and the
+    # function's own run (a keyword makes the call not bare) give the ufunc's bits.
+    f = getattr(qk, name)
+    core = 3 if name == "from_euler" else 4
+    for seq in dispatch.VARIANTS[name]:
+        args = rng.uniform(-4, 4, (int(rng.integers(1, 9)), core)).astype(dtype)
+        expected = euler_ufunc(name, seq)(args)
+        for result in (f(args, seq), _core.direct_call(f, args, seq), f(args, seq, degrees=False), f(args, seq=seq)):
+            assert result.dtype == dtype
+            np.testing.assert_array_equal(result, expected)
+        assert f(args.tolist(), seq).dtype == np.float64
+
+
+def test_a_chosen_bare_call_runs_no_python_and_others_run_the_function(rng):
+    angles = rng.uniform(-1, 1, (4, 3))
+    assert "from_euler" not in python_calls_during(lambda: qk.from_euler(angles, "zyx"))
+    assert "from_euler" in python_calls_during(lambda: qk.from_euler(angles, "zyx", degrees=True))
+    assert "from_euler" in python_calls_during(lambda: qk.from_euler(angles, seq="zyx"))
+    # Declined by the direct path (a strided input): the function runs, not the ufunc from C.
+    assert "from_euler" in python_calls_during(lambda: qk.from_euler(angles[::2], "zyx"))
+    assert _core.direct_call(qk.from_euler, angles[::2], "zyx") is None
+
+
+class Sequence(str):
+    pass
+
+
+@pytest.mark.parametrize(
+    "seq, error, match",
+    [
+        ("xyy", ValueError, "from_euler: `seq` must be 3 letters"),
+        ("xYz", ValueError, "from_euler: `seq` must be 3 letters"),
+        (["x", "y", "z"], ValueError, r"from_euler: `seq` must be .*, got \['x', 'y', 'z'\]"),
+        (b"xyz", ValueError, "from_euler: `seq` must be .*, got b'xyz'"),
+        (Sequence("xyz"), None, None),  # a str subclass: the function's own lookup takes it
+    ],
+)
+def test_an_option_the_table_lacks_runs_the_function(seq, error, match, rng):
+    angles = rng.uniform(-1, 1, (2, 3))
+    if error is None:
+        np.testing.assert_array_equal(qk.from_euler(angles, seq), qk.from_euler(angles, "xyz"))
+        return
+    with pytest.raises(error, match=match):
+        qk.from_euler(angles, seq)
+    with pytest.raises(TypeError, match="bare call"):
+        _core.direct_call(qk.from_euler, angles, seq)
+
+
+def test_argument_lists_of_a_chosen_entry_point_are_the_functions(rng):
+    angles = rng.uniform(-1, 1, 3)
+    with pytest.raises(TypeError, match="seq"):
+        qk.from_euler(angles)  # no default: the function's own TypeError
+    with pytest.raises(TypeError, match="positional"):
+        qk.from_euler(angles, "xyz", False)
+
+
+def _pick(q, which="exp", **kwargs):
+    return {"exp": _core.exp, "log": _core.log}[which](q, **kwargs)
+
+
+def test_a_default_option_chooses_the_inputs_alone(rng):
+    f = _core.entry_point_choosing(_pick, {"exp": _core.exp, "log": _core.log}, default="exp")
+    q = rng.uniform(-1, 1, (3, 4))
+    for call, expected in ((lambda: f(q), _core.exp(q)), (lambda: f(q, "log"), _core.log(q))):
+        np.testing.assert_array_equal(call(), expected)
+        assert "_pick" not in python_calls_during(call)
+    np.testing.assert_array_equal(_core.direct_call(f, q), _core.exp(q))
+    assert "_pick" in python_calls_during(lambda: f(q, which="log"))
+    no_default = _core.entry_point_choosing(_pick, {"exp": _core.exp, "log": _core.log})
+    assert "_pick" in python_calls_during(lambda: no_default(q))
+
+
+def test_a_chosen_entry_point_passes_for_the_function():
+    for name in CHOOSING:
+        f = getattr(qk, name)
+        assert isinstance(f, types.FunctionType) and f.__name__ == name and "Examples" in f.__doc__
+        assert list(inspect.signature(f).parameters)[:2] == ["angles" if name == "from_euler" else "q", "seq"]
+        for protocol in range(pickle.HIGHEST_PROTOCOL + 1):
+            assert pickle.loads(pickle.dumps(f, protocol)) is f
+        assert weakref.ref(f)() is f
+
+
+def test_no_reference_leaks_in_chosen_calls(rng):
+    angles = rng.uniform(-1, 1, (4, 3))
+    strided, seq, bad = angles[::2], "ZXZ", "xxz"
+
+    def calls(n):
+        for _ in range(n):
+            qk.from_euler(angles, seq)
+            qk.from_euler(strided, seq)
+            qk.to_euler(qk.from_euler(angles, seq), seq)
+            try:
+                qk.from_euler(angles, bad)
+            except ValueError:
+                pass
+        gc.collect()
+        return [sys.getrefcount(a) for a in (angles, strided, seq, bad, qk.from_euler)]
+
+    assert calls(1000) == calls(10)
+
+
+def test_a_choosing_table_is_checked():
+    with pytest.raises(TypeError, match="keys of `table` must be str"):
+        _core.entry_point_choosing(_pick, {1: _core.exp})
+    with pytest.raises(TypeError, match="values of `table` must be numpy ufuncs"):
+        _core.entry_point_choosing(_pick, {"exp": np.exp.__call__})
+    with pytest.raises(ValueError, match="must not be empty"):
+        _core.entry_point_choosing(_pick, {})
+    with pytest.raises(ValueError, match="as many inputs"):
+        _core.entry_point_choosing(_pick, {"exp": _core.exp, "power": _core.power})
+    with pytest.raises(ValueError, match="`default` must be None or a key"):
+        _core.entry_point_choosing(_pick, {"exp": _core.exp}, default="log")
