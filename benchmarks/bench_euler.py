@@ -49,6 +49,9 @@ class FromEuler(Case):
     def inputs(self, s):
         return (s.euler_angles(),)
 
+    def facade(self, facade):
+        return lambda angles: facade.from_euler(angles, "xyz")
+
 
 def to_euler_xyz(q):
     """Extrinsic xyz angles (roll, pitch, yaw) of the rotations q / |q|, via the matrix.
@@ -78,6 +81,9 @@ class ToEuler(Case):
 
     def inputs(self, s):
         return (s.quaternions(),)
+
+    def facade(self, facade):
+        return lambda q: facade.to_euler(q, "xyz")
 
 
 def _davenport_axes(s):
@@ -122,6 +128,9 @@ class FromDavenport(Case):
 
     def inputs(self, s):
         return s.euler_angles(), _davenport_axes(s)
+
+    def facade(self, facade):
+        return facade.from_davenport
 
 
 def _wrap(angle):

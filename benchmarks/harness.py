@@ -199,27 +199,39 @@ def small_calls(ufuncs, facade, cases, sizes, timing: Timing) -> dict:
     """The façade's small calls against the raw ufunc, numpy-quaternion and np.matmul's
     floor, float64, µs per call: ``{"rows": [...], "matmul": µs, "lists": [...]}``.
 
-    A row is a case with a numpy-quaternion peer whose kernel is a façade function, at
-    each N of SMALL_CALL_SIZES in `sizes`, on the case's own inputs: the façade paired
-    with the raw ufunc, then with numpy-quaternion (on its own dtype, prepared
-    untimed), so that each ratio is of calls sampled under the same load."""
+    A row is a case with a façade call (Case.facade) at N = 1, and one with a
+    numpy-quaternion peer at each N of SMALL_CALL_SIZES in `sizes`, on the case's own
+    inputs: the façade paired with the raw ufunc, with np.matmul's call ("matmul", µs,
+    and "facade_over_matmul", the median ratio) and with numpy-quaternion (on its own
+    dtype, prepared untimed), so that each ratio is of calls sampled under the same load
+    (None for a case without that peer)."""
     m, v = np.eye(3), np.ones(3)
     result: dict = {"rows": [], "lists": []}
     wait_for_idle_threads()
-    result["matmul"] = seconds_per_call(lambda: np.matmul(m, v), timing)[0] * 1e6
+
+    def matmul():
+        return np.matmul(m, v)
+
+    result["matmul"] = seconds_per_call(matmul, timing)[0] * 1e6
     for n in (n for n in SMALL_CALL_SIZES if n in sizes):
         for case in cases:
             peer = next((p for p in case.peers if p.name == "numpy-quaternion"), None)
-            function = getattr(facade, case.kernel, None)
-            if peer is None or function is None:
+            function, raw = case.facade(facade), getattr(ufuncs, case.kernel)
+            # Without the peer, a row at N = 1 of a kernel on single elements: not on a
+            # sequence (a core dimension of its own length, as (n,3)), where one element is no call.
+            if function is None or (peer is None and (n != 1 or any(c.isalpha() for c in raw.signature))):
                 continue
             args = case.inputs(Samples(n, np.float64))
-            raw, prepared = getattr(ufuncs, case.kernel), peer.prepare(*args)
             facade_s, raw_s = paired_seconds(lambda: function(*args), lambda: raw(*args), timing)[:2]
-            facade_again, peer_s, speedup, _ = paired_seconds(lambda: function(*args),
-                                                              lambda: peer.run(*prepared), timing)
-            result["rows"].append({"case": case.name, "n": n, "facade": facade_s * 1e6, "raw": raw_s * 1e6,
-                                   "numpy-quaternion": peer_s * 1e6, "speedup_vs_numpy_quaternion": speedup})
+            matmul_s, over_facade = paired_seconds(lambda: function(*args), matmul, timing)[1:3]
+            row = {"case": case.name, "n": n, "facade": facade_s * 1e6, "raw": raw_s * 1e6,
+                   "matmul": matmul_s * 1e6, "facade_over_matmul": 1 / over_facade,
+                   "numpy-quaternion": None, "speedup_vs_numpy_quaternion": None}
+            if peer is not None:
+                prepared = peer.prepare(*args)
+                peer_s, speedup = paired_seconds(lambda: function(*args), lambda: peer.run(*prepared), timing)[1:3]
+                row |= {"numpy-quaternion": peer_s * 1e6, "speedup_vs_numpy_quaternion": speedup}
+            result["rows"].append(row)
     # Python lists and tuples of one element, converted by the call.
     rng = np.random.default_rng(0)
     q = bench_algebra.normalize(rng.standard_normal(4))

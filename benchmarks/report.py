@@ -125,14 +125,20 @@ def report(rows: list[dict], order: list[str], small: dict, scaling: dict, scali
 def small_calls_report(calls: dict, verdicts: bool) -> list[str]:
     """The lines of harness.small_calls' results: a row per case and N, then the lists."""
     matmul = calls["matmul"]
-    lines = ["", f"Small calls through the facade (float64), µs per call; np.matmul(3x3, 3) {matmul:.3f} µs:"]
+    lines = ["", f"Small calls through the facade (float64), µs per call; np.matmul(3x3, 3) {matmul:.3f} µs "
+                 "(facade/matmul: the median ratio of the two timed in turn):"]
     header = ["case", "N", "facade", "raw ufunc", "numpy-quaternion", "npq/facade", "facade/matmul"]
-    cells = [[r["case"], format_n(r["n"]), f"{r['facade']:.3f}", f"{r['raw']:.3f}", f"{r['numpy-quaternion']:.3f}",
-              f"{r['speedup_vs_numpy_quaternion']:.2f}x", f"{r['facade'] / matmul:.2f}"] for r in calls["rows"]]
+    def peer(r):
+        if r["numpy-quaternion"] is None:
+            return ["-", "-"]
+        return [f"{r['numpy-quaternion']:.3f}", f"{r['speedup_vs_numpy_quaternion']:.2f}x"]
+
+    cells = [[r["case"], format_n(r["n"]), f"{r['facade']:.3f}", f"{r['raw']:.3f}", *peer(r),
+              f"{r['facade_over_matmul']:.2f}"] for r in calls["rows"]]
     if verdicts:
         header.append("target")
         for row, line in zip(calls["rows"], cells):
-            line.append(targets.small_facade_verdict(row, matmul) or "")
+            line.append(targets.small_facade_verdict(row) or "")
     widths = [max(len(c[i]) for c in [header] + cells) for i in range(len(header))]
     for line in [header, ["-" * w for w in widths]] + cells:
         lines.append("  " + "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(line, widths))))

@@ -246,6 +246,11 @@ class Case(abc.ABC):
         """The name without the bracketed detail: "rotate" for "rotate (one q)"."""
         return self.name.split(" (")[0]
 
+    def facade(self, facade) -> Callable | None:
+        """The façade's call on the ufunc's arguments (`inputs`), or None where the façade
+        has none: by default its function of the ufunc's name."""
+        return getattr(facade, self.kernel, None)
+
     def ufunc(self):
         """quatkit's ufunc; NotImplementedError (asv: skip) where quatkit lacks it."""
         from quatkit import ufuncs

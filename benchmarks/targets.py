@@ -111,12 +111,14 @@ def scaling_verdict(speedup: float) -> str:
     return "ok" if speedup >= THREAD_SCALING_TARGET else f"MISS <{THREAD_SCALING_TARGET:g}x"
 
 
-def small_facade_verdict(row: dict, matmul_micros: float) -> str | None:
+def small_facade_verdict(row: dict) -> str | None:
     """The verdict of a small-call row (harness.small_calls) at N = 1 or at the N of
-    SMALL_VS_NUMPY_QUATERNION; None at other N."""
+    SMALL_VS_NUMPY_QUATERNION; None at other N. At N = 1 the fraction of np.matmul is
+    the median ratio of the two calls timed in turn."""
     if row["n"] == 1:
-        limit = min(SMALL_FACADE_TARGET_US, SMALL_FACADE_MATMUL_FRACTION * matmul_micros)
-        return "ok" if row["facade"] <= limit else f"MISS >{limit:.3f} µs"
+        if row["facade_over_matmul"] > SMALL_FACADE_MATMUL_FRACTION:
+            return f"MISS >{SMALL_FACADE_MATMUL_FRACTION:g} matmul"
+        return "ok" if row["facade"] <= SMALL_FACADE_TARGET_US else f"MISS >{SMALL_FACADE_TARGET_US:g} µs"
     n, speedup = SMALL_VS_NUMPY_QUATERNION
     if row["n"] == n:
         return "ok" if row["speedup_vs_numpy_quaternion"] >= speedup else f"MISS <{speedup:g}x"

@@ -13,6 +13,7 @@
 
 #include "entry.hpp"
 #include "loops/pool.hpp"
+#include "quatkit/davenport.hpp"
 #include "register/rows.hpp"
 
 namespace py = pybind11;
@@ -134,6 +135,40 @@ PYBIND11_MODULE(_core, m) {
       "`function` as a callable whose bare call, the ufuncs' inputs by position and then an option (or the inputs "
       "alone where `default` is given), runs the ufunc `table[option]` on the direct path (entry.hpp); every "
       "other call, and one that path declines, goes to `function`.");
+  m.def(
+      "davenport_axes_fault",
+      [](py::handle axes, double bound) -> py::object {
+        PyObject* a = PyArray_FROMANY(axes.ptr(), NPY_DOUBLE, 2, 0, NPY_ARRAY_CARRAY_RO | NPY_ARRAY_FORCECAST);
+        if (a == nullptr) throw py::error_already_set();
+        const auto held = py::reinterpret_steal<py::object>(a);
+        auto* array = reinterpret_cast<PyArrayObject*>(a);
+        const int ndim = PyArray_NDIM(array);
+        if (PyArray_DIM(array, ndim - 2) != 3 || PyArray_DIM(array, ndim - 1) != 3)
+          throw py::value_error("davenport_axes_fault: `axes` must have shape (..., 3, 3)");
+        const npy_intp sets = PyArray_SIZE(array) / 9;
+        const double* data = static_cast<const double*>(PyArray_DATA(array));
+        // The first set failing each condition; a zero axis, checked first, ends the search.
+        npy_intp zero = -1, first_middle = -1, middle_last = -1;
+        quatkit::davenport_axes_condition found[3] = {};
+        {
+          py::gil_scoped_release release;
+          for (npy_intp k = 0; k < sets && zero < 0; ++k) {
+            const auto c = quatkit::davenport_axes_condition_of(data + 9 * k);
+            if (c.zero_axis >= 0) zero = k, found[0] = c;
+            if (first_middle < 0 && c.first_middle > bound) first_middle = k, found[1] = c;
+            if (middle_last < 0 && c.middle_last > bound) middle_last = k, found[2] = c;
+          }
+        }
+        if (zero >= 0) return py::make_tuple("zero", zero, found[0].zero_axis);
+        if (first_middle >= 0) return py::make_tuple("first and middle", first_middle, found[1].first_middle);
+        if (middle_last >= 0) return py::make_tuple("middle and last", middle_last, found[2].middle_last);
+        return py::none();
+      },
+      py::arg("axes"), py::arg("bound"),
+      "The first failed condition of the Davenport axis sets `axes` (..., 3, 3), cast to float64 "
+      "(davenport_axes_condition_of): (\"zero\", set, axis), (\"first and middle\", set, |cos|) or "
+      "(\"middle and last\", set, |cos|) for a |cos| above `bound`, the set's index among them in C order; "
+      "None when every set passes.");
   m.def(
       "direct_call",
       [](py::handle function, py::args args) -> py::object {

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import quatkit as qk
+from quatkit import _core
 from conftest import (
     assert_close,
     assert_same_quat_up_to_sign,
@@ -288,3 +289,57 @@ def test_dask_stays_lazy_and_checks_each_chunk(rng):
     lazy = qk.from_davenport(da.zeros((6, 3), chunks=2), da.from_array(bad, chunks=(2, 3, 3)))
     with pytest.raises(ValueError, match=r"^from_davenport: `axes` must have its first and middle .* index \(4,\)"):
         lazy.compute()
+
+
+def first_fault(axes, bound=1e-7):
+    """The first failed condition of axis sets ``axes`` (..., 3, 3) in NumPy, as the
+    façade names it: ("zero", set, axis) for the first set with a zero axis, else
+    ("first and middle", set, |cos|), else ("middle and last", set, |cos|), of the axes
+    each scaled by its largest magnitude, then normalized; None when all pass."""
+    with np.errstate(all="ignore"):
+        a = np.asarray(axes, dtype=np.float64)
+        sets = a.reshape(-1, 3, 3)
+        scale = np.max(np.abs(sets), axis=-1, keepdims=True)
+        zero = scale[..., 0] == 0
+        if zero.any():
+            k, axis = divmod(int(np.argmax(zero)), 3)
+            return "zero", k, axis
+        n = sets / scale
+        n = n / np.sqrt(np.sum(n * n, axis=-1, keepdims=True))
+        for i, j, names in ((0, 1, "first and middle"), (1, 2, "middle and last")):
+            cosine = np.abs(np.sum(n[:, i] * n[:, j], axis=-1))
+            bad = cosine > bound
+            if bad.any():
+                k = int(np.argmax(bad))
+                return names, k, float(cosine[k])
+    return None
+
+
+def test_the_axes_check_agrees_with_numpy(rng):
+    # Valid sets, and sets spoilt one way each: a zero axis, a middle axis tilted by about
+    # the bound either side of it, NaN and infinite components, extreme scales.
+    for trial in range(300):
+        count = int(rng.integers(1, 6))
+        axes = np.stack([davenport_axes(rng) for _ in range(count)])
+        k, row = int(rng.integers(count)), int(rng.integers(3))
+        spoil = trial % 6
+        if spoil == 0:
+            axes[k, row] = 0
+        elif spoil == 1:
+            other = 0 if row != 0 else 2
+            axes[k, 1] += axes[k, other] * rng.uniform(0.5e-7, 2e-7) * np.linalg.norm(axes[k, 1]) / np.linalg.norm(axes[k, other])
+        elif spoil == 2:
+            axes[k, row, int(rng.integers(3))] = rng.choice([np.nan, np.inf, -np.inf])
+        elif spoil == 3:
+            axes[k] *= 2.0 ** rng.integers(-1070, 1020, size=(3, 1))
+        elif spoil == 4:
+            axes[k, 1] = axes[k, 0] * rng.uniform(-2, 2) + axes[k, 1] * rng.uniform(0, 1e-3)
+        expected = first_fault(axes)
+        got = _core.davenport_axes_fault(axes, 1e-7)
+        assert got == expected, (trial, axes)
+        with np.errstate(over="ignore"):
+            single = axes.astype(np.float32)
+        assert _core.davenport_axes_fault(single, 1e-7) == first_fault(single)
+    assert _core.davenport_axes_fault(np.zeros((0, 3, 3)), 1e-7) is None
+    with pytest.raises(ValueError, match=r"shape \(\.\.\., 3, 3\)"):
+        _core.davenport_axes_fault(np.zeros((3, 4)), 1e-7)

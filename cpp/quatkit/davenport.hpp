@@ -6,6 +6,8 @@
 // matrix, normalized here; they may differ per element.
 #pragma once
 
+#include <cmath>
+
 #include "quatkit/convert.hpp"
 #include "quatkit/euler.hpp"
 
@@ -86,6 +88,38 @@ template <class T, bool ZeroFirst> inline vec3<T> extrinsic_angles(quat<T> q, co
 }
 
 }  // namespace davenport_detail
+
+// What SciPy asks of a set of Davenport axes n1, n2, n3 (the rows of `a`, row-major),
+// which the façade checks before either direction's ufunc runs: every axis non-zero
+// (zero_axis, the first zero row, or −1), and the middle axis perpendicular to the
+// others, as |n̂1·n̂2| and |n̂2·n̂3| (first_middle, middle_last) at most a bound. Each row
+// is divided by its largest magnitude (no overflow or underflow in its norm), then by
+// its length ((b0² + b1²) + b2²), each dot product summed left to right. A NaN component
+// makes its row's scale NaN and the cosines it enters NaN, which no bound fails.
+struct davenport_axes_condition {
+  int zero_axis;
+  double first_middle, middle_last;
+};
+inline davenport_axes_condition davenport_axes_condition_of(const double a[9]) {
+  davenport_axes_condition condition{-1, 0, 0};
+  double n[3][3];
+  for (int r = 0; r < 3; ++r) {
+    double scale = std::fabs(a[3 * r]);
+    for (int c = 1; c < 3; ++c) {
+      const double x = std::fabs(a[3 * r + c]);
+      scale = x > scale || std::isnan(x) ? x : scale;  // NaN, once met, stays
+    }
+    if (scale == 0 && condition.zero_axis < 0) condition.zero_axis = r;
+    double b[3];
+    for (int c = 0; c < 3; ++c) b[c] = a[3 * r + c] / scale;
+    const double length = std::sqrt((b[0] * b[0] + b[1] * b[1]) + b[2] * b[2]);
+    for (int c = 0; c < 3; ++c) n[r][c] = b[c] / length;
+  }
+  auto cosine = [&n](int i, int j) { return std::fabs((n[i][0] * n[j][0] + n[i][1] * n[j][1]) + n[i][2] * n[j][2]); };
+  condition.first_middle = cosine(0, 1);
+  condition.middle_last = cosine(1, 2);
+  return condition;
+}
 
 // Unit quaternion (w >= 0) of Davenport angles (radians) about the rows of `axes`
 // (normalized here): extrinsic e3 e2 e1, intrinsic e1 e2 e3. Three half-angle sin/cos

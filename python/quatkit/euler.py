@@ -397,16 +397,20 @@ def to_davenport(
 
 #: SciPy's bound on |n1·n2| and |n2·n3| of the normalized axes.
 _PERPENDICULAR = 1e-7
+#: The dtypes of the Davenport ufuncs' loops.
+_LOOP_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 
 
 def _refused_anyway(axes: Any, kwargs: Any) -> bool:
     """Whether the ufunc call refuses ``axes`` whatever its values: not (..., 3, 3), or
     of a dtype that casts to neither loop under ``casting``."""
-    casting = kwargs.get("casting", "same_kind")
     if axes.ndim < 2 or axes.shape[-2:] != (3, 3) or axes.dtype.kind not in "biuf":
         return True
+    if "casting" not in kwargs and axes.dtype in _LOOP_DTYPES:  # its own loop's type
+        return False
+    casting = kwargs.get("casting", "same_kind")
     try:
-        return not any(np.can_cast(axes.dtype, loop, casting) for loop in (np.float32, np.float64))
+        return not any(np.can_cast(axes.dtype, loop, casting) for loop in _LOOP_DTYPES)
     except (TypeError, ValueError):  # not a casting rule: the ufunc call says so
         return True
 
@@ -437,27 +441,20 @@ def _checked_axes(function: str, axes: Any, kwargs: Any, other: Any) -> Any:
 
 def _check_axes(function: str, axes: np.ndarray[Any, Any], offset: tuple[int, ...] = ()) -> None:
     """Raises the ValueError naming the first failed condition and the first set of
-    ``axes`` (its index plus ``offset``, a chunk's place in its array) that fails it."""
-    with np.errstate(all="ignore"):
-        a = axes.astype(np.float64)
-        scale = np.max(np.abs(a), axis=-1, keepdims=True)  # no overflow or underflow in the norms
-        zero = scale[..., 0] == 0
-        if zero.any():
-            index = np.unravel_index(int(np.argmax(zero)), zero.shape)
-            which = ("first", "middle", "last")[index[-1]]
-            where = _where(index[:-1], offset)
-            raise ValueError(f"{function}: `axes` must be non-zero, got a zero {which} axis in the set at index {where}")
-        b = a / scale
-        n = b / np.sqrt(np.sum(b * b, axis=-1, keepdims=True))
-        for i, j, names in ((0, 1, "first and middle"), (1, 2, "middle and last")):
-            cosine = np.abs(np.sum(n[..., i, :] * n[..., j, :], axis=-1))
-            bad = cosine > _PERPENDICULAR
-            if bad.any():
-                index = np.unravel_index(int(np.argmax(bad)), bad.shape)
-                raise ValueError(
-                    f"{function}: `axes` must have its {names} axes perpendicular (|cos| <= {_PERPENDICULAR:g} "
-                    f"once normalized), got |cos| = {float(cosine[index]):.3g} in the set at index {_where(index, offset)}"
-                )
+    ``axes`` (its index plus ``offset``, a chunk's place in its array) that fails it
+    (the conditions: cpp/quatkit/davenport.hpp, davenport_axes_condition_of)."""
+    fault = _core.davenport_axes_fault(axes, _PERPENDICULAR)
+    if fault is None:
+        return
+    condition, flat, detail = fault
+    where = _where(np.unravel_index(flat, axes.shape[:-2]), offset)
+    if condition == "zero":
+        which = ("first", "middle", "last")[int(detail)]
+        raise ValueError(f"{function}: `axes` must be non-zero, got a zero {which} axis in the set at index {where}")
+    raise ValueError(
+        f"{function}: `axes` must have its {condition} axes perpendicular (|cos| <= {_PERPENDICULAR:g} "
+        f"once normalized), got |cos| = {detail:.3g} in the set at index {where}"
+    )
 
 
 def _where(index: tuple[Any, ...], offset: tuple[int, ...]) -> tuple[int, ...]:

@@ -685,7 +685,8 @@ def interpolate_poses(
 
 # ------------------------------------------------- the last row of a matrix
 
-_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+_LAST_ROW_VALUES = [0.0, 0.0, 0.0, 1.0]
+_LAST_ROW = np.array(_LAST_ROW_VALUES)
 
 
 def _homogeneous(function: str, m: Any, kwargs: Mapping[str, Any]) -> Any:
@@ -715,8 +716,10 @@ def _matrix_axes(shape: tuple[Any, ...], kwargs: Mapping[str, Any]) -> tuple[int
     length 4; None otherwise."""
     ndim = len(shape)
     given: Any = kwargs.get("axes")
+    if given is None:  # the last two
+        return (ndim - 2, ndim - 1) if ndim >= 2 and shape[-1] == shape[-2] == 4 else None
     try:
-        rows, columns = (-2, -1) if given is None else (int(a) for a in given[0])
+        rows, columns = (int(a) for a in given[0])
     except (TypeError, ValueError, IndexError):
         return None
     if not (-ndim <= rows < ndim and -ndim <= columns < ndim) or rows % ndim == columns % ndim:
@@ -732,6 +735,8 @@ def _check_last_rows(
     matrices, plus ``offset``: a chunk's place in its array) whose last row is not
     exactly [0, 0, 0, 1]."""
     rows = (m if axes == (m.ndim - 2, m.ndim - 1) else np.moveaxis(m, axes, (-2, -1)))[..., 3, :]
+    if rows.size == 4 and rows.reshape(4).tolist() == _LAST_ROW_VALUES:  # one matrix: no array operation
+        return
     differ = rows != _LAST_ROW
     if not differ.any():  # one reduction over everything; the one per row only to name the matrix
         return
