@@ -175,6 +175,39 @@ inline bool cast_scalar(scalar_kind kind, double& slot, int precision) {
   return true;
 }
 
+// A flat list or tuple of at most 16 exact Python floats and ints (of at most 53 bits:
+// exact) as the float64 array numpy's conversion gives it, or the int64 array's values
+// cast to float64 where all are ints (the loop numpy picks for int64 is float64's, and
+// the cast is exact); `any_float` says whether a float was among them (numpy's array is
+// then float64, and of a float type: a weak scalar beside it takes its type). nullptr
+// with no error set for anything else (numpy converts it), with one set when no memory.
+inline PyObject* flat_numbers(PyObject* a, bool& any_float) {
+  const Py_ssize_t n = PySequence_Fast_GET_SIZE(a);
+  if (n == 0 || n > 16) return nullptr;
+  PyObject** items = PySequence_Fast_ITEMS(a);
+  double values[16];
+  for (Py_ssize_t k = 0; k < n; ++k) {
+    PyObject* x = items[k];
+    if (PyFloat_CheckExact(x)) {
+      values[k] = PyFloat_AS_DOUBLE(x);
+      any_float = true;
+    } else if (PyLong_CheckExact(x)) {
+      int overflow = 0;
+      const long long v = PyLong_AsLongLongAndOverflow(x, &overflow);
+      constexpr long long exact = 1LL << 53;
+      if (overflow != 0 || v < -exact || v > exact) return nullptr;
+      values[k] = static_cast<double>(v);
+    } else {
+      return nullptr;
+    }
+  }
+  npy_intp shape[1] = {n};
+  Py_INCREF(floats[1]);  // the reference PyArray_NewFromDescr takes
+  PyObject* r = PyArray_NewFromDescr(&PyArray_Type, floats[1], 1, shape, nullptr, nullptr, 0, nullptr);
+  if (r != nullptr) std::memcpy(PyArray_DATA(reinterpret_cast<PyArrayObject*>(r)), values, sizeof(double) * n);
+  return r;
+}
+
 // The operands of one call: references owned here (converted lists and tuples, and the
 // outputs), released when the call is done.
 struct operands {
@@ -229,15 +262,24 @@ inline PyObject* run(const object* e, PyObject* const* args) {
       if (!PyArray_ISCARRAY_RO(arr)) return nullptr;
       in[i] = arr;
     } else if (PyList_CheckExact(a) || PyTuple_CheckExact(a)) {
-      PyObject* converted = PyArray_FromAny(a, nullptr, 0, 0, 0, nullptr);
+      bool any_float = false;
+      PyObject* converted = flat_numbers(a, any_float);
       if (converted == nullptr) {
-        PyErr_Clear();  // a ragged or otherwise refused list: numpy says so
-        return nullptr;
+        if (PyErr_Occurred()) return nullptr;  // no memory
+        converted = PyArray_FromAny(a, nullptr, 0, 0, 0, nullptr);
+        if (converted == nullptr) {
+          PyErr_Clear();  // a ragged or otherwise refused list: numpy says so
+          return nullptr;
+        }
+        any_float = PyArray_ISFLOAT(reinterpret_cast<PyArrayObject*>(converted));
       }
       held.owned[i] = converted;
       in[i] = reinterpret_cast<PyArrayObject*>(converted);
       p = precision_of(PyArray_TYPE(in[i]));
       if (p < 0 || !PyArray_ISNBO(PyArray_DESCR(in[i])->byteorder) || !PyArray_ISCARRAY_RO(in[i])) return nullptr;
+      if (any_float) float_typed = true;
+      precision = precision < p ? p : precision;
+      continue;
     } else {
       if (u->core_num_dims[i] != 0) return nullptr;
       kind[i] = scalar_of(a, value[i]);

@@ -129,6 +129,10 @@ def test_lists_and_tuples_give_the_ufuncs_result(name, rng):
 FLOAT32_ONES = [np.float32(0), np.float32(0), np.float32(0), np.float32(1)]
 
 
+class Float(float):
+    pass
+
+
 @pytest.mark.parametrize(
     "q, p, taken",
     [
@@ -146,6 +150,11 @@ FLOAT32_ONES = [np.float32(0), np.float32(0), np.float32(0), np.float32(1)]
         (np.array([0, 0, 0, 1], np.float32), [False, True, False, False], True),  # float32 and bool
         (np.array([0, 0, 0, 1], np.float16), [0.0, 0, 0, 1], False),
         (FLOAT32_ONES, [0, 0, 1, 0], True),  # float32 and int64 lists: float64
+        ([0, 0, 0, 2**53], (0.5, 0.5, 0.5, -0.5), True),  # flat: the largest exact int, a tuple of floats
+        ([0, 0, 0, 2**53 + 1], [-0.0, 0.0, float("nan"), 1], True),  # an int past it: numpy's int64
+        ([0, 0, 0, Float(1)], [0, 0, 1, 0], True),  # a float subclass: numpy converts it
+        ([0, 0, 0, True], [0, 0, 1, 0], True),  # a bool among ints: int64
+        ([np.float64(0), 0, 0, 1], [0, 0, 1, 0], True),  # a numpy scalar among them
         (FLOAT32_ONES, np.array([0, 0, 1.0, 0]), True),
         (FLOAT32_ONES, np.array([0, 0, 1.0, 0], np.float32), True),
     ],
@@ -239,10 +248,14 @@ def test_a_scalar_where_a_core_is_expected_or_of_no_loop_goes_to_numpy(rng):
 def test_weak_scalars_beside_integer_lists_alone_go_to_numpy():
     # numpy chooses by the scalar's kind there: a Python float makes float64 of bool or
     # int8 operands, which alone would select the float32 loop.
-    for q in ([[True, False, False, False]], [[1, 0, 0, 0]], np.array([[1, 0, 0, 0]], np.int8).tolist()):
+    for q in ([[True, False, False, False]], [[1, 0, 0, 0]], np.array([[1, 0, 0, 0]], np.int8).tolist(), [1, 0, 0, 0],
+              (1, 0, 0, 0)):
         for t in (0.5, 2):
             same(qk.power(q, t), _core.power(q, t))
     assert _core.direct_call(qk.power, [[True, False, False, False]], 0.5) is None
+    assert _core.direct_call(qk.power, [1, 0, 0, 0], 0.5) is None  # a flat list of ints: int64 to numpy
+    for q in ([1.0, 0, 0, 0], (1, 0.0, 0, 0)):  # a float among them: a float64 array
+        same(_core.direct_call(qk.power, q, 0.5), _core.power(q, 0.5))
     q32 = np.array([[0.0, 0.6, 0.0, 0.8]], np.float32)
     assert taken_and_agreeing(qk.slerp, _core.slerp, (q32, [[True, False, False, False]], 0.5))
 
