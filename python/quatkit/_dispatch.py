@@ -252,8 +252,10 @@ def call(function: str, ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> Any:
 # FloatingPointError ("raise") is given the public function's name. Every other
 # mode ("ignore", "raise", "print", "log", a user's "call") keeps its meaning, a
 # user's errcall included: the reporter passes its calls on. The bare call of an
-# entry point (cpp/entry.hpp) calls the ufunc from C, so numpy's own warning already
-# points at the caller's line and names the function: it never comes here.
+# entry point (cpp/entry.hpp) that calls the ufunc from C gets numpy's own warning at
+# the caller's line, naming the ufunc, the function's namesake: it never comes here.
+# One whose entry point runs only the direct path (direct_only, chosen_first) runs the
+# function where that path meets a flag, and so comes here.
 
 # numpy >= 2 keeps the error state in a context variable of opaque, immutable
 # objects; older numpy (or one that moves these names) gets np.errstate on every call.
