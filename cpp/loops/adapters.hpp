@@ -19,9 +19,10 @@
 // A kernel may declare `any_width = true` (a plain function: function_kernel<&f, true>):
 // its fast formula (its apply, where it has no fast path) is made of correctly rounded
 // operations and explicit fused multiply-adds only, no vector math call, so an element's
-// bits are the same computed alone as in a vector of any width. A block of one element of such a kernel, on its fast path, is
-// computed alone instead of as a whole padded vector. (Only one: a short vector costs
-// its formula's latency, as one element does, and two or more elements alone cost more.)
+// bits are the same computed alone as in a vector of any width. A block of one element
+// of such a kernel, on its fast path, is computed alone instead of as a whole padded
+// vector. (Only one: a short vector costs its formula's latency, as one element does,
+// and two or more elements alone cost more.)
 // That the compiled code is the plain arithmetic on both sides rests on the compiler (see
 // QUATKIT_ALONE_LOOP), so the tests check each marked kernel alone against a batch.
 //

@@ -397,8 +397,8 @@ def to_davenport(
 
 #: SciPy's bound on |n1·n2| and |n2·n3| of the normalized axes.
 _PERPENDICULAR = 1e-7
-#: The dtypes of the Davenport ufuncs' loops.
-_LOOP_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
+#: The dtypes of the Davenport ufuncs' loops, float32 and float64 (their first operand's).
+_LOOP_DTYPES = tuple(np.dtype(types[0]) for types in _FROM_DAVENPORT["extrinsic"].types)
 
 
 def _refused_anyway(axes: Any, kwargs: Any) -> bool:
