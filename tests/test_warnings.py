@@ -42,6 +42,8 @@ CASES = {
     "pose_power": ("pose_power", lambda: qk.pose_power(UNIT, INF3[0], 0.5)),
     "sclerp": ("sclerp", lambda: qk.sclerp(UNIT, INF3[0], UNIT, np.zeros(3), 0.5)),
     "bare": ("inverse", lambda: qk.inverse(ZERO)),  # the entry point's C path: numpy's own warning
+    # A façade with checks of its own, whose ufunc call tries the direct path first
+    "from_davenport": ("from_davenport", lambda: qk.from_davenport(INF3[0], np.eye(3))),
 }
 
 

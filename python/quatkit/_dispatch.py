@@ -224,11 +224,12 @@ def call(function: str, ufunc: np.ufunc, /, *args: Any, **kwargs: Any) -> Any:
         cached = _STATES.get(function)
         if cached is None or cached[0] is not current:
             cached = _STATES[function] = (current, _reporting_state(function, _get_extobj_dict()))
+        run = _DIRECT_FIRST.get(ufunc) or _direct_first(ufunc)
         if cached[1] is None:
-            return ufunc(*args, **kwargs)
+            return run(*args, **kwargs)
         token = _extobj_contextvar.set(cached[1])
         try:
-            return ufunc(*args, **kwargs)
+            return run(*args, **kwargs)
         finally:
             _extobj_contextvar.reset(token)
     except Exception as exc:
@@ -320,10 +321,24 @@ def _reporting_state(function: str, modes: Mapping[str, Any]) -> object:
 def _call_in_errstate(function: str, ufunc: np.ufunc, args: Sequence[Any], kwargs: dict[str, Any]) -> Any:
     """:func:`call`'s ufunc call through the public np.errstate (numpy < 2)."""
     reporting = _reporting(function, {**np.geterr(), "call": np.geterrcall()})
+    run = _DIRECT_FIRST.get(ufunc) or _direct_first(ufunc)
     if reporting is None:
-        return ufunc(*args, **kwargs)
+        return run(*args, **kwargs)
     with np.errstate(call=reporting[1], **reporting[0]):
-        return ufunc(*args, **kwargs)
+        return run(*args, **kwargs)
+
+
+# ufunc -> an entry point standing for the ufunc itself (cpp/entry.hpp): its bare call,
+# the ufunc's inputs alone by position, takes the small-call fast path where that path
+# takes it, and every other call is the ufunc's own. Results, types, flags and errors
+# are the ufunc's either way; what a small call saves is numpy's dispatch.
+_DIRECT_FIRST: dict[np.ufunc, Callable[..., Any]] = {}
+
+
+def _direct_first(ufunc: np.ufunc) -> Callable[..., Any]:
+    """The entry point of :data:`_DIRECT_FIRST` for ``ufunc``, made on first use."""
+    run = _DIRECT_FIRST[ufunc] = _core.entry_point_for(ufunc, ufunc, direct_only=True)
+    return run
 
 
 def _floating_point_error(function: str, ufunc: np.ufunc, exc: FloatingPointError) -> FloatingPointError:

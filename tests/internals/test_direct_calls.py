@@ -658,3 +658,41 @@ def test_memory_stays_flat_over_many_calls(rng):
     finally:
         tracemalloc.stop()
     assert after - before < 16 << 10
+
+
+# Façade functions with checks of their own, which then run their ufunc through
+# _dispatch.call: (function, its ufunc, arguments of one small call).
+_AXES = np.array([[2.0, 0, 0], [0, 1, 0], [1, 0, 1]])
+_POSE = np.eye(4)
+_POSE[:3, 3] = [1.0, -2.0, 0.5]
+CHECKED_CALLS = {
+    "from_davenport": (lambda *a, **k: qk.from_davenport(*a, **k), _core.from_davenport_extrinsic, ([0.1, 0.2, 0.3], _AXES)),
+    "to_davenport": (lambda *a, **k: qk.to_davenport(*a, "intrinsic", **k), _core.to_davenport_intrinsic,
+                     (np.array([0.1, -0.2, 0.3, 0.9]), _AXES)),
+    "pose_from_matrix": (lambda *a, **k: qk.pose_from_matrix(*a, **k), _core.pose_from_matrix, (_POSE,)),
+}
+
+
+@pytest.mark.parametrize("case", CHECKED_CALLS)
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_a_facades_own_ufunc_call_takes_the_direct_path(case, dtype):
+    """After its own checks a façade calls its ufunc through _dispatch.call, which gives
+    a call of the ufunc's inputs alone to the direct path first: taken on small float
+    arrays, and the ufunc's result in every respect (numpy's dispatch)."""
+    from quatkit import _dispatch
+
+    function, ufunc, args = CHECKED_CALLS[case]
+    args = tuple(np.asarray(a, dtype) for a in args)
+    with np.errstate(all="ignore"):
+        expected = ufunc(*args)
+    same(function(*args), expected)
+    direct = _core.direct_call(_dispatch._DIRECT_FIRST[ufunc], *args)
+    assert direct is not None, "the direct path declined"
+    same(direct, expected)
+    # with a keyword (out=) the call is the ufunc's own
+    expected = expected if isinstance(expected, tuple) else (expected,)
+    outs = tuple(np.empty_like(e) for e in expected)
+    got = function(*args, out=outs)
+    assert all(g is o for g, o in zip(got if isinstance(got, tuple) else (got,), outs))
+    for o, e in zip(outs, expected):
+        same(o, e)
