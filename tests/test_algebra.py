@@ -561,6 +561,47 @@ def test_inverse_where_it_overflows_keeps_zero_components():
         np.testing.assert_array_equal(got, np.tile([-np.inf, 0.0, 0.0, 0.0], (batch, 1)))
 
 
+@pytest.mark.parametrize("name", ["inverse", "magnitude"])
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_inverse_and_magnitude_have_the_same_bits_on_and_off_their_fast_path(rng, dtype, name):
+    # The fast path (a norm within 2^-500..2^498, float 2^-60..2^58) leaves q unscaled. Each q in a group of 16 copies of itself (the
+    # fast formula where q is on the path), beside a zero (the full kernel on the whole
+    # group), beside a NaN (the exact loop) and alone: the same bits every way, and within
+    # 2 ulp of the quotient or root in long double. Norms at and next to the bounds,
+    # components spread over the exponent range next to a largest one, subnormals.
+    single = dtype == np.float32
+    lo, hi = (2.0**-60, 2.0**58) if single else (2.0**-500, 2.0**498)
+    norms = np.array([lo, np.nextafter(lo, 0), np.nextafter(lo, 1), 4.0, np.nextafter(4.0, 0), 1.0, 0.25, 7.0, 2.0**40,
+                      hi, np.nextafter(hi, 0), np.nextafter(hi, np.inf), 2.0**-700, 2.0**700])
+    u = quats(rng, len(norms) * 4).reshape(len(norms), 4, 4)
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    q = (u * np.sqrt(norms)[:, None, None]).reshape(-1, 4)
+    tiny = float(np.finfo(dtype).smallest_subnormal)
+    spread = [[1.0, 2.0**-30, 2.0**-80, 2.0**-200], [0.75, tiny * 3, 0.0, -0.5], [1.5, 0.0, -2.0**-140, 0.0],
+              [2.0**-240, 2.0**-600, tiny, 2.0**-250], [0.5, 0.5, -0.5, 0.5], [1.9, 0.1, 0.0, 0.0],
+              [3.0, tiny * 5, 2.0**-1000, 1.0], [2.0**200, 2.0**-900, tiny, -2.0**180], [2.0, 0.0, 0.0, 0.0]]
+    with np.errstate(over="ignore"):  # float32: the float64 bounds' rows overflow, dropped below
+        q = np.concatenate([q, spread]).astype(dtype)
+    if single:
+        q = q[np.all(np.isfinite(q), axis=-1) & (np.abs(q).max(axis=-1) > 0)]
+    f = getattr(qk, name)
+    with np.errstate(all="ignore"):
+        runs = []
+        for neighbour in (None, np.zeros(4), np.full(4, np.nan)):
+            groups = np.repeat(q[:, None], 16, axis=1)
+            if neighbour is not None:
+                groups[:, 7] = neighbour
+            runs.append(f(groups.reshape(-1, 4).astype(dtype)).reshape((len(q), 16) + np.shape(f(q[:1]))[1:])[:, 0])
+        runs.append(np.concatenate([f(row[None]) for row in q]))
+    for other in runs[1:]:
+        np.testing.assert_array_equal(runs[0].view(f"u{q.itemsize}"), other.view(f"u{q.itemsize}"))
+    wide = q.astype(np.longdouble)
+    n = np.sum(wide * wide, axis=-1)
+    exact = np.sqrt(n) if name == "magnitude" else wide * np.array([-1, -1, -1, 1]) / n[:, None]
+    normal = (np.abs(exact) <= np.finfo(dtype).max) & (np.abs(exact) >= np.finfo(dtype).tiny)  # no overflow or subnormal
+    np.testing.assert_allclose(runs[0].astype(np.longdouble)[normal], exact[normal], rtol=2 * np.finfo(dtype).eps, atol=0)
+
+
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 def test_log_real_part_at_every_scale(rng, dtype):
     # ln|q| is ln N(q) / 2, on q scaled by 2^-e where N could overflow or underflow,

@@ -22,18 +22,32 @@ template <class T> inline quat<T> multiply(quat<T> p, quat<T> q) { return p * q;
 // [−v, w]
 template <class T> inline quat<T> conjugate(quat<T> q) { return make_quat(-q.x, -q.y, -q.z, q.w); }
 
-// conjugate(q) / N(q), formed on q scaled by a power of two 2^-e (exact) and scaled
-// back, so that huge and tiny q neither overflow nor flush to zero on the way: one
-// rounding, b_i × (2^-e / N(b)). Where q's largest component is subnormal, 2^-e is
-// clamped at the largest power of two and N(b) can be small, so 2^-e / N(b) would
-// overflow (giving inf, and NaN for zero components, where 1/q may be finite): there
-// the last 2^128 (float: 2^64) of the scale goes on after the product (N(b) >= 2^-102,
-// float 2^-44, so the rest of the quotient stays finite).
+// The largest component's magnitude bits of a vector or quaternion far enough inside
+// the normal range (2^-250 .. 2^250 in double, 2^-30 .. 2^30 in float) that its length
+// needs no rescaling (safe_direction) to neither overflow nor underflow: the test of
+// inverse, log_magnitude and the conversions' fast paths (convert.hpp), which skip it.
+// Integer comparisons: no flag, even for NaN (which fails, its exponent being the largest).
+template <class T> inline bool moderate_size(typename float_bits<T>::uint largest) {
+  using B = float_bits<T>;
+  constexpr typename B::uint one = (B::exponent_mask >> 1) << B::mantissa, reach = std::is_same_v<T, float> ? 30 : 250;
+  return (largest > one - (reach << B::mantissa)) & (largest < one + (reach << B::mantissa));
+}
+
+// conjugate(q) / N(q) as b_i × (2^-e / N(b)), b = 2^-e q, so that huge and tiny q neither
+// overflow nor flush to zero on the way. 2^-e is unit_scale_of_bits for a largest
+// component below 2 (a scale of 1 or more, exact on every component) or past
+// moderate_size, and 1 between (where N(q) can neither overflow nor underflow, and a
+// scale below 1 would round tiny components through subnormal values). Where q's largest
+// component is subnormal, 2^-e is clamped at the largest power of two and N(b) can be
+// small, so 2^-e / N(b) would overflow (giving inf, and NaN for zero components, where
+// 1/q may be finite): there the last 2^128 (float: 2^64) of the scale goes on after the
+// product (N(b) >= 2^-102, float 2^-44, so the rest of the quotient stays finite).
 // Zero gives the IEEE 0/0 (NaN and numpy's "invalid value" warning).
 template <class T> inline quat<T> inverse(quat<T> q) {
   using B = float_bits<T>;
   const auto bits = max_abs_bits(q);
-  const T scale = unit_scale_of_bits<T>(bits);
+  const bool unscaled = (bits >= magnitude_bits(T(2))) & moderate_size<T>(bits);
+  const T scale = select(unscaled, T(1), unit_scale_of_bits<T>(bits));
   const quat<T> b = q * scale;
   constexpr T rest = std::is_same_v<T, float> ? T(0x1p64) : T(0x1p128);
   const bool subnormal = (bits >> B::mantissa) == 0;
@@ -49,6 +63,46 @@ template <class T> inline T magnitude(quat<T> q) {
   const auto bits = max_abs_bits(q);
   return std::sqrt(norm_of(q * unit_scale_of_bits<T>(bits))) * inverse_unit_scale_of_bits<T>(bits);
 }
+
+// The norms of the unscaled fast paths of inverse and magnitude: 2^-500 <= N(q) <= 2^498
+// (float 2^-60, 2^58) puts q's largest component in [2^-251, 2^249] ([2^-31, 2^29]), within
+// moderate_size's reach but for the lowest binade. There q's sum of
+// squares has the bits of its scaled one times the scale's square: the scaling is exact
+// on every square that counts, and a square that underflows on one side and not the
+// other is below half an ulp of every sum it enters (at most 2^-1022 beside a largest
+// square of 2^-502 or more; float 2^-126 beside 2^-62).
+template <class T> inline constexpr T smallest_fast_norm = std::is_same_v<T, float> ? T(0x1p-60) : T(0x1p-500);
+template <class T> inline constexpr T largest_fast_norm = std::is_same_v<T, float> ? T(0x1p58) : T(0x1p498);
+
+// The ufunc's kernel of inverse, with a fast path (loops/adapters.hpp) for N(q) within
+// the fast norms: conjugate(q) × (1 / N(q)), unscaled. apply gives its bits there: for a
+// largest component of 2 or more it takes the same formula, and below 2 its scale s =
+// 2^-e is at least 1 and exact on every component, N(b) = s² N(q), s / N(b) rounds to
+// (1 / N(q)) / s, and b_i × (s / N(b)) is the real number q_i × (1 / N(q)) rounded once,
+// as here. The test is a plain comparison: only the fast loop makes it, where NaN's
+// flag costs at most a recheck of its block.
+template <class T> struct inverse_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
+  static bool on_fast_path(quat<T> q) {
+    const T n = norm_of(q);
+    return (n >= smallest_fast_norm<T>) & (n <= largest_fast_norm<T>);
+  }
+  static quat<T> fast(quat<T> q) { return conjugate(q) * (T(1) / norm_of(q)); }
+  static quat<T> apply(quat<T> q) { return inverse(q); }
+};
+
+// The ufunc's kernel of magnitude, with a fast path for smallest_fast_norm <= N(q) <=
+// largest_fast_norm: sqrt(N(q)), unscaled. apply gives its bits there: N(b) = s² N(q)
+// with s² an even power of two, which a correctly rounded square root takes out exactly.
+template <class T> struct magnitude_kernel {
+  static constexpr bool any_width = true;
+  static bool on_fast_path(quat<T> q) {
+    const T n = norm_of(q);
+    return (n >= smallest_fast_norm<T>) & (n <= largest_fast_norm<T>);
+  }
+  static T fast(quat<T> q) { return std::sqrt(norm_of(q)); }
+  static T apply(quat<T> q) { return magnitude(q); }
+};
 
 // q / |q|; finite and exact in direction for huge q. Zero gives 0/0 (NaN, warning).
 // Four divisions by the root of the sum of squares, as q / sqrt(x² + y² + z² + w²) is
@@ -158,17 +212,6 @@ template <class T> struct exp_kernel {
     return select(on, fast(select(on, q, identity_quat<T>())), exp(q));
   }
 };
-
-// The largest component's magnitude bits of a vector or quaternion far enough inside
-// the normal range (2^-250 .. 2^250 in double, 2^-30 .. 2^30 in float) that its length
-// needs no rescaling (safe_direction) to neither overflow nor underflow: the test of
-// log_magnitude and of the conversions' fast paths (convert.hpp), which skip it.
-// Integer comparisons: no flag, even for NaN (which fails, its exponent being the largest).
-template <class T> inline bool moderate_size(typename float_bits<T>::uint largest) {
-  using B = float_bits<T>;
-  constexpr typename B::uint one = (B::exponent_mask >> 1) << B::mantissa, reach = std::is_same_v<T, float> ? 30 : 250;
-  return (largest > one - (reach << B::mantissa)) & (largest < one + (reach << B::mantissa));
-}
 
 // ln|q| = ln N(q) / 2, with no square root: as accurate (N's rounding is halved where
 // ln|q| ≈ 0, and a unit q gives exactly 0). A q whose largest component is below 1/2

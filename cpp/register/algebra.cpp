@@ -10,9 +10,9 @@ void add_algebra_rows(table_t& rows) {
       // algebra.hpp
       QK_ANY_WIDTH_ROW(multiply, "p, q", "Hamilton product p ⊗ q of quaternions [x, y, z, w] (q applied first)."),
       QK_ANY_WIDTH_ROW(conjugate, "q", "Conjugate [-v, w] of quaternions [x, y, z, w]."),
-      QK_ANY_WIDTH_ROW(inverse, "q", "Inverse conjugate(q) / norm(q) of quaternions [x, y, z, w]."),
+      QK_KERNEL_ROW(inverse, "q", "Inverse conjugate(q) / norm(q) of quaternions [x, y, z, w]."),
       QK_ANY_WIDTH_ROW(norm, "q", "Norm x² + y² + z² + w² (sum of squares) of quaternions."),
-      QK_ANY_WIDTH_ROW(magnitude, "q", "Magnitude sqrt(norm(q)) of quaternions, without overflow."),
+      QK_KERNEL_ROW(magnitude, "q", "Magnitude sqrt(norm(q)) of quaternions, without overflow."),
       QK_ANY_WIDTH_ROW(normalize, "q", "Unit quaternions q / |q|."),
       QK_ANY_WIDTH_ROW(dot, "p, q", "4-D dot product of quaternions."),
       QK_ROW(similarity, "p, q", "|p·q| / (|p| |q|) of quaternions."),

@@ -118,7 +118,7 @@ ufunc_row pose_track_row(const char* name, const char* arguments, const char* do
       quatkit::loops::function_kernel<&quatkit::kernel<double>, any_width>>(#kernel, arguments, doc)
 #define QK_ROW(kernel, arguments, doc) QK_FUNCTION_ROW(kernel, false, arguments, doc)
 #define QK_ANY_WIDTH_ROW(kernel, arguments, doc) QK_FUNCTION_ROW(kernel, true, arguments, doc)
-// A row for a kernel type template quatkit::name_kernel<T> (a staged kernel).
+// A row for a kernel type template quatkit::name_kernel<T> (a fast path, or a staged kernel).
 #define QK_KERNEL_ROW(name, arguments, doc) \
   row<quatkit::name##_kernel<float>, quatkit::name##_kernel<double>>(#name, arguments, doc)
 
