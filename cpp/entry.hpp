@@ -30,7 +30,9 @@
 // A bare call is then the inputs and that option, or the inputs alone where the option
 // has a default; an option that is a str among the table's keys chooses the entry point
 // whose direct path runs, and every other call, or one that path declines, goes to the
-// function.
+// function. It may carry a condition on its inputs' values that the function checks with
+// an error of its own (inputs_pass, from_davenport's axes): the direct path declines a
+// call whose inputs fail it.
 #pragma once
 
 #include <Python.h>
@@ -76,6 +78,12 @@ struct object {
   // takes `nin` inputs.
   PyObject* choices;
   PyObject* default_choice;
+  // A condition on the inputs' values that the function checks with an error of its own
+  // (from_davenport's axes), tested on the direct path's arrays once they are of the
+  // loop's type: a bare call whose inputs fail it goes to the function. nullptr: none;
+  // `check_bound` is its parameter.
+  bool (*inputs_pass)(PyArrayObject* const* inputs, double bound);
+  double check_bound;
 };
 
 namespace direct {
@@ -401,6 +409,7 @@ inline PyObject* run(const object* e, PyObject* const* args) {
     bytes += n * steps[a];
   }
   if (bytes > most_bytes) return nullptr;
+  if (e->inputs_pass != nullptr && !e->inputs_pass(in, e->check_bound)) return nullptr;
   // A 0-d output (no loop and no core dimension) is computed here and made numpy's
   // scalar of it, as PyArray_Return makes one of a 0-d array: no array in between.
   double scalars[most_operands];  // room for one float32 or float64 each
@@ -637,15 +646,19 @@ inline PyObject* make(PyObject* function, PyObject* ufunc, bool cores_only = fal
   e->direct_only = cores_only || direct_only;
   e->choices = nullptr;
   e->default_choice = nullptr;
+  e->inputs_pass = nullptr;
+  e->check_bound = 0;
   PyObject_GC_Track(e);
   return reinterpret_cast<PyObject*>(e);
 }
 
 // A choosing entry point for `function` (see above): `table` is a dict of exact str
 // option values to ufuncs, all of one number of inputs; `default_choice` one of its
-// keys or nullptr. The caller checks the types; nullptr with a Python error set on
-// failure.
-inline PyObject* make_choosing(PyObject* function, PyObject* table, PyObject* default_choice) {
+// keys or nullptr; `inputs_pass` and `check_bound` the inputs' condition (object) of
+// every choice, or nullptr. The caller checks the types; nullptr with a Python error
+// set on failure.
+inline PyObject* make_choosing(PyObject* function, PyObject* table, PyObject* default_choice,
+                               bool (*inputs_pass)(PyArrayObject* const*, double) = nullptr, double check_bound = 0) {
   PyObject* choices = PyDict_New();
   if (choices == nullptr) return nullptr;
   PyObject* first = nullptr;  // a choice, borrowed from `choices`
@@ -659,6 +672,8 @@ inline PyObject* make_choosing(PyObject* function, PyObject* table, PyObject* de
       return nullptr;
     }
     Py_DECREF(choice);  // held by `choices`
+    reinterpret_cast<object*>(choice)->inputs_pass = inputs_pass;
+    reinterpret_cast<object*>(choice)->check_bound = check_bound;
     if (first == nullptr) first = choice;
     if (reinterpret_cast<object*>(choice)->nin != reinterpret_cast<object*>(first)->nin) {
       Py_DECREF(choices);
@@ -680,6 +695,8 @@ inline PyObject* make_choosing(PyObject* function, PyObject* table, PyObject* de
   auto* e = reinterpret_cast<object*>(made);
   e->choices = choices;
   e->default_choice = Py_XNewRef(default_choice);
+  e->inputs_pass = inputs_pass;
+  e->check_bound = check_bound;
   return made;
 }
 

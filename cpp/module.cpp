@@ -48,6 +48,25 @@ table_t& table() {
   return rows;
 }
 
+// Whether every Davenport axis set of input 1 (an array of the direct path: C-contiguous
+// float32 or float64, (..., 3, 3)) passes the façade's check with `bound`, read as
+// davenport_axes_fault reads it (in float64): no zero axis, no |cos| above the bound
+// (NaN passes).
+bool davenport_axes_pass(PyArrayObject* const* inputs, double bound) {
+  PyArrayObject* axes = inputs[1];
+  const npy_intp sets = PyArray_SIZE(axes) / 9;
+  const bool single = PyArray_TYPE(axes) == NPY_FLOAT;
+  for (npy_intp k = 0; k < sets; ++k) {
+    double a[9];
+    for (int c = 0; c < 9; ++c)
+      a[c] = single ? double(static_cast<const float*>(PyArray_DATA(axes))[9 * k + c])
+                    : static_cast<const double*>(PyArray_DATA(axes))[9 * k + c];
+    const auto condition = quatkit::davenport_axes_condition_of(a);
+    if (condition.zero_axis >= 0 || condition.first_middle > bound || condition.middle_last > bound) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -115,7 +134,7 @@ PYBIND11_MODULE(_core, m) {
       "to `function`; with `cores_only`, likewise, and only a call on inputs without loop dimensions is bare.");
   m.def(
       "entry_point_choosing",
-      [](py::object function, py::dict table, py::object default_choice) {
+      [](py::object function, py::dict table, py::object default_choice, py::object axes_bound) {
         if (!PyCallable_Check(function.ptr()))
           throw py::type_error("entry_point_choosing: `function` must be callable");
         for (auto [option, ufunc] : table) {
@@ -126,15 +145,21 @@ PYBIND11_MODULE(_core, m) {
         }
         if (!default_choice.is_none() && !table.contains(default_choice))
           throw py::value_error("entry_point_choosing: `default` must be None or a key of `table`");
+        const bool checked = !axes_bound.is_none();
         PyObject* e = quatkit::entry::make_choosing(function.ptr(), table.ptr(),
-                                                    default_choice.is_none() ? nullptr : default_choice.ptr());
+                                                    default_choice.is_none() ? nullptr : default_choice.ptr(),
+                                                    checked ? davenport_axes_pass : nullptr,
+                                                    checked ? axes_bound.cast<double>() : 0.0);
         if (e == nullptr) throw py::error_already_set();
         return py::reinterpret_steal<py::object>(e);
       },
       py::arg("function"), py::arg("table"), py::kw_only(), py::arg("default") = py::none(),
+      py::arg("axes_bound") = py::none(),
       "`function` as a callable whose bare call, the ufuncs' inputs by position and then an option (or the inputs "
       "alone where `default` is given), runs the ufunc `table[option]` on the direct path (entry.hpp); every "
-      "other call, and one that path declines, goes to `function`.");
+      "other call, and one that path declines, goes to `function`. With `axes_bound`, the path also declines "
+      "a call whose second input holds a Davenport axis set that fails davenport_axes_condition_of with that "
+      "bound (the function raises its error).");
   m.def(
       "davenport_axes_fault",
       [](py::handle axes, double bound) -> py::object {

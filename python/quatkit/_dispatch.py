@@ -117,7 +117,7 @@ def raw_first(
     return decorate
 
 
-def chosen_first(table: Variants) -> Callable[[_Function], _Function]:
+def chosen_first(table: Variants, *, axes_bound: float | None = None) -> Callable[[_Function], _Function]:
     """Decorator: the façade function as an entry point whose option picks the ufunc
     from ``table``, for a function that, given its inputs by position and no keyword,
     only calls the ufunc its option picks.
@@ -131,6 +131,10 @@ def chosen_first(table: Variants) -> Callable[[_Function], _Function]:
     :func:`raw_first` on its default's ufunc, ``direct_only`` where that ufunc has
     another name than the function (numpy's warnings would name it). The option's
     position and default are read off the function.
+
+    ``axes_bound``: the second input is a set of Davenport axes that the function
+    checks (``from_davenport``); the fast path takes a call only where every set passes
+    that check with this bound, and leaves the others to the function and its error.
     """
 
     def decorate(function: _Function) -> _Function:
@@ -146,7 +150,7 @@ def chosen_first(table: Variants) -> Callable[[_Function], _Function]:
         defaults: tuple[Any, ...] = function.__defaults__ or ()
         first_default = code.co_argcount - len(defaults)
         default = defaults[nin - first_default] if nin >= first_default else None
-        return _core.entry_point_choosing(function, choices, default=default)
+        return _core.entry_point_choosing(function, choices, default=default, axes_bound=axes_bound)
 
     return decorate
 

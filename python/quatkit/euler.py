@@ -209,6 +209,8 @@ def _orders(direction: str) -> dict[str, np.ufunc]:
 
 
 _ORDERS = "'extrinsic' (or 'e') or 'intrinsic' (or 'i')"
+#: SciPy's bound on |n1·n2| and |n2·n3| of the normalized axes.
+_PERPENDICULAR = 1e-7
 _FROM_DAVENPORT = variants("from_davenport", "order", _orders("from_davenport"), _ORDERS)
 _TO_DAVENPORT = variants("to_davenport", "order", _orders("to_davenport"), _ORDERS)
 
@@ -231,6 +233,7 @@ def from_davenport(
     degrees: bool = ...,
     **kwargs: Unpack[UFuncKeywordsNoAxesOrder],
 ) -> FloatArray: ...
+@chosen_first(_FROM_DAVENPORT, axes_bound=_PERPENDICULAR)
 def from_davenport(
     angles: ArrayLike,
     axes: ArrayLike,
@@ -315,6 +318,7 @@ def to_davenport(
 def to_davenport(
     q: ArrayLike, axes: ArrayLike, order: str = ..., *, degrees: bool = ..., **kwargs: Unpack[UFuncKeywordsNoAxesOrder]
 ) -> FloatArray: ...
+@chosen_first(_TO_DAVENPORT, axes_bound=_PERPENDICULAR)
 def to_davenport(
     q: ArrayLike,
     axes: ArrayLike,
@@ -395,8 +399,6 @@ def to_davenport(
     return _degrees(angles) if degrees else angles  # type: ignore[no-any-return]
 
 
-#: SciPy's bound on |n1·n2| and |n2·n3| of the normalized axes.
-_PERPENDICULAR = 1e-7
 #: The dtypes of the Davenport ufuncs' loops, float32 and float64 (their first operand's).
 _LOOP_DTYPES = tuple(np.dtype(types[0]) for types in _FROM_DAVENPORT["extrinsic"].types)
 

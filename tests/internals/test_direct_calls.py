@@ -661,13 +661,14 @@ def test_memory_stays_flat_over_many_calls(rng):
 
 
 # Façade functions with checks of their own, which then run their ufunc through
-# _dispatch.call: (function, its ufunc, arguments of one small call).
+# _dispatch.call (the Davenport pair's entry points run the function on a keyword):
+# (function, its ufunc, arguments of one small call).
 _AXES = np.array([[2.0, 0, 0], [0, 1, 0], [1, 0, 1]])
 _POSE = np.eye(4)
 _POSE[:3, 3] = [1.0, -2.0, 0.5]
 CHECKED_CALLS = {
-    "from_davenport": (lambda *a, **k: qk.from_davenport(*a, **k), _core.from_davenport_extrinsic, ([0.1, 0.2, 0.3], _AXES)),
-    "to_davenport": (lambda *a, **k: qk.to_davenport(*a, "intrinsic", **k), _core.to_davenport_intrinsic,
+    "from_davenport": (lambda *a, **k: qk.from_davenport(*a, degrees=False, **k), _core.from_davenport_extrinsic, ([0.1, 0.2, 0.3], _AXES)),
+    "to_davenport": (lambda *a, **k: qk.to_davenport(*a, "intrinsic", degrees=False, **k), _core.to_davenport_intrinsic,
                      (np.array([0.1, -0.2, 0.3, 0.9]), _AXES)),
     "pose_from_matrix": (lambda *a, **k: qk.pose_from_matrix(*a, **k), _core.pose_from_matrix, (_POSE,)),
 }

@@ -45,14 +45,14 @@ def arguments(name, rng, n=5, dtype=np.float64):
 
 def test_every_thin_function_is_an_entry_point():
     # The 44 functions that, given their inputs alone, are one ufunc call, and
-    # make_continuous, which is one on a single sequence; and the two whose option, after
-    # the inputs, picks the ufunc.
+    # make_continuous, which is one on a single sequence; and the four whose option, after
+    # the inputs, picks the ufunc (the Euler and Davenport pairs).
     assert len(ENTRY_POINTS) == 45
     for name in ("rotate", "transform", "multiply", "to_rotvec", "slerp", "squad", "from_two_vectors", "integrate",
                  "angular_velocity", "pose_power", "sclerp"):
         assert name in ENTRY_POINTS
-    assert CHOOSING == ["from_euler", "to_euler"]
-    for name in ("interpolate", "mean", "identity", "pose_from_matrix", "from_davenport", "integrate_path"):
+    assert CHOOSING == ["from_davenport", "from_euler", "to_davenport", "to_euler"]
+    for name in ("interpolate", "mean", "identity", "pose_from_matrix", "integrate_path"):
         assert type(getattr(qk, name)) is types.FunctionType
 
 
@@ -206,7 +206,7 @@ def euler_ufunc(name, seq):
     return getattr(_core, f"{name}_{seq.lower()}_{'intrinsic' if seq.isupper() else 'extrinsic'}")
 
 
-@pytest.mark.parametrize("name", CHOOSING)
+@pytest.mark.parametrize("name", ["from_euler", "to_euler"])
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 def test_a_chosen_bare_call_is_the_functions_call(name, dtype, rng):
     # Every sequence: the bare call (the direct path), the direct path alone, and the
@@ -220,6 +220,32 @@ def test_a_chosen_bare_call_is_the_functions_call(name, dtype, rng):
             assert result.dtype == dtype
             np.testing.assert_array_equal(result, expected)
         assert f(args.tolist(), seq).dtype == np.float64
+
+
+@pytest.mark.parametrize("name", ["from_davenport", "to_davenport"])
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_a_davenport_bare_call_takes_the_direct_path_where_its_axes_pass(name, dtype, rng):
+    # The direct path checks each axis set as the function does (davenport_axes_condition_of,
+    # with the function's bound): valid sets run there with the ufunc's bits, in every
+    # spelling of the order and by default; a zero axis or a middle axis off perpendicular,
+    # in any set, is left to the function, which raises its error.
+    f = getattr(qk, name)
+    good = np.array([[2.0, 0, 0], [0, 1, 0], [1, 0, 1]], dtype)
+    args = rng.uniform(-1, 1, (3, 3 if name == "from_davenport" else 4)).astype(dtype)
+    for order, ufunc in dispatch.VARIANTS[name].items():
+        expected = ufunc(args, good)
+        for result in (f(args, good, order), _core.direct_call(f, args, good, order), f(args, good, order=order)):
+            assert result.dtype == dtype
+            np.testing.assert_array_equal(result, expected)
+    np.testing.assert_array_equal(_core.direct_call(f, args, good), dispatch.VARIANTS[name]["extrinsic"](args, good))
+    assert name not in python_calls_during(lambda: f(args, good))
+    tilted, zero = good.copy(), good.copy()
+    tilted[1], zero[2] = [0, 1, 1e-3], 0
+    for bad in (tilted, zero, np.stack([good, tilted, good])):
+        assert _core.direct_call(f, args, bad) is None
+        assert name in python_calls_during(lambda: pytest.raises(ValueError, f, args, bad))
+        with pytest.raises(ValueError, match=f"{name}: `axes` must"):
+            f(args, bad)
 
 
 def test_a_chosen_bare_call_runs_no_python_and_others_run_the_function(rng):
@@ -285,7 +311,8 @@ def test_a_chosen_entry_point_passes_for_the_function():
     for name in CHOOSING:
         f = getattr(qk, name)
         assert isinstance(f, types.FunctionType) and f.__name__ == name and "Examples" in f.__doc__
-        assert list(inspect.signature(f).parameters)[:2] == ["angles" if name == "from_euler" else "q", "seq"]
+        first = "angles" if name.startswith("from") else "q"
+        assert list(inspect.signature(f).parameters)[:2] == [first, "seq" if name.endswith("euler") else "axes"]
         for protocol in range(pickle.HIGHEST_PROTOCOL + 1):
             assert pickle.loads(pickle.dumps(f, protocol)) is f
         assert weakref.ref(f)() is f
