@@ -564,13 +564,15 @@ def test_inverse_where_it_overflows_keeps_zero_components():
 @pytest.mark.parametrize("name", ["inverse", "magnitude"])
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 def test_inverse_and_magnitude_have_the_same_bits_on_and_off_their_fast_path(rng, dtype, name):
-    # The fast path (a norm within 2^-500..2^498, float 2^-60..2^58) leaves q unscaled. Each q in a group of 16 copies of itself (the
+    # The fast path (a norm within 2^-500..2^498, float 2^-48..2^58) leaves q unscaled. Each q in a group of 16 copies of itself (the
     # fast formula where q is on the path), beside a zero (the full kernel on the whole
     # group), beside a NaN (the exact loop) and alone: the same bits every way, and within
     # 2 ulp of the quotient or root in long double. Norms at and next to the bounds,
-    # components spread over the exponent range next to a largest one, subnormals.
+    # components spread over the exponent range next to a largest one, subnormals, and a
+    # float32 q whose unscaled sum of squares breaks three ties after its first square
+    # underflows (N about 2^-54, which the fast path must leave to the scaled kernel).
     single = dtype == np.float32
-    lo, hi = (2.0**-60, 2.0**58) if single else (2.0**-500, 2.0**498)
+    lo, hi = (2.0**-48, 2.0**58) if single else (2.0**-500, 2.0**498)
     norms = np.array([lo, np.nextafter(lo, 0), np.nextafter(lo, 1), 4.0, np.nextafter(4.0, 0), 1.0, 0.25, 7.0, 2.0**40,
                       hi, np.nextafter(hi, 0), np.nextafter(hi, np.inf), 2.0**-700, 2.0**700])
     u = quats(rng, len(norms) * 4).reshape(len(norms), 4, 4)
@@ -579,7 +581,8 @@ def test_inverse_and_magnitude_have_the_same_bits_on_and_off_their_fast_path(rng
     tiny = float(np.finfo(dtype).smallest_subnormal)
     spread = [[1.0, 2.0**-30, 2.0**-80, 2.0**-200], [0.75, tiny * 3, 0.0, -0.5], [1.5, 0.0, -2.0**-140, 0.0],
               [2.0**-240, 2.0**-600, tiny, 2.0**-250], [0.5, 0.5, -0.5, 0.5], [1.9, 0.1, 0.0, 0.0],
-              [3.0, tiny * 5, 2.0**-1000, 1.0], [2.0**200, 2.0**-900, tiny, -2.0**180], [2.0, 0.0, 0.0, 0.0]]
+              [3.0, tiny * 5, 2.0**-1000, 1.0], [2.0**200, 2.0**-900, tiny, -2.0**180], [2.0, 0.0, 0.0, 0.0],
+              [10273904 * 2.0**-87, (2**24 - 1) * 2.0**-76, 11863283 * 2.0**-63, 4095 * 2.0**-39]]
     with np.errstate(over="ignore"):  # float32: the float64 bounds' rows overflow, dropped below
         q = np.concatenate([q, spread]).astype(dtype)
     if single:

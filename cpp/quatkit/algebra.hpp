@@ -65,13 +65,17 @@ template <class T> inline T magnitude(quat<T> q) {
 }
 
 // The norms of the unscaled fast paths of inverse and magnitude: 2^-500 <= N(q) <= 2^498
-// (float 2^-60, 2^58) puts q's largest component in [2^-251, 2^249] ([2^-31, 2^29]), within
-// moderate_size's reach but for the lowest binade. There q's sum of
-// squares has the bits of its scaled one times the scale's square: the scaling is exact
-// on every square that counts, and a square that underflows on one side and not the
-// other is below half an ulp of every sum it enters (at most 2^-1022 beside a largest
-// square of 2^-502 or more; float 2^-126 beside 2^-62).
-template <class T> inline constexpr T smallest_fast_norm = std::is_same_v<T, float> ? T(0x1p-60) : T(0x1p-500);
+// (float 2^-48, 2^58) puts q's largest component in [2^-251, 2^249] ([2^-25, 2^29]), within
+// moderate_size's reach but for the lowest binade. There q's sum of squares has the bits
+// of its scaled one times the scale's square: the scaling is exact on every square that
+// does not underflow, and the sum of the squares as rounded equals the sum of the exact
+// squares, on either side. A square that underflows is off by at most half the smallest
+// subnormal (2^-1075, float 2^-150); an addition passes a difference on only where a
+// rounding boundary of its sum lies within it, which needs the operand that differs within
+// a factor of about 2^54 (float 2^25) of the sum, so after the three additions a
+// difference is left only in a sum below about 2^-860 (float 2^-50). The scaled side's sum
+// is at least 1.
+template <class T> inline constexpr T smallest_fast_norm = std::is_same_v<T, float> ? T(0x1p-48) : T(0x1p-500);
 template <class T> inline constexpr T largest_fast_norm = std::is_same_v<T, float> ? T(0x1p58) : T(0x1p498);
 
 // The ufunc's kernel of inverse, with a fast path (loops/adapters.hpp) for N(q) within
