@@ -655,7 +655,7 @@ inline PyObject* make(PyObject* function, PyObject* ufunc, bool cores_only = fal
 // A choosing entry point for `function` (see above): `table` is a dict of exact str
 // option values to ufuncs, all of one number of inputs; `default_choice` one of its
 // keys or nullptr; `inputs_pass` and `check_bound` the inputs' condition (object) of
-// every choice, or nullptr. The caller checks the types; nullptr with a Python error
+// every choice (the direct path runs only a choice), or nullptr. The caller checks the types; nullptr with a Python error
 // set on failure.
 inline PyObject* make_choosing(PyObject* function, PyObject* table, PyObject* default_choice,
                                bool (*inputs_pass)(PyArrayObject* const*, double) = nullptr, double check_bound = 0) {
@@ -695,8 +695,6 @@ inline PyObject* make_choosing(PyObject* function, PyObject* table, PyObject* de
   auto* e = reinterpret_cast<object*>(made);
   e->choices = choices;
   e->default_choice = Py_XNewRef(default_choice);
-  e->inputs_pass = inputs_pass;
-  e->check_bound = check_bound;
   return made;
 }
 

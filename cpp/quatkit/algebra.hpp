@@ -78,19 +78,22 @@ template <class T> inline T magnitude(quat<T> q) {
 template <class T> inline constexpr T smallest_fast_norm = std::is_same_v<T, float> ? T(0x1p-48) : T(0x1p-500);
 template <class T> inline constexpr T largest_fast_norm = std::is_same_v<T, float> ? T(0x1p58) : T(0x1p498);
 
+// Whether N(q) is within the fast norms: a plain comparison, made only by the fast loop,
+// where NaN's flag costs at most a recheck of its block.
+template <class T> inline bool within_fast_norms(quat<T> q) {
+  const T n = norm_of(q);
+  return (n >= smallest_fast_norm<T>) & (n <= largest_fast_norm<T>);
+}
+
 // The ufunc's kernel of inverse, with a fast path (loops/adapters.hpp) for N(q) within
 // the fast norms: conjugate(q) × (1 / N(q)), unscaled. apply gives its bits there: for a
 // largest component of 2 or more it takes the same formula, and below 2 its scale s =
 // 2^-e is at least 1 and exact on every component, N(b) = s² N(q), s / N(b) rounds to
 // (1 / N(q)) / s, and b_i × (s / N(b)) is the real number q_i × (1 / N(q)) rounded once,
-// as here. The test is a plain comparison: only the fast loop makes it, where NaN's
-// flag costs at most a recheck of its block.
+// as here.
 template <class T> struct inverse_kernel {
   static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
-  static bool on_fast_path(quat<T> q) {
-    const T n = norm_of(q);
-    return (n >= smallest_fast_norm<T>) & (n <= largest_fast_norm<T>);
-  }
+  static bool on_fast_path(quat<T> q) { return within_fast_norms(q); }
   static quat<T> fast(quat<T> q) { return conjugate(q) * (T(1) / norm_of(q)); }
   static quat<T> apply(quat<T> q) { return inverse(q); }
 };
@@ -100,10 +103,7 @@ template <class T> struct inverse_kernel {
 // with s² an even power of two, which a correctly rounded square root takes out exactly.
 template <class T> struct magnitude_kernel {
   static constexpr bool any_width = true;
-  static bool on_fast_path(quat<T> q) {
-    const T n = norm_of(q);
-    return (n >= smallest_fast_norm<T>) & (n <= largest_fast_norm<T>);
-  }
+  static bool on_fast_path(quat<T> q) { return within_fast_norms(q); }
   static T fast(quat<T> q) { return std::sqrt(norm_of(q)); }
   static T apply(quat<T> q) { return magnitude(q); }
 };
