@@ -30,9 +30,11 @@
 // A bare call is then the inputs and that option, or the inputs alone where the option
 // has a default; an option that is a str among the table's keys chooses the entry point
 // whose direct path runs, and every other call, or one that path declines, goes to the
-// function. It may carry a condition on its inputs' values that the function checks with
-// an error of its own (inputs_pass, from_davenport's axes): the direct path declines a
-// call whose inputs fail it.
+// function.
+//
+// Either kind may carry a condition on its inputs' values that the function checks with
+// an error of its own (inputs_pass: from_davenport's axes, pose_from_matrix's last rows):
+// the direct path declines a call whose inputs fail it, and the function raises.
 #pragma once
 
 #include <Python.h>
@@ -79,9 +81,9 @@ struct object {
   PyObject* choices;
   PyObject* default_choice;
   // A condition on the inputs' values that the function checks with an error of its own
-  // (from_davenport's axes), tested on the direct path's arrays once they are of the
-  // loop's type: a bare call whose inputs fail it goes to the function. nullptr: none;
-  // `check_bound` is its parameter.
+  // (from_davenport's axes, pose_from_matrix's last rows), tested on the direct path's
+  // arrays once they are of the loop's type: a bare call whose inputs fail it goes to the
+  // function (the entry point is direct_only). nullptr: none; `check_bound` is its parameter.
   bool (*inputs_pass)(PyArrayObject* const* inputs, double bound);
   double check_bound;
 };
@@ -117,7 +119,11 @@ inline int precision_of(int type) {
 // numpy's descriptors of the builtin float types (one per process; references held for
 // good), indexed by precision: 0 float32, 1 float64. Set at import (descriptors()).
 inline PyArray_Descr* floats[2] = {nullptr, nullptr};
+// Whether the running numpy promotes by value (numpy 1: legacy casting) rather than by
+// NEP 50's rules (numpy 2), which this path follows. Set at import (descriptors()).
+inline bool value_based_casting = false;
 inline bool descriptors() {
+  value_based_casting = PyArray_GetNDArrayCFeatureVersion() < NPY_2_0_API_VERSION;
   floats[0] = PyArray_DescrFromType(NPY_FLOAT);
   floats[1] = PyArray_DescrFromType(NPY_DOUBLE);
   return floats[0] != nullptr && floats[1] != nullptr;
@@ -160,7 +166,10 @@ inline scalar_kind scalar_of(PyObject* a, double& slot) {
 // the cast numpy makes; false where numpy's cast would raise a flag or round an integer,
 // which the call leaves to numpy: a float32 signalling NaN widened to float64, a Python
 // float beyond float32's normal range (not 0, infinite or NaN), a Python int of more than
-// 24 bits into float32.
+// 24 bits into float32. Under value-based casting numpy 1 chooses the float32 loop for a
+// Python scalar beside float32 arrays only where its value's smallest type allows it: an
+// int in [-2^15, 2^16) and a float below 3.4e38 in magnitude (or infinite or NaN); any
+// other goes to numpy, whose float64 loop it selects.
 inline bool cast_scalar(scalar_kind kind, double& slot, int precision) {
   if (kind == scalar_kind::float32) {
     if (precision == 0) return true;  // its own bits
@@ -175,8 +184,9 @@ inline bool cast_scalar(scalar_kind kind, double& slot, int precision) {
   if (precision == 1) return true;  // float64 values as read
   const double m = std::fabs(slot);
   const bool fits = kind == scalar_kind::weak_int
-                        ? m <= 16777216.0
-                        : m == 0 || !std::isfinite(m) || (m >= double(FLT_MIN) && m <= double(FLT_MAX));
+                        ? (value_based_casting ? slot >= -32768.0 && slot < 65536.0 : m <= 16777216.0)
+                        : m == 0 || !std::isfinite(m) ||
+                              (m >= double(FLT_MIN) && (value_based_casting ? m < 3.4e38 : m <= double(FLT_MAX)));
   if (!fits) return false;
   const float f = static_cast<float>(slot);
   std::memcpy(&slot, &f, sizeof f);
@@ -254,6 +264,10 @@ inline PyObject* run(const object* e, PyObject* const* args) {
   int precision = -1;       // the loop: 0 float32, 1 float64
   bool float_typed = false;  // an input of a float type (array, list or numpy scalar) chose it
   bool any_weak = false;
+  // For numpy 1's value-based casting, which reads 0-d operands by their value:
+  bool double_zero_d = false;       // a numpy float64 scalar or 0-d float64 array
+  bool single_array = false;        // a float32 array (exact or converted)
+  bool float_dimensioned = false;   // an operand of a float type with one dimension or more
   for (int i = 0; i < nin; ++i) {
     PyObject* a = args[i];
     int p;
@@ -269,6 +283,11 @@ inline PyObject* run(const object* e, PyObject* const* args) {
         return nullptr;
       if (!PyArray_ISCARRAY_RO(arr)) return nullptr;
       in[i] = arr;
+      single_array = single_array || p == 0;
+      if (PyArray_NDIM(arr) == 0)
+        double_zero_d = double_zero_d || p == 1;
+      else
+        float_dimensioned = true;
     } else if (PyList_CheckExact(a) || PyTuple_CheckExact(a)) {
       bool any_float = false;
       PyObject* converted = flat_numbers(a, any_float);
@@ -286,6 +305,8 @@ inline PyObject* run(const object* e, PyObject* const* args) {
       p = precision_of(PyArray_TYPE(in[i]));
       if (p < 0 || !PyArray_ISNBO(PyArray_DESCR(in[i])->byteorder) || !PyArray_ISCARRAY_RO(in[i])) return nullptr;
       if (any_float) float_typed = true;
+      single_array = single_array || PyArray_TYPE(in[i]) == NPY_FLOAT;
+      float_dimensioned = float_dimensioned || any_float;  // a list or tuple has one dimension or more
       precision = precision < p ? p : precision;
       continue;
     } else {
@@ -297,6 +318,7 @@ inline PyObject* run(const object* e, PyObject* const* args) {
         continue;
       }
       p = kind[i] == scalar_kind::float64 ? 1 : 0;
+      double_zero_d = double_zero_d || p == 1;
     }
     if (in[i] == nullptr || PyArray_ISFLOAT(in[i])) float_typed = true;
     precision = precision < p ? p : precision;
@@ -304,6 +326,11 @@ inline PyObject* run(const object* e, PyObject* const* args) {
   // A weak scalar beside integer or bool operands alone makes numpy choose by the value's
   // kind (a Python float makes float64 of them): numpy's.
   if (any_weak && !float_typed) return nullptr;
+  // numpy 1's value-based casting reads a 0-d float64 operand beside float32 arrays by
+  // its value (the float32 loop unless it overflows float32), and a Python scalar by its
+  // type (a Python float as float64) where no operand with dimensions is of a float type:
+  // numpy's.
+  if (value_based_casting && ((double_zero_d && single_array) || (any_weak && !float_dimensioned))) return nullptr;
   const int loop = e->loops[precision];
   if (loop < 0) return nullptr;
   const int type = precision ? NPY_DOUBLE : NPY_FLOAT;
@@ -623,8 +650,10 @@ inline PyObject* type() {
 
 // An entry point for `function` that calls `ufunc` directly (see above; `cores_only`:
 // on bare cores alone, see object; `direct_only`: a call the direct path declines runs
-// the function); nullptr with a Python error set for anything but a ufunc.
-inline PyObject* make(PyObject* function, PyObject* ufunc, bool cores_only = false, bool direct_only = false) {
+// the function; `inputs_pass` and `check_bound`: the inputs' condition, see object, or
+// nullptr); nullptr with a Python error set for anything but a ufunc.
+inline PyObject* make(PyObject* function, PyObject* ufunc, bool cores_only = false, bool direct_only = false,
+                      bool (*inputs_pass)(PyArrayObject* const*, double) = nullptr, double check_bound = 0) {
   PyObject* nin = PyObject_GetAttrString(ufunc, "nin");
   if (nin == nullptr) return nullptr;
   const Py_ssize_t n = PyLong_AsSsize_t(nin);
@@ -646,8 +675,8 @@ inline PyObject* make(PyObject* function, PyObject* ufunc, bool cores_only = fal
   e->direct_only = cores_only || direct_only;
   e->choices = nullptr;
   e->default_choice = nullptr;
-  e->inputs_pass = nullptr;
-  e->check_bound = 0;
+  e->inputs_pass = inputs_pass;
+  e->check_bound = check_bound;
   PyObject_GC_Track(e);
   return reinterpret_cast<PyObject*>(e);
 }
@@ -665,15 +694,13 @@ inline PyObject* make_choosing(PyObject* function, PyObject* table, PyObject* de
   Py_ssize_t at = 0;
   PyObject *option, *ufunc;
   while (PyDict_Next(table, &at, &option, &ufunc)) {
-    PyObject* choice = make(function, ufunc, false, true);
+    PyObject* choice = make(function, ufunc, false, true, inputs_pass, check_bound);
     if (choice == nullptr || PyDict_SetItem(choices, option, choice) < 0) {
       Py_XDECREF(choice);
       Py_DECREF(choices);
       return nullptr;
     }
     Py_DECREF(choice);  // held by `choices`
-    reinterpret_cast<object*>(choice)->inputs_pass = inputs_pass;
-    reinterpret_cast<object*>(choice)->check_bound = check_bound;
     if (first == nullptr) first = choice;
     if (reinterpret_cast<object*>(choice)->nin != reinterpret_cast<object*>(first)->nin) {
       Py_DECREF(choices);

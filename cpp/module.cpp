@@ -67,6 +67,23 @@ bool davenport_axes_pass(PyArrayObject* const* inputs, double bound) {
   return true;
 }
 
+// Whether every matrix of input 0 (an array of the direct path: C-contiguous float32 or
+// float64, (..., 4, 4)) has the last row pose_from_matrix's façade requires, exactly
+// [0, 0, 0, 1] (-0 is 0; NaN fails). `bound` is unused.
+bool homogeneous_last_rows_pass(PyArrayObject* const* inputs, double) {
+  PyArrayObject* m = inputs[0];
+  const npy_intp matrices = PyArray_SIZE(m) / 16;
+  const auto exact = [matrices](const auto* data) {
+    for (npy_intp k = 0; k < matrices; ++k) {
+      const auto* row = data + 16 * k + 12;
+      if (!(row[0] == 0 && row[1] == 0 && row[2] == 0 && row[3] == 1)) return false;
+    }
+    return true;
+  };
+  return PyArray_TYPE(m) == NPY_FLOAT ? exact(static_cast<const float*>(PyArray_DATA(m)))
+                                      : exact(static_cast<const double*>(PyArray_DATA(m)));
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -118,20 +135,23 @@ PYBIND11_MODULE(_core, m) {
   m.add_object("entry_point", py::reinterpret_borrow<py::object>(entry_type));
   m.def(
       "entry_point_for",
-      [](py::object function, py::object ufunc, bool cores_only, bool direct_only) {
+      [](py::object function, py::object ufunc, bool cores_only, bool direct_only, bool homogeneous) {
         if (!PyObject_TypeCheck(ufunc.ptr(), &PyUFunc_Type))
           throw py::type_error("entry_point_for: `ufunc` must be a numpy ufunc");
         if (!PyCallable_Check(function.ptr())) throw py::type_error("entry_point_for: `function` must be callable");
-        PyObject* e = quatkit::entry::make(function.ptr(), ufunc.ptr(), cores_only, direct_only);
+        PyObject* e = quatkit::entry::make(function.ptr(), ufunc.ptr(), cores_only, direct_only || homogeneous,
+                                           homogeneous ? homogeneous_last_rows_pass : nullptr);
         if (e == nullptr) throw py::error_already_set();
         return py::reinterpret_steal<py::object>(e);
       },
       py::arg("function"), py::arg("ufunc"), py::kw_only(), py::arg("cores_only") = false,
-      py::arg("direct_only") = false,
+      py::arg("direct_only") = false, py::arg("homogeneous") = false,
       "`function` as a callable that hands a call of exactly ufunc.nin positional arguments and no keyword "
       "straight to `ufunc`, and every other call, or one the ufunc refuses (ValueError, TypeError), to `function` "
       "(entry.hpp). With `direct_only`, the ufunc runs only on the direct path, and a bare call it declines goes "
-      "to `function`; with `cores_only`, likewise, and only a call on inputs without loop dimensions is bare.");
+      "to `function`; with `cores_only`, likewise, and only a call on inputs without loop dimensions is bare. "
+      "With `homogeneous`, as with `direct_only`, and the path also declines a call whose first input holds a "
+      "matrix (..., 4, 4) with a last row other than exactly [0, 0, 0, 1] (the function raises its error).");
   m.def(
       "entry_point_choosing",
       [](py::object function, py::dict table, py::object default_choice, py::object axes_bound) {

@@ -115,6 +115,35 @@ def test_conjugate_negates_vector_part(dtype):
     np.testing.assert_array_equal(qk.conjugate(q), [-1.0, 2.0, -3.0, -4.0])
 
 
+@pytest.mark.parametrize("n", [1, 3, 100, 257, 600_000])
+def test_conjugate_flips_the_vector_signs_bit_for_bit_in_every_layout(n, dtype, rng):
+    # Packed calls up to 16 MiB of output run by rows, larger ones, strided and broadcast
+    # operands by columns: each is the sign-bit flip of x, y and z (NaN payloads,
+    # signalling NaNs, zeros and infinities included), with no flag raised.
+    bits = np.dtype(f"u{np.dtype(dtype).itemsize}")
+    q = rng.normal(size=(n, 4)).astype(dtype)
+    special = np.array([np.nan, -np.inf, -0.0, 0.0, np.finfo(dtype).smallest_subnormal], dtype)
+    q.reshape(-1)[: min(q.size, 40)] = np.resize(special, min(q.size, 40))
+    signalling = np.array(0x7FF0000000000123 if dtype == np.float64 else 0x7F800123, bits).view(dtype)
+    q[0, 1] = q[-1, 3] = signalling
+    sign = np.array([1, 1, 1, 0], bits) << (8 * bits.itemsize - 1)
+    expected = (q.view(bits) ^ sign).view(dtype)
+
+    def same(result, reference):
+        assert result.dtype == dtype
+        np.testing.assert_array_equal(result.view(bits), reference.view(bits))
+
+    with np.errstate(all="raise"):
+        same(qk.conjugate(q), expected)
+        same(qk.conjugate(np.asfortranarray(q)), expected)  # strided cores
+        same(qk.conjugate(np.repeat(q, 2, axis=0)[::2]), expected)  # strided elements
+        out = np.empty_like(q)
+        same(qk.conjugate(q[-1:], out=out), np.broadcast_to(expected[-1:], q.shape))  # a broadcast input
+        in_place = q.copy()
+        assert qk.conjugate(in_place, out=in_place) is in_place
+        same(in_place, expected)
+
+
 def test_norm_is_sum_of_squares_and_magnitude_its_root(dtype):
     q = np.array([1.0, 2.0, 2.0, 4.0], dtype=dtype)
     assert qk.norm(q) == 25.0  # not 5: the reference text's norm

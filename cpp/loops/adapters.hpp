@@ -26,6 +26,12 @@
 // That the compiled code is the plain arithmetic on both sides rests on the compiler (see
 // QUATKIT_ALONE_LOOP), so the tests check each marked kernel alone against a batch.
 //
+// A kernel may declare `componentwise = true`: one input and one output of the same
+// layout, each output scalar the same input scalar with its sign kept or changed (the
+// conjugate): exact, no flag. Its rows need no columns: on a packed input and output
+// below the streaming size they are computed where they lie, one row a vector (SLP
+// only: GCC's loop vectoriser makes shuffles of interleaved rows), with the same bits.
+//
 // A kernel may also be staged: `prepare(first input)` and `finish(prepared, rest...)`
 // with apply = finish(prepare(a), ...). When the first operand is broadcast (one
 // pose for a whole point cloud) the loop prepares it once per call, not per element.
@@ -91,14 +97,17 @@
 #define QUATKIT_CLONES target_clones("avx512f", "arch=x86-64-v3", "default")
 #endif
 #define QUATKIT_FAST_LOOP __attribute__((QUATKIT_CLONES, optimize("no-trapping-math"), flatten))
+#define QUATKIT_ROWS_LOOP __attribute__((QUATKIT_CLONES, optimize("no-tree-loop-vectorize"), flatten))
 #define QUATKIT_ALONE_LOOP __attribute__((QUATKIT_CLONES, optimize("no-trapping-math", "no-tree-slp-vectorize"), flatten))
 #define QUATKIT_EXACT_LOOP __attribute__((optimize("no-tree-vectorize")))
 #elif defined(__GNUC__) && !defined(__clang__)
 #define QUATKIT_FAST_LOOP __attribute__((optimize("no-trapping-math")))
+#define QUATKIT_ROWS_LOOP __attribute__((optimize("no-tree-loop-vectorize")))
 #define QUATKIT_ALONE_LOOP __attribute__((optimize("no-trapping-math", "no-tree-slp-vectorize")))
 #define QUATKIT_EXACT_LOOP __attribute__((optimize("no-tree-vectorize")))
 #else
 #define QUATKIT_FAST_LOOP
+#define QUATKIT_ROWS_LOOP
 #define QUATKIT_ALONE_LOOP
 #define QUATKIT_EXACT_LOOP
 #endif
@@ -131,6 +140,9 @@ template <class K> struct has_fast_path<K, std::void_t<decltype(&K::on_fast_path
 
 template <class K, class = void> struct any_width : std::false_type {};
 template <class K> struct any_width<K, std::void_t<decltype(K::any_width)>> : std::bool_constant<K::any_width> {};
+
+template <class K, class = void> struct componentwise : std::false_type {};
+template <class K> struct componentwise<K, std::void_t<decltype(K::componentwise)>> : std::bool_constant<K::componentwise> {};
 
 template <class K, class = void> struct is_staged : std::false_type {};
 template <class K> struct is_staged<K, std::void_t<decltype(&K::prepare), decltype(&K::finish)>> : std::true_type {};
@@ -195,11 +207,49 @@ template <class K> struct gufunc {
   // The ufunc inner loop: dims[0] elements; steps[0:nargs] are the outer strides,
   // steps[nargs:] the core strides of each operand in order.
   static void loop(char** args, const index_t* dims, const index_t* steps, void*) {
+    if constexpr (componentwise<K>::value)
+      if (by_rows(args, dims[0], steps)) return;
     const plan p(args, dims[0], steps);
     parallel_for(dims[0], block, [&p](index_t begin, index_t end) { p.run(begin, end); });
   }
 
  private:
+
+  // A componentwise kernel's call whose input and output are packed and not streamed:
+  // its rows computed in place (false, and nothing done, for any other call).
+  static bool by_rows(char** args, index_t n, const index_t* steps) {
+    using V = std::tuple_element_t<0, inputs>;
+    static_assert(nin == 1 && nout == 1 && std::is_same_v<V, std::tuple_element_t<0, outputs>>,
+                  "a componentwise kernel maps one value to one of its layout");
+    using E = element<V>;
+    const auto packed = [&](int a) {
+      return steps[a] == E::bytes && reinterpret_cast<std::uintptr_t>(args[a]) % sizeof(scalar) == 0 &&
+             E::core_packed(steps + nargs + a * E::core_ndim);
+    };
+    if (!packed(0) || !packed(1) || n * E::bytes > stream_threshold_bytes) return false;
+    auto* in = reinterpret_cast<scalar*>(args[0]);
+    auto* out = reinterpret_cast<scalar*>(args[1]);
+    const bool apart = out + n * E::size <= in || in + n * E::size <= out;
+    if (!apart && in != out) return false;  // a partial overlap: the plan's buffers
+    parallel_for(n, block, [in, out, apart](index_t begin, index_t end) {
+      apart ? rows_apart(in, out, begin, end) : rows_in_place(out, begin, end);
+    });
+    return true;
+  }
+  // Rows [begin, end) of a componentwise kernel, between operands that share no memory
+  // (so the compiler may interleave rows), and in place (out= the input: each row read
+  // whole before it is written).
+  QUATKIT_ROWS_LOOP static void rows_apart(const scalar* __restrict in, scalar* __restrict out, index_t begin,
+                                           index_t end) {
+    using L = layout<std::tuple_element_t<0, inputs>>;
+    constexpr int size = element<std::tuple_element_t<0, inputs>>::size;
+    for (index_t k = begin; k < end; ++k) L::store(out + k * size, K::apply(L::load(in + k * size)));
+  }
+  QUATKIT_ROWS_LOOP static void rows_in_place(scalar* q, index_t begin, index_t end) {
+    using L = layout<std::tuple_element_t<0, inputs>>;
+    constexpr int size = element<std::tuple_element_t<0, inputs>>::size;
+    for (index_t k = begin; k < end; ++k) L::store(q + k * size, K::apply(L::load(q + k * size)));
+  }
 
   template <class Tuple, std::size_t... I> static std::string join(std::index_sequence<I...>) {
     std::string s;

@@ -21,6 +21,12 @@ template <class T> inline quat<T> multiply(quat<T> p, quat<T> q) { return p * q;
 
 // [−v, w]
 template <class T> inline quat<T> conjugate(quat<T> q) { return make_quat(-q.x, -q.y, -q.z, q.w); }
+// Three sign flips: exact, no flag, on a row as on columns (loops/adapters.hpp).
+template <class T> struct conjugate_kernel {
+  static constexpr bool any_width = true;
+  static constexpr bool componentwise = true;
+  static quat<T> apply(quat<T> q) { return conjugate(q); }
+};
 
 // The largest component's magnitude bits of a vector or quaternion far enough inside
 // the normal range (2^-250 .. 2^250 in double, 2^-30 .. 2^30 in float) that its length

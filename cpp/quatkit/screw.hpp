@@ -121,20 +121,88 @@ template <class T> inline pose<T> pose_power(quat<T> q, vec3<T> t, T n) {
   return {select(poisoned, nan_quat<T>(), rq), select(poisoned, nan_vec3<T>(), rt)};
 }
 
-// Screw linear interpolation (Kavan et al. 2006): pose 1 times the s-th power of the
-// motion from pose 1 to pose 2, compose_poses((q̂₁, t₁), pose_power(invert_pose(q̂₁, t₁) ∘
-// (±q̂₂, t₂), s)), q̂ = unit_rotation(q) and q̂₂ flipped to q̂₁'s hemisphere (q̂₁ · q̂₂ >= 0):
-// the relative rotation then has w >= 0, its log the shorter arc. Constant speed along
-// the screw; s = 0 gives (q̂₁, t₁) exactly, and the result stays in q̂₁'s hemisphere
-// (q̂₁ ⊗ a rotation of w >= 0) rather than being made w >= 0.
-template <class T> inline pose<T> sclerp(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) {
-  const quat<T> p = unit_rotation(q1), r = unit_rotation(q2);
-  const quat<T> near = select(less(dot(p, r), T(0)), -r, r);
+// The SE(3) exponential for |ω| <= π (a logarithm's rotation vector times s in [0, 1]),
+// with no vector math call. With h = θ/2 <= π/2 and S = sin h / h, C = cos h as series
+// in h² = |ω|²/4 (sinc_of_square, cos_of_square: the quarter-turn reach), the rotation is
+// [½ S ω, C] (from_rotvec_kernel's series) and the coefficients of V are
+//   sin θ / θ = S C,   a = (1 − cos θ)/θ² = ½ S²,   b = (θ − sin θ)/θ³ = (1 − S C)/θ²
+// (sin θ = 2h S C), b as screw_translation_weight's series below θ = 1 and this closed
+// form above, where it cancels as screw_translation_weight's does. No square root, one
+// division. |ω|² leaves out the squares that kept_in_square drops (they would underflow;
+// beside the kept ones they are below the rounding, and alone the series round to their
+// first terms anyway).
+template <class T> inline pose<T> pose_exp_within_half_turn(vec3<T> w, vec3<T> rho) {
+  constexpr int terms = std::is_same_v<T, float> ? 5 : 8;
+  const T theta2 = kept_square(w);
+  const T h2 = zero_below_rounding(T(0.25) * theta2);
+  const T sinc_half = sinc_of_square(h2), cos_half = cos_of_square(h2);
+  const T sinc_full = sinc_half * cos_half, a = T(0.5) * sinc_half * sinc_half;
+  const bool small = magnitude_below(theta2, T(1));
+  const T series = series::alternating<T, 3, terms>(zero_below_rounding(zero_unless(small, theta2)));
+  // (patched, not a select of the divisor: the compiler would divide by θ² = 0 there)
+  const T b = select(small, series, (T(1) - sinc_full) / patched(theta2));
+  return {nonnegative_w(make_quat(w * (T(0.5) * sinc_half), cos_half)),
+          sinc_full * rho + a * glm::cross(w, rho) + (b * glm::dot(w, rho)) * w};
+}
+
+// The motion from pose 1 to pose 2 on the shorter arc, invert_pose(p, t₁) ∘ (±q̂₂, t₂) for
+// p = q̂₁, q̂ = unit_rotation(q), and q̂₂ flipped to p's hemisphere (p · q̂₂ >= 0): the
+// relative rotation then has w >= 0, its log the shorter arc.
+template <class T> inline pose<T> relative_motion(quat<T> p, vec3<T> t1, quat<T> q2, vec3<T> t2) {
+  const quat<T> r = unit_rotation(q2);
   const auto [qi, ti] = invert_pose(p, t1);
-  const auto [qm, tm] = compose_poses(qi, ti, near, t2);
+  return compose_poses(qi, ti, select(less(dot(p, r), T(0)), -r, r), t2);
+}
+
+// Screw linear interpolation (Kavan et al. 2006): pose 1 times the s-th power of the
+// motion from pose 1 to pose 2, compose_poses((q̂₁, t₁), pose_power(relative_motion(q̂₁, ...), s)).
+// Constant speed along the screw; s = 0 gives (q̂₁, t₁) exactly, and the result stays in
+// q̂₁'s hemisphere (q̂₁ ⊗ a rotation of w >= 0) rather than being made w >= 0.
+template <class T> inline pose<T> sclerp(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) {
+  const quat<T> p = unit_rotation(q1);
+  const auto [qm, tm] = relative_motion(p, t1, q2, t2);
   const auto [qs, ts] = pose_power(qm, tm, s);
   return compose_poses(p, t1, qs, ts);
 }
+
+// Every component of t below 2^500 (float 2^60) in magnitude, zero included, on the bits
+// (no flag; NaN and infinity fail): the translations of sclerp's fast path, whose
+// differences, rotations and products by the screw coefficients (each at most a few
+// units) stay finite.
+template <class T> inline bool modest_translation(vec3<T> t) {
+  return max_abs_bits(t) < magnitude_bits(T(std::is_same_v<T, float> ? 0x1p60f : 0x1p500));
+}
+
+// The ufunc's kernel of sclerp, with a fast path (loops/adapters.hpp) for what nearly
+// every call holds: s in [+0, 1], rotations of moderate size (moderate_size: NaN and
+// zero fail) and modest translations. The relative motion's log has |ω| <= π, so its
+// s-th multiple is within pose_exp_within_half_turn's reach: no vector math call, no
+// NaN to carry and none of pose_power's exact cases to select (s = 0 gives the identity
+// there too, s = 1 the relative motion to rounding). apply takes that formula there (on
+// the identity pose and s = 0 elsewhere, so that it raises no flag) and sclerp elsewhere.
+template <class T> struct sclerp_kernel {
+  static constexpr bool any_width = true;  // no vector math call (loops/adapters.hpp)
+  static bool on_fast_path(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) {
+    return moderate_size<T>(max_abs_bits(q1)) & moderate_size<T>(max_abs_bits(q2)) & modest_translation(t1) &
+           modest_translation(t2) & in_unit_interval(s);
+  }
+  static pose<T> fast(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) {
+    const quat<T> p = unit_rotation(q1);
+    const auto [qm, tm] = relative_motion(p, t1, q2, t2);
+    const twist<T> xi = pose_log(qm, tm);
+    const auto [qs, ts] = pose_exp_within_half_turn(xi.rotation * s, xi.translation * s);
+    return compose_poses(p, t1, qs, ts);
+  }
+  static pose<T> apply(quat<T> q1, vec3<T> t1, quat<T> q2, vec3<T> t2, T s) {
+    const bool on = on_fast_path(q1, t1, q2, t2, s);
+    const quat<T> one = identity_quat<T>();
+    const vec3<T> none(T(0));
+    const auto [q_fast, t_fast] =
+        fast(select(on, q1, one), select(on, t1, none), select(on, q2, one), select(on, t2, none), zero_unless(on, s));
+    const auto [q_full, t_full] = sclerp(q1, t1, q2, t2, s);
+    return {select(on, q_fast, q_full), select(on, t_fast, t_full)};
+  }
+};
 
 // The robotics interpolation of poses: slerp of the rotations (the shorter arc, unit
 // result) and the translation moved linearly, t₁ (1 − s) + t₂ s (exact at s = 0 and 1).

@@ -9,7 +9,7 @@ void add_algebra_rows(table_t& rows) {
   rows.insert(rows.end(), {
       // algebra.hpp
       QK_ANY_WIDTH_ROW(multiply, "p, q", "Hamilton product p ⊗ q of quaternions [x, y, z, w] (q applied first)."),
-      QK_ANY_WIDTH_ROW(conjugate, "q", "Conjugate [-v, w] of quaternions [x, y, z, w]."),
+      QK_KERNEL_ROW(conjugate, "q", "Conjugate [-v, w] of quaternions [x, y, z, w]."),
       QK_KERNEL_ROW(inverse, "q", "Inverse conjugate(q) / norm(q) of quaternions [x, y, z, w]."),
       QK_ANY_WIDTH_ROW(norm, "q", "Norm x² + y² + z² + w² (sum of squares) of quaternions."),
       QK_KERNEL_ROW(magnitude, "q", "Magnitude sqrt(norm(q)) of quaternions, without overflow."),

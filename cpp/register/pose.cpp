@@ -21,10 +21,10 @@ void add_pose_rows(table_t& rows) {
       QK_ROW(pose_exp, "xi", "Poses (w >= 0) of exponential coordinates [rotation vector, V⁻¹ t] (6)."),
       QK_ROW(pose_log, "q, t", "Exponential coordinates [ω, ρ] (6) of poses, |ω| <= π."),
       QK_ROW(pose_power, "q, t, n", "Powers exp(n log(q, t)) of poses; n = 0, 1, -1 exact."),
-      QK_ROW(sclerp, "q1, t1, q2, t2, s", "Screw linear interpolation between poses on the shorter arc."),
+      QK_KERNEL_ROW(sclerp, "q1, t1, q2, t2, s", "Screw linear interpolation between poses on the shorter arc."),
       QK_POSE_TRACK_ROW(sclerp, "times, q_keys, t_keys, t", "Sclerp keyframe track of poses (consistent keys) at t."),
-      QK_POSE_KERNEL_TRACK_ROW(slerp_and_lerp, "times, q_keys, t_keys, t",
-                               "Keyframe track of poses, rotations slerped and translations lerped, at t."),
+      QK_POSE_TRACK_ROW(slerp_and_lerp, "times, q_keys, t_keys, t",
+                        "Keyframe track of poses, rotations slerped and translations lerped, at t."),
       // pose_mean.hpp
       QK_SEQUENCE_ROW(mean_pose, "q, t, weights", "Mean of n poses: the chordal L2 mean rotation, the weighted mean translation."),
   });

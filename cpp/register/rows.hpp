@@ -104,11 +104,8 @@ ufunc_row pose_track_row(const char* name, const char* arguments, const char* do
   return row_of<pose_track_gufunc<SegmentF>, pose_track_gufunc<SegmentD>>(name, arguments, doc);
 }
 
-// A segment function template quatkit::segment<T>, or a kernel type quatkit::segment_kernel<T>.
-#define QK_POSE_TRACK_ROW(segment, arguments, doc)                                            \
-  pose_track_row<quatkit::loops::function_kernel<&quatkit::segment<float>>,                   \
-                 quatkit::loops::function_kernel<&quatkit::segment<double>>>("track_" #segment, arguments, doc)
-#define QK_POSE_KERNEL_TRACK_ROW(segment, arguments, doc) \
+// The segment's kernel type quatkit::segment_kernel<T>.
+#define QK_POSE_TRACK_ROW(segment, arguments, doc) \
   pose_track_row<quatkit::segment##_kernel<float>, quatkit::segment##_kernel<double>>("track_" #segment, arguments, doc)
 
 // A row for a kernel function template quatkit::name<T>; any_width (loops/adapters.hpp):

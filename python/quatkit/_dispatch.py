@@ -88,7 +88,7 @@ _Function = TypeVar("_Function", bound=Callable[..., Any])
 
 
 def raw_first(
-    ufunc: np.ufunc, *, cores_only: bool = False, direct_only: bool = False
+    ufunc: np.ufunc, *, cores_only: bool = False, direct_only: bool = False, homogeneous: bool = False
 ) -> Callable[[_Function], _Function]:
     """Decorator: the façade function as an entry point that calls ``ufunc`` itself.
 
@@ -109,10 +109,17 @@ def raw_first(
     dimensions alone (``make_continuous``, whose sequence axis is the first): a bare
     call on such inputs that the fast path takes runs there, every other call runs the
     function.
+
+    ``homogeneous``: as ``direct_only``, for a function whose input is homogeneous
+    matrices it checks with an error of its own (``pose_from_matrix``): the fast path
+    also declines a call with a last row other than exactly ``[0, 0, 0, 1]``, and the
+    function raises.
     """
 
     def decorate(function: _Function) -> _Function:
-        return _core.entry_point_for(function, ufunc, cores_only=cores_only, direct_only=direct_only)
+        return _core.entry_point_for(
+            function, ufunc, cores_only=cores_only, direct_only=direct_only, homogeneous=homogeneous
+        )
 
     return decorate
 

@@ -234,6 +234,7 @@ def pose_to_matrix(q: ArrayLike, t: ArrayLike, **kwargs: Unpack[UFuncKeywords]) 
 def pose_from_matrix(m: NDArray[FloatT], **kwargs: Unpack[KeepDtype]) -> tuple[NDArray[FloatT], NDArray[FloatT]]: ...
 @overload
 def pose_from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]: ...
+@raw_first(_core.pose_from_matrix, homogeneous=True)
 def pose_from_matrix(m: ArrayLike, **kwargs: Unpack[UFuncKeywords]) -> tuple[FloatArray, FloatArray]:
     """Poses ``(q, t)`` of homogeneous matrices ``[R t; 0 1]``, ``q`` unit with ``w >= 0``.
 

@@ -204,6 +204,9 @@ SCALARS = [
     (1.1754943508222875e-38, True, True),  # float32's smallest normal
     (1, True, True),
     (-3, True, True),
+    (65535, True, True),
+    (65536, True, True),
+    (-32769, True, True),
     (2**24, True, True),
     (2**24 + 1, False, True),  # not a float32
     (2**53, False, True),
@@ -218,14 +221,27 @@ SCALARS = [
 ]
 
 
+#: Python scalars that numpy 1's value-based casting gives the float64 loop beside float32
+#: arrays (a value beyond float32's smallest type: an int outside [-2^15, 2^16), a float
+#: of 3.4e38 or more), where NEP 50 casts them to float32: on numpy 1 numpy takes them.
+FLOAT64_BY_VALUE = {3.4e38, 65536, -32769, 2**24}
+
+
 @pytest.mark.parametrize("scalar, with_float32, with_float64", SCALARS, ids=[repr(s[0]) for s in SCALARS])
 def test_scalars_give_the_ufuncs_result(scalar, with_float32, with_float64, rng):
+    if np.lib.NumpyVersion(np.__version__) < "2.0.0" and type(scalar) in (int, float) and scalar in FLOAT64_BY_VALUE:
+        with_float32 = False
     q, p = sample_args(rng, "multiply", (3,))
     for dtype, taken in ((np.float32, with_float32), (np.float64, with_float64)):
         for name, args in (("slerp", (q.astype(dtype), p.astype(dtype), scalar)),
                            ("power", (q.astype(dtype), scalar)),
                            ("nlerp", (q[0].astype(dtype), p[0].astype(dtype), scalar))):
             f, ufunc = getattr(qk, name), getattr(_core, name)
+            if np.lib.NumpyVersion(np.__version__) < "2.0.0" and scalar == 2**80:  # numpy 1: an object, refused
+                assert not taken and _core.direct_call(f, *args) is None
+                pytest.raises(TypeError, ufunc, *args)
+                pytest.raises(TypeError, f, *args)
+                continue
             direct = taken_and_agreeing(f, ufunc, args)
             # Where it takes the scalar, the call still goes to numpy when flags come up.
             assert direct == taken or (taken and raises_flags(ufunc, args)), (name, dtype)
@@ -241,8 +257,34 @@ def test_a_scalar_where_a_core_is_expected_or_of_no_loop_goes_to_numpy(rng):
         assert _core.direct_call(qk.multiply, q, scalar) is None
         assert _core.direct_call(qk.power, scalar, 0.5) is None
     assert _core.direct_call(qk.power, q, np.longdouble(0.5)) is None
+    if np.lib.NumpyVersion(np.__version__) < "2.0.0":  # by value: the float64 loop
+        same(qk.power(q, np.longdouble(0.5)), _core.power(q, np.longdouble(0.5)))
+        return
     with pytest.raises(TypeError, match="power"):
         qk.power(q, np.longdouble(0.5))
+
+
+def test_a_float64_scalar_beside_float32_operands_is_numpys(rng):
+    # numpy 2 (NEP 50) makes a float64 call of a float32 list or array and a numpy
+    # float64 scalar; numpy 1 (value-based casting) a float32 one unless the value
+    # overflows float32. Either way the call has numpy's dtype and bits.
+    q32 = sample_args(rng, "multiply", (2,))[0].astype(np.float32)
+    for q in (FLOAT32_ONES, [FLOAT32_ONES, FLOAT32_ONES], q32, q32[0]):
+        for t in (np.float64(0.5), np.float64(1e300), np.float64("nan"), np.array(0.5)):
+            with np.errstate(all="ignore"):
+                same(qk.power(q, t), _core.power(q, t))
+                same(qk.slerp(q, q32, t), _core.slerp(q, q32, t))
+                same(qk.slerp(q, FLOAT32_ONES, t), _core.slerp(q, FLOAT32_ONES, t))
+    # A Python scalar beside a float32 0-d operand and bool or int lists: numpy 1 reads
+    # the Python scalar by type (float64 for 0.5, int64 for 1).
+    flags = [False, False, False, True]
+    for t in (np.float32(0.5), np.array(0.5, np.float32)):
+        for spins in (1, 0.5):
+            same(qk.slerp(flags, flags, t, spins=spins), _core.slerp_spins(flags, flags, t, spins))
+    if np.lib.NumpyVersion(np.__version__) < "2.0.0":
+        assert _core.direct_call(qk.power, FLOAT32_ONES, np.float64(0.5)) is None
+    else:
+        assert _core.direct_call(qk.power, FLOAT32_ONES, np.float64(0.5)).dtype == np.float64
 
 
 def test_weak_scalars_beside_integer_lists_alone_go_to_numpy():
@@ -458,8 +500,8 @@ def test_from_euler_alone_has_its_bits_in_a_batch(seq, dtype, rng):
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 def test_pose_from_matrix_alone_has_its_bits_in_a_batch(dtype, rng):
-    """pose_from_matrix (its façade checks the last row, so it is not among the entry
-    points above): a pose alone, a short block, has the bits it has in a batch."""
+    """pose_from_matrix, on rotation blocks and others: a pose alone, a short block,
+    has the bits it has in a batch."""
     q, t = rng.normal(size=(40, 4)), rng.normal(size=(40, 3))
     m = qk.pose_to_matrix(q, t).astype(dtype)
     m[::5, :3, :3] *= 3.0  # off the fast path: not rotations
@@ -661,7 +703,7 @@ def test_memory_stays_flat_over_many_calls(rng):
 
 
 # Façade functions with checks of their own, which then run their ufunc through
-# _dispatch.call (the Davenport pair's entry points run the function on a keyword):
+# _dispatch.call (their entry points run the function on a keyword):
 # (function, its ufunc, arguments of one small call).
 _AXES = np.array([[2.0, 0, 0], [0, 1, 0], [1, 0, 1]])
 _POSE = np.eye(4)
@@ -687,7 +729,7 @@ def test_a_facades_own_ufunc_call_takes_the_direct_path(case, dtype):
     with np.errstate(all="ignore"):
         expected = ufunc(*args)
     same(function(*args), expected)
-    direct = _core.direct_call(_dispatch._DIRECT_FIRST[ufunc], *args)
+    direct = _core.direct_call(_dispatch._DIRECT_FIRST.get(ufunc) or _dispatch._direct_first(ufunc), *args)
     assert direct is not None, "the direct path declined"
     same(direct, expected)
     # with a keyword (out=) the call is the ufunc's own

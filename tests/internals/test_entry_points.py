@@ -40,19 +40,21 @@ def arguments(name, rng, n=5, dtype=np.float64):
         core = tuple(n if d.isalpha() else int(d) for d in dims)
         lead = () if any(d.isalpha() for d in dims) else (n,)
         args.append(rng.uniform(-1, 1, lead + core).astype(dtype))
+    if name == "pose_from_matrix":  # homogeneous matrices, the last row checked
+        args[0][..., 3, :] = [0, 0, 0, 1]
     return args
 
 
 def test_every_thin_function_is_an_entry_point():
-    # The 44 functions that, given their inputs alone, are one ufunc call, and
-    # make_continuous, which is one on a single sequence; and the four whose option, after
-    # the inputs, picks the ufunc (the Euler and Davenport pairs).
-    assert len(ENTRY_POINTS) == 45
+    # The 44 functions that, given their inputs alone, are one ufunc call, make_continuous,
+    # which is one on a single sequence, and pose_from_matrix, one on valid last rows; and
+    # the four whose option, after the inputs, picks the ufunc (the Euler and Davenport pairs).
+    assert len(ENTRY_POINTS) == 46
     for name in ("rotate", "transform", "multiply", "to_rotvec", "slerp", "squad", "from_two_vectors", "integrate",
-                 "angular_velocity", "pose_power", "sclerp"):
+                 "angular_velocity", "pose_power", "sclerp", "pose_from_matrix"):
         assert name in ENTRY_POINTS
     assert CHOOSING == ["from_davenport", "from_euler", "to_davenport", "to_euler"]
-    for name in ("interpolate", "mean", "identity", "pose_from_matrix", "integrate_path"):
+    for name in ("interpolate", "mean", "identity", "integrate_path"):
         assert type(getattr(qk, name)) is types.FunctionType
 
 
@@ -246,6 +248,31 @@ def test_a_davenport_bare_call_takes_the_direct_path_where_its_axes_pass(name, d
         assert name in python_calls_during(lambda: pytest.raises(ValueError, f, args, bad))
         with pytest.raises(ValueError, match=f"{name}: `axes` must"):
             f(args, bad)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_pose_from_matrix_takes_the_direct_path_where_its_last_rows_pass(dtype, rng):
+    # The direct path checks every last row as the function does (exactly [0, 0, 0, 1],
+    # -0 as 0): valid matrices run there with the ufunc's bits; any other last row, in
+    # any matrix, NaN included, is left to the function, which raises its error.
+    f = qk.pose_from_matrix
+    m = qk.pose_to_matrix(qk.normalize(rng.normal(size=(3, 4))), rng.normal(size=(3, 3))).astype(dtype)
+    m[1, 3, :3] = -0.0
+    expected = _core.pose_from_matrix(m)
+    for args in ((m,), (m[0],), (m.tolist(),)):
+        for result in (f(*args), _core.direct_call(f, *args)):
+            assert all(r.dtype == (dtype if isinstance(args[0], np.ndarray) else np.float64) for r in result)
+        np.testing.assert_array_equal(_core.direct_call(f, *args)[0], _core.pose_from_matrix(*args)[0])
+    np.testing.assert_array_equal(f(m)[1], expected[1])
+    assert "pose_from_matrix" not in python_calls_during(lambda: f(m))
+    for column, value in ((0, 1e-30), (2, np.nan), (3, 1 + 2**-20), (3, -1.0)):
+        bad = m.copy()
+        bad[2, 3, column] = value
+        for args in ((bad,), (bad[2],)):
+            assert _core.direct_call(f, *args) is None
+            assert "pose_from_matrix" in python_calls_during(lambda: pytest.raises(ValueError, f, *args))
+            with pytest.raises(ValueError, match="pose_from_matrix: the last row of `m` must be exactly"):
+                f(*args)
 
 
 def test_a_chosen_bare_call_runs_no_python_and_others_run_the_function(rng):

@@ -5,7 +5,8 @@ and to_rotvec and to_axis_angle (quaternions of moderate size: no rescaling), sl
 (t in [0, 1] and quaternions of moderate size: no vector math call), squad (the same,
 with keys and controls on one hemisphere), nlerp (t in [0, 1] and moderate size: one
 normalization), power (rotations and |t| <= 1: no vector math call), exp and log
-(moderate sizes: no vector math call) and from_euler (angles within a half turn: series)
+(moderate sizes: no vector math call), from_euler (angles within a half turn: series) and
+sclerp (s in [0, 1], rotations of moderate size, translations below 2^500: no vector math call)
 decide for 16 elements at once (a short float64 call for 8): all of them on the fast
 path, or the full kernel for the group, which gives the fast formula's bits wherever
 that holds. An element's result must
@@ -21,7 +22,7 @@ import pytest
 
 import quatkit as qk
 import reference as ref
-from conftest import quats, unit_quats, unit_vectors
+from conftest import quats, sign_aligned, unit_quats, unit_vectors
 
 # The rare elements include infinities, NaN and zeros on purpose: numpy's warnings for them are expected.
 pytestmark = pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning")
@@ -488,3 +489,80 @@ def test_nlerp_on_the_fast_path_matches_the_normalized_lerp(dtype, rng):
         got = qk.nlerp(*args)
     expected = nlerp_reference(*(a.astype(np.float64) for a in args))
     np.testing.assert_allclose(got, expected, rtol=0, atol=4 * np.finfo(dtype).eps)
+
+
+def rare_translations(dtype):
+    """16 scales that take a translation off sclerp's fast path (huge, infinite, NaN) or keep
+    it there (zero, tiny, the largest on the path), the others 1."""
+    tiny, _ = tiny_and_huge(dtype)
+    past, last = (2.0**501, 2.0**499) if dtype == np.float64 else (2.0**61, 2.0**59)
+    return np.array([past, np.inf, np.nan, 0, tiny, last, 1, 1] * 2)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_sclerp_element_does_not_depend_on_its_group(dtype, rng):
+    # off the fast path by s (outside [+0, 1], NaN), by the scale of a rotation (tiny, huge,
+    # zero, infinite) or by a translation past 2^500 (float 2^60) or not finite
+    q1, q2 = quats(rng, 512), quats(rng, 512)
+    t1, t2 = 3 * rng.standard_normal((512, 3)), 3 * rng.standard_normal((512, 3))
+    s = rng.uniform(0, 1, 512)
+    rare_s, rare_scale = rare_interpolation_inputs(dtype)
+    places = rng.choice(512, 48, replace=False)
+    s[places[:16]] = rare_s
+    q2[places[16:32]] *= rare_scale[:, None]
+    t1[places[32:], rng.integers(0, 3, 16)] *= rare_translations(dtype)
+    args = [a.astype(dtype) for a in (q1, t1, q2, t2, s)]
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore", under="ignore"):
+        assert_same_bits(qk.sclerp(*args), each_alone(qk.sclerp, *args))
+
+
+def screw_pairs(rng, n):
+    """n pairs of poses whose relative rotations span equal to half a turn apart (quaternion
+    arcs up to π/2, crowded at both ends), with norms off 1 and translations of size ~3,
+    and s in [0, 1]: a third of them with s θ within 10⁻⁶ of 1 (θ = 2 × the arc), where
+    the power's b switches from its series to its closed form."""
+    k = n // 3
+    arc = np.concatenate([rng.uniform(0, np.pi / 2, n - 2 * k), 10.0 ** rng.uniform(-9, -1, k // 2),
+                          np.pi / 2 - 10.0 ** rng.uniform(-7, -1, k - k // 2), rng.uniform(0.6, 1.5, k)])
+    q1 = unit_quats(rng, n)
+    q2 = turned_by(rng, q1, arc) * np.where(rng.uniform(size=(n, 1)) < 0.5, -1, 1)
+    s = np.concatenate([rng.uniform(0, 1, n - k), (1 + rng.uniform(-1e-6, 1e-6, k)) / (2 * arc[n - k :])])
+    norms = rng.uniform(0.5, 2, (2, n, 1))
+    return q1 * norms[0], 3 * rng.standard_normal((n, 3)), q2 * norms[1], 3 * rng.standard_normal((n, 3)), s
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_sclerp_on_the_fast_path_matches_the_reference(dtype, rng):
+    args = [a.astype(dtype) for a in screw_pairs(rng, 1500)]
+    with np.errstate(all="raise"):
+        got_q, got_t = qk.sclerp(*args)
+    expected_q, expected_t = ref.sclerp(*(a.astype(np.float64) for a in args))
+    eps = np.finfo(dtype).eps
+    # float64's reference carries the cancellation of its b = (θ − sin θ)/θ³ above θ = 0.01
+    ulps = (16, 64) if dtype == np.float64 else (8, 16)
+    sizes = np.linalg.norm(args[1], axis=-1) + np.linalg.norm(args[3], axis=-1)
+    np.testing.assert_allclose(got_q, expected_q, rtol=0, atol=ulps[0] * eps)
+    assert np.all(np.abs(got_t - expected_t) <= ulps[1] * eps * sizes[:, None])
+    assert np.all(np.sum(got_q * args[0], axis=-1) > 0)  # q1's hemisphere
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda d: np.dtype(d).name)
+def test_sclerp_on_and_off_the_fast_path_agree_at_its_bounds(dtype, rng):
+    # s = 1 and +0 (on the path) against the next s past 1 and −0 (off it), and
+    # translations either side of 2^500 (float 2^60)
+    q1, t1, q2, t2, _ = (a.astype(dtype) for a in screw_pairs(rng, 300))
+    eps = np.finfo(dtype).eps
+    sizes = (np.linalg.norm(t1, axis=-1) + np.linalg.norm(t2, axis=-1))[:, None]
+    for on, off in [(1, np.nextafter(dtype(1), dtype(2))), (0.0, -0.0)]:
+        on_q, on_t = qk.sclerp(q1, t1, q2, t2, dtype(on))
+        off_q, off_t = qk.sclerp(q1, t1, q2, t2, dtype(off))
+        # up to sign: at s = 1 next to a half turn, the sign of the power's w is rounding's
+        np.testing.assert_allclose(sign_aligned(on_q, off_q), off_q, rtol=0, atol=8 * eps)
+        assert np.all(np.abs(on_t - off_t) <= 32 * eps * sizes)
+    s = rng.uniform(0, 1, 300).astype(dtype)
+    bound = 2.0**500 if dtype == np.float64 else 2.0**60
+    on_q, on_t = qk.sclerp(q1, t1, q2, t2 * dtype(bound / 64), s)  # components below 2^-2 bound
+    off_q, off_t = qk.sclerp(q1, t1, q2, t2 * dtype(bound * 2), s)
+    np.testing.assert_allclose(on_q, off_q, rtol=0, atol=8 * eps)
+    scaled, off_t = on_t.astype(np.float64) * 128, off_t.astype(np.float64)
+    assert np.all(np.abs(scaled - off_t) <= 32 * eps * np.linalg.norm(off_t, axis=-1, keepdims=True))
