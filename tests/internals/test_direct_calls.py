@@ -487,14 +487,33 @@ def flipping_track(rng, lead):
 SEQUENCES = [a + b + c for a in "xyz" for b in "xyz" for c in "xyz" if a != b and b != c]
 
 
+def euler_edge_quaternions(rng):
+    """Random quaternions among the cube's rotations, single-axis turns (gimbal lock of
+    the proper sequences), signed zeros, the zero quaternion and NaN."""
+    h = np.sqrt(0.5)
+    edges = [
+        [0, 0, 0, 1], [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, -1], [-0.0, 0, 0, 1],
+        [0, -0.0, -0.0, -1], [0, 0, 0, 0], [-0.0, -0.0, -0.0, -0.0], [h, 0, 0, h], [0, h, 0, -h],
+        [0.5, 0.5, 0.5, 0.5], [-0.5, 0.5, -0.5, 0.5], [h, h, 0, 0], [0, 0, h, h], [np.nan, 0, 0, 1],
+    ]
+    q = rng.standard_normal((40, 4))
+    q[rng.choice(40, len(edges), replace=False)] = edges
+    return q
+
+
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 @pytest.mark.parametrize("seq", SEQUENCES + [s.upper() for s in SEQUENCES])
-def test_from_euler_alone_has_its_bits_in_a_batch(seq, dtype, rng):
-    """from_euler's ufuncs (one per sequence, behind one façade function, so not among the
-    entry points above): an element alone, a short block, has the bits it has in a batch."""
-    angles = rng.uniform(-3, 3, (40, 3)).astype(dtype)
-    batch = qk.from_euler(angles, seq)
-    alone = np.array([qk.from_euler(angles[i], seq) for i in range(len(angles))])
+@pytest.mark.parametrize("direction", ["from_euler", "to_euler"])
+def test_euler_alone_has_its_bits_in_a_batch(direction, seq, dtype, rng):
+    """from_euler's and to_euler's ufuncs (one per sequence, behind one façade function
+    each, so not among the entry points above): an element alone, a short block or one
+    computed by itself, has the bits it has in a batch, at the edges of to_euler's
+    quadrants and locks too."""
+    inputs = rng.uniform(-3, 3, (40, 3)) if direction == "from_euler" else euler_edge_quaternions(rng)
+    inputs = inputs.astype(dtype)
+    f = getattr(qk, direction)
+    batch = f(inputs, seq)
+    alone = np.array([f(inputs[i], seq) for i in range(len(inputs))])
     same(alone, batch)
 
 
